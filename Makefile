@@ -1,0 +1,193 @@
+# srmesh - one Makefile for the library, the command line, tests, fuzzers and
+# benchmarks.
+#
+#   make                  library (static and shared) and the srmesh command
+#   make test             unit, vector, conformance and replay tests
+#   make demo             the main job on a generated mesh
+#   make fuzz             libFuzzer harnesses (clang)
+#   make fuzz-smoke       each harness for FUZZ_SECONDS on its seed corpus
+#   make bench            decode speed against libdraco, code size
+#   make vectors          regenerate spec/vectors from libdraco (maintainers)
+#   make install PREFIX=/usr/local
+#   make deps             install the Debian packages (apt-get, as root)
+#
+# config=release (default) | debug | sanitize (ASan + UBSan)
+
+config ?= release
+BUILD := build/$(config)
+PREFIX ?= /usr/local
+FUZZ_SECONDS ?= 30
+
+CC ?= cc
+CXX ?= c++
+ifeq ($(origin CC),default)
+CC := gcc
+endif
+ifeq ($(origin CXX),default)
+CXX := g++
+endif
+FUZZ_CC ?= clang
+
+ifeq ($(config),release)
+OPT := -O2 -DNDEBUG
+else ifeq ($(config),debug)
+OPT := -O0 -g
+else ifeq ($(config),sanitize)
+OPT := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
+LDOPT := -fsanitize=address,undefined
+else
+$(error config must be release, debug or sanitize)
+endif
+
+# The decoder is strict C99 everywhere; the rest may use C++17.
+DEC_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror -fPIC $(OPT)
+CXXFLAGS_ALL := -std=c++17 -Wall -Wextra $(OPT) -Ilib
+TEST_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror $(OPT) -Ilib
+ENC_LIBS := -ldraco -lmeshoptimizer -lpthread
+
+DEC_SRC := $(wildcard lib/src/*.c)
+DEC_OBJ := $(DEC_SRC:%.c=$(BUILD)/%.o)
+ENC_SRC := $(wildcard lib/encoder/*.cpp)
+ENC_OBJ := $(ENC_SRC:%.cpp=$(BUILD)/%.o)
+CLI_SRC := $(wildcard examples/srmesh/*.cpp)
+CLI_OBJ := $(CLI_SRC:%.cpp=$(BUILD)/%.o)
+
+LIB_A := $(BUILD)/libsrmesh.a
+LIB_SO := $(BUILD)/libsrmesh.so
+ENC_A := $(BUILD)/libsrmesh-encoder.a
+CLI := $(BUILD)/srmesh
+EXAMPLES := $(BUILD)/examples/decode_base
+
+C_TESTS := $(BUILD)/tests/test_reader $(BUILD)/tests/test_draco
+CXX_TESTS := $(BUILD)/tests/test_conformance
+REPLAY := $(BUILD)/fuzz/replay_draco
+FUZZERS := build/fuzz/fuzz_draco
+
+.PHONY: all test demo fuzz fuzz-smoke bench size vectors install deps clean check-c99
+
+all: $(LIB_A) $(LIB_SO) $(ENC_A) $(CLI) $(EXAMPLES)
+
+# ---- library ----------------------------------------------------------------
+
+$(BUILD)/lib/src/%.o: lib/src/%.c lib/srmesh.h $(wildcard lib/src/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(DEC_CFLAGS) -c $< -o $@
+
+$(BUILD)/%.o: %.cpp lib/srmesh.h lib/srmesh_encoder.hpp $(wildcard lib/encoder/*.hpp)
+	@mkdir -p $(dir $@)
+	$(CXX) $(CXXFLAGS_ALL) -c $< -o $@
+
+$(LIB_A): $(DEC_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(LIB_SO): $(DEC_OBJ)
+	$(CC) -shared $(LDOPT) -Wl,-soname,libsrmesh.so.0 $^ -o $@
+
+$(ENC_A): $(ENC_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(CLI): $(CLI_OBJ) $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -o $@
+
+$(BUILD)/examples/%: examples/%.c $(LIB_A)
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) $< $(LIB_A) $(LDOPT) -o $@
+
+# The decoder must stay C99-clean with both compilers.
+check-c99:
+	@for cc in gcc clang; do \
+	  for f in $(DEC_SRC); do \
+	    $$cc -std=c99 -Wall -Wextra -pedantic -Werror -Os -c $$f -o /dev/null || exit 1; \
+	  done; echo "check-c99: $$cc clean"; \
+	done
+
+# ---- tests ------------------------------------------------------------------
+
+$(BUILD)/tests/test_%: tests/test_%.c $(LIB_A)
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lcmocka $(LDOPT) -o $@
+
+$(BUILD)/tests/test_conformance: $(BUILD)/tests/test_conformance.o $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -lcmocka -o $@
+
+$(BUILD)/fuzz/replay_%: fuzz/fuzz_%.c fuzz/replay.c $(LIB_A)
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) $^ $(LDOPT) -o $@
+
+test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99
+	@set -e; for t in $(C_TESTS) $(CXX_TESTS); do echo "== $$t"; $$t; done
+	@echo "== replay: fuzz corpus and known crashers"
+	$(REPLAY) fuzz/corpus/draco tests/crashers/draco
+
+# ---- demo -------------------------------------------------------------------
+
+demo: $(CLI)
+	$(CLI) draco --generate torus --bits 14
+	$(CLI) draco --generate icosphere --bits 11 --raw-indices
+
+# ---- fuzzing (clang + libFuzzer) -------------------------------------------
+
+FUZZ_FLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Ilib
+
+build/fuzz/fuzz_%: fuzz/fuzz_%.c $(DEC_SRC)
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FUZZ_FLAGS) $^ -o $@
+
+fuzz: $(FUZZERS)
+
+fuzz-smoke: fuzz
+	@set -e; for f in $(FUZZERS); do \
+	  name=$${f##*/fuzz_}; work=build/fuzz/work-$$name; mkdir -p $$work; \
+	  echo "== $$f for $(FUZZ_SECONDS) s"; \
+	  $$f -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=2048 -print_final_stats=1 \
+	      $$work fuzz/corpus/$$name; \
+	done
+
+# ---- benchmarks --------------------------------------------------------------
+
+$(BUILD)/tests/bench_draco: $(BUILD)/tests/bench_draco.o $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -o $@
+
+bench: $(BUILD)/tests/bench_draco size
+	$(BUILD)/tests/bench_draco
+
+# Decoder code size at -Os: host and a Cortex-M4 (if the cross compiler is here).
+size:
+	@mkdir -p build/size
+	@gcc -std=c99 -Os -c $(DEC_SRC) -I lib && mv *.o build/size/ && \
+	  echo "decoder code size, x86-64 gcc -Os:" && size -t build/size/*.o | tail -1
+	@if command -v arm-none-eabi-gcc >/dev/null; then \
+	  mkdir -p build/size/m4 && cd build/size/m4 && \
+	  arm-none-eabi-gcc -std=c99 -Os -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 \
+	    -c $(addprefix ../../../,$(DEC_SRC)) -I ../../../lib && \
+	  echo "decoder code size, Cortex-M4 arm-none-eabi-gcc -Os:" && arm-none-eabi-size -t *.o | tail -1; \
+	fi
+
+# ---- vectors -----------------------------------------------------------------
+
+$(BUILD)/tests/make_vectors: $(BUILD)/tests/make_vectors.o $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -o $@
+
+vectors: $(BUILD)/tests/make_vectors
+	$(BUILD)/tests/make_vectors spec/vectors/draco
+	@mkdir -p fuzz/corpus/draco && cp spec/vectors/draco/*.drc fuzz/corpus/draco/
+
+# ---- install ------------------------------------------------------------------
+
+install: $(LIB_A) $(LIB_SO) $(ENC_A) $(CLI)
+	install -d $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
+	install -m 644 lib/srmesh.h lib/srmesh_encoder.hpp $(DESTDIR)$(PREFIX)/include/
+	install -m 644 $(LIB_A) $(ENC_A) $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(LIB_SO) $(DESTDIR)$(PREFIX)/lib/libsrmesh.so.0
+	ln -sf libsrmesh.so.0 $(DESTDIR)$(PREFIX)/lib/libsrmesh.so
+	install -m 755 $(CLI) $(DESTDIR)$(PREFIX)/bin/
+	sed -e 's|@PREFIX@|$(PREFIX)|g' scripts/srmesh.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/srmesh.pc
+	sed -e 's|@PREFIX@|$(PREFIX)|g' scripts/srmesh-encoder.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/srmesh-encoder.pc
+
+deps:
+	sh scripts/install-deps.sh
+
+clean:
+	rm -rf build

@@ -1,0 +1,146 @@
+/*
+ * srmesh.h - the srmesh decoder library (C99, no heap, no globals).
+ *
+ * srmesh streams triangle meshes progressively: a small base mesh, coded as a
+ * Draco bitstream, plus wavelet details on a regular 1-to-4 subdivision
+ * hierarchy. This header is the whole public interface of the embedded
+ * library. The normative format is in spec/ of the source tree.
+ *
+ * Conventions used by every function here:
+ *   - Memory: the library never allocates. Functions that need memory take a
+ *     caller-provided workspace whose size is given by a *_workspace_size()
+ *     query. Any alignment is accepted; the query includes the slack needed
+ *     to align internally. Output arrays live inside that workspace and stay
+ *     valid while the caller keeps it.
+ *   - Errors: every function that can fail returns an srm_error. The values
+ *     are pinned: they never change meaning between versions, new ones are
+ *     only appended. srm_error_string() names each one.
+ *   - Untrusted input: every decoder here is safe to call on arbitrary bytes.
+ *     It reads only inside [src, src + size), never loops without consuming
+ *     input or producing output, and reports malformed input as an error.
+ *   - Threads: there is no global or static mutable state, so distinct
+ *     workspaces may be used from distinct threads at the same time.
+ */
+#ifndef SRMESH_H
+#define SRMESH_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SRM_VERSION_MAJOR 0
+#define SRM_VERSION_MINOR 1
+#define SRM_VERSION_PATCH 0
+
+/* Error codes. Values are stable; see srm_error_string() for the text. */
+typedef enum srm_error {
+    SRM_OK = 0,
+
+    /* Generic conditions (any input). */
+    SRM_E_TRUNCATED = 1,          /* input ends inside a field it must hold */
+    SRM_E_CORRUPT = 2,            /* a field holds an impossible value */
+    SRM_E_TRAILING_BYTES = 3,     /* bytes remain after a complete stream */
+    SRM_E_WORKSPACE_TOO_SMALL = 4,/* workspace smaller than the size query */
+    SRM_E_INVALID_ARGUMENT = 5,   /* NULL pointer or contradictory argument */
+    SRM_E_LIMIT = 6,              /* valid, but beyond this implementation */
+
+    /* Draco base mesh: valid Draco streams outside the srmesh profile. */
+    SRM_E_DRACO_MAGIC = 20,       /* does not start with "DRACO" */
+    SRM_E_DRACO_VERSION = 21,     /* bitstream version other than 2.2 */
+    SRM_E_DRACO_GEOMETRY = 22,    /* a point cloud, not a triangle mesh */
+    SRM_E_DRACO_METHOD = 23,      /* connectivity method not in the profile */
+    SRM_E_DRACO_METADATA = 24,    /* stream carries metadata */
+    SRM_E_DRACO_ATTRIBUTES = 25,  /* not exactly one attribute */
+    SRM_E_DRACO_ATTRIBUTE_TYPE = 26,   /* attribute is not POSITION float32x3 */
+    SRM_E_DRACO_ATTRIBUTE_CODING = 27, /* attribute not quantized */
+    SRM_E_DRACO_PREDICTION = 28,  /* prediction other than none/difference */
+    SRM_E_DRACO_TRANSFORM = 29,   /* prediction transform other than wrap */
+    SRM_E_DRACO_QUANTIZATION = 30 /* quantization bits outside 8..20 */
+} srm_error;
+
+/* A short English description of err; never NULL. Build the library with
+ * SRM_STRIP_ERROR_STRINGS defined to replace all texts by "" (saves flash). */
+const char *srm_error_string(srm_error err);
+
+/* CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320, initial and final
+ * XOR 0xFFFFFFFF: the one zlib and PNG use) of size bytes at data, continued
+ * from crc (pass 0 to start). Used by the container and the test vectors. */
+uint32_t srm_crc32(uint32_t crc, const void *data, size_t size);
+
+/* ------------------------------------------------------------------------ */
+/* The integer grid.                                                         */
+/*                                                                           */
+/* Positions are integers q in [0, 2^bits - 1] per axis. To get floats, a    */
+/* decoder computes, in IEEE single precision, in this order:                */
+/*     step = range / (float)(2^bits - 1)                                    */
+/*     f    = (float)q * step          (rounded to float)                    */
+/*     f    = f + origin[axis]         (rounded to float)                    */
+/* which is exactly what libdraco does, so the floats match it bit for bit.  */
+/* ------------------------------------------------------------------------ */
+typedef struct srm_grid {
+    float origin[3];  /* position of grid point (0, 0, 0) */
+    float range;      /* length covered by 2^bits - 1 grid steps (> 0) */
+    uint32_t bits;    /* grid bits per axis */
+} srm_grid;
+
+/* Converts count grid points (3 * count integers, xyz interleaved) to floats
+ * (3 * count floats) by the rule above. in and out must not overlap. */
+void srm_grid_to_float(const srm_grid *grid, const int32_t *in, size_t count,
+                       float *out);
+
+/* ------------------------------------------------------------------------ */
+/* Draco base-mesh decoder (the profile is defined in spec/base-mesh.md).    */
+/* ------------------------------------------------------------------------ */
+
+/* Symbol coding of one section of a Draco stream. */
+enum {
+    SRM_DRACO_CODING_TAGGED = 0, /* rANS-coded bit lengths plus raw bits */
+    SRM_DRACO_CODING_RAW = 1,    /* rANS-coded values */
+    SRM_DRACO_CODING_PLAIN = 2,  /* values stored as little-endian integers */
+    SRM_DRACO_CODING_NONE = 3    /* section is empty */
+};
+
+typedef struct srm_draco_info {
+    uint8_t version_major;    /* 2 */
+    uint8_t version_minor;    /* 2 */
+    uint8_t method;           /* 0 = sequential (1 = edgebreaker: rejected) */
+    uint8_t index_coding;     /* SRM_DRACO_CODING_* of the face indices */
+    uint8_t position_coding;  /* SRM_DRACO_CODING_* of the positions */
+    int8_t prediction;        /* -2 = none, 0 = difference (set by decode) */
+    uint16_t flags;           /* header flags */
+    uint32_t num_faces;
+    uint32_t num_points;
+} srm_draco_info;
+
+/* Reads the stream header and the mesh counts, enough to size a workspace.
+ * Returns SRM_OK, or the error that decoding would return for these bytes
+ * (an out-of-profile feature, truncation, an impossible count). Only the
+ * first bytes are read; a stream that probes fine may still fail to decode. */
+srm_error srm_draco_probe(const void *src, size_t size, srm_draco_info *info);
+
+/* Workspace bytes srm_draco_decode() needs for the stream described by info
+ * (from srm_draco_probe). Returns 0 if that does not fit in a size_t. */
+size_t srm_draco_workspace_size(const srm_draco_info *info);
+
+typedef struct srm_draco_mesh {
+    srm_draco_info info;       /* header, counts and the codings found */
+    srm_grid grid;             /* quantization parameters of POSITION */
+    const uint32_t *indices;   /* 3 * num_faces vertex indices, in workspace */
+    const int32_t *positions;  /* 3 * num_points grid coordinates, in workspace */
+} srm_draco_mesh;
+
+/* Decodes a complete Draco stream of exactly size bytes (bytes after the
+ * stream are an error: SRM_E_TRAILING_BYTES). Faces and points keep the order
+ * of the stream. Every index is < num_points and every coordinate lies in
+ * [0, 2^bits - 1]. On error *out is left zeroed. */
+srm_error srm_draco_decode(const void *src, size_t size, void *workspace,
+                           size_t workspace_size, srm_draco_mesh *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SRMESH_H */
