@@ -53,8 +53,9 @@ Mesh make_random_mesh(uint32_t num_vertices, uint32_t num_faces, uint32_t seed);
 // Merges vertices with bit-identical positions, drops faces that use a vertex
 // twice and vertices no face uses.
 Mesh weld(const Mesh &mesh);
-// Simplifies to at most target_faces faces (fewer if the mesh is smaller),
-// keeping open borders in place; the result is welded and compact.
+// Simplifies towards target_faces faces, keeping open borders in place; it
+// may stop above the target where borders or topology block collapses. The
+// result is welded and compact.
 Mesh simplify(const Mesh &mesh, size_t target_faces);
 
 // ---- Draco base mesh ------------------------------------------------------

@@ -3,17 +3,18 @@
 // Debian's libdraco.so carries an old copy of tinygltf's symbols; linking
 // libtinygltf.so next to it breaks glTF loading. So we compile tinygltf's
 // implementation into this file and never link libtinygltf (the glTF
-// write-then-read test guards this).
+// write-then-read test guards this). tinygltf decodes KHR_draco_mesh_compression
+// primitives itself, through libdraco, into ordinary accessors.
 #define TINYGLTF_IMPLEMENTATION
 #define TINYGLTF_NO_STB_IMAGE
 #define TINYGLTF_NO_STB_IMAGE_WRITE
 #define TINYGLTF_NO_EXTERNAL_IMAGE
+#define TINYGLTF_ENABLE_DRACO  // KHR_draco_mesh_compression, decoded by libdraco
 #include <tiny_gltf.h>
 
 #include <array>
 #include <cstring>
 
-#include "draco/compression/decode.h"
 #include "mesh_internal.hpp"
 
 namespace srm {
@@ -116,43 +117,11 @@ struct Loader {
         }
     }
 
-    void add_draco_primitive(const tinygltf::Value &ext, const Mat4 &m) {
-        const tinygltf::Value &bv = ext.Get("bufferView");
-        const tinygltf::Value &atts = ext.Get("attributes");
-        if (!bv.IsInt() || !atts.IsObject() || !atts.Get("POSITION").IsInt())
-            fail("a KHR_draco_mesh_compression primitive lacks bufferView or POSITION");
-        const int view = bv.Get<int>();
-        if (view < 0 || view >= static_cast<int>(model.bufferViews.size())) fail("a Draco primitive's buffer view is out of range");
-        const tinygltf::BufferView &v = model.bufferViews[view];
-        const tinygltf::Buffer &b = model.buffers.at(v.buffer);
-        if (v.byteOffset + v.byteLength > b.data.size()) fail("a Draco buffer view reads past its buffer");
-        draco::DecoderBuffer buf;
-        buf.Init(reinterpret_cast<const char *>(b.data.data() + v.byteOffset), v.byteLength);
-        draco::Decoder dec;
-        auto res = dec.DecodeMeshFromBuffer(&buf);
-        if (!res.ok()) fail("libdraco cannot decode a primitive: " + res.status().error_msg_string());
-        const draco::Mesh &dm = *res.value();
-        const draco::PointAttribute *pa = dm.GetAttributeByUniqueId(static_cast<uint32_t>(atts.Get("POSITION").Get<int>()));
-        if (!pa) fail("a Draco primitive has no attribute with the POSITION id");
-        std::vector<float> pos(3 * static_cast<size_t>(dm.num_points()));
-        for (draco::PointIndex p(0); p < dm.num_points(); ++p)
-            if (!pa->ConvertValue<float>(pa->mapped_index(p), 3, &pos[3 * p.value()])) fail("cannot read Draco positions");
-        std::vector<uint32_t> idx;
-        for (draco::FaceIndex f(0); f < dm.num_faces(); ++f)
-            for (int j = 0; j < 3; ++j) idx.push_back(dm.face(f)[j].value());
-        add_triangles(std::move(pos), idx, TINYGLTF_MODE_TRIANGLES, m);  // Draco holds triangles
-    }
-
     void add_mesh(const tinygltf::Mesh &mesh, const Mat4 &m) {
         for (const tinygltf::Primitive &p : mesh.primitives) {
             const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
             if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
                 ++skipped_primitives;
-                continue;
-            }
-            auto ext = p.extensions.find("KHR_draco_mesh_compression");
-            if (ext != p.extensions.end()) {
-                add_draco_primitive(ext->second, m);
                 continue;
             }
             auto it = p.attributes.find("POSITION");

@@ -55,17 +55,17 @@ void check_indices(const Mesh &m, const std::string &where) {
 Mesh from_draco_mesh(const draco::Mesh &dm, const std::string &where) {
     const draco::PointAttribute *pos = dm.GetNamedAttribute(draco::GeometryAttribute::POSITION);
     if (!pos) throw Error(where + ": no POSITION attribute");
+    // Vertices are the position values, not Draco's points: a point is a
+    // position plus, say, a texture coordinate, and faces that share a
+    // position must share the vertex.
     Mesh m;
-    m.positions.resize(3 * static_cast<size_t>(dm.num_points()));
-    for (draco::PointIndex p(0); p < dm.num_points(); ++p) {
-        float xyz[3] = {0, 0, 0};
-        if (!pos->ConvertValue<float>(pos->mapped_index(p), 3, xyz))
+    m.positions.resize(3 * static_cast<size_t>(pos->size()));
+    for (draco::AttributeValueIndex v(0); v < static_cast<uint32_t>(pos->size()); ++v)
+        if (!pos->ConvertValue<float>(v, 3, &m.positions[3 * v.value()]))
             throw Error(where + ": cannot convert positions to float");
-        std::copy(xyz, xyz + 3, &m.positions[3 * p.value()]);
-    }
     m.indices.reserve(3 * static_cast<size_t>(dm.num_faces()));
     for (draco::FaceIndex f(0); f < dm.num_faces(); ++f)
-        for (int j = 0; j < 3; ++j) m.indices.push_back(dm.face(f)[j].value());
+        for (int j = 0; j < 3; ++j) m.indices.push_back(pos->mapped_index(dm.face(f)[j]).value());
     check_indices(m, where);
     return m;
 }

@@ -45,9 +45,10 @@ static srm_error read_header(srm_rd *r, srm_draco_info *info)
     if ((e = srm_rd_u8(r, &type)) != SRM_OK) return e;
     if ((e = srm_rd_u8(r, &info->method)) != SRM_OK) return e;
     if ((e = srm_rd_u16(r, &info->flags)) != SRM_OK) return e;
-    if (info->version_major != 2 || info->version_minor != 2) return SRM_E_DRACO_VERSION;
+    /* Type first: point clouds have version numbers of their own (2.3). */
     if (type == GEOMETRY_POINT_CLOUD) return SRM_E_DRACO_GEOMETRY;
     if (type != GEOMETRY_TRIANGULAR_MESH) return SRM_E_CORRUPT;
+    if (info->version_major != 2 || info->version_minor != 2) return SRM_E_DRACO_VERSION;
     if (info->method == METHOD_EDGEBREAKER) return SRM_E_DRACO_METHOD;
     if (info->method != METHOD_SEQUENTIAL) return SRM_E_CORRUPT;
     if (info->flags & FLAG_METADATA) return SRM_E_DRACO_METADATA;

@@ -1,0 +1,173 @@
+// make_vectors.cpp - writes spec/vectors/draco: Draco streams made by
+// libdraco, with the expected decoder result in VECTORS. Run by
+// "make vectors"; the output is committed and then frozen: tests compare
+// against the files, not against libdraco.
+#include <cstdio>
+#include <memory>
+
+#include "draco/compression/encode.h"
+#include "draco/mesh/mesh.h"
+#include "draco/metadata/geometry_metadata.h"
+#include "srmesh.h"
+#include "srmesh_encoder.hpp"
+#include "vectors_common.h"
+
+namespace {
+
+const char *coding_word(int c) {
+    switch (c) {
+    case SRM_DRACO_CODING_TAGGED: return "tagged";
+    case SRM_DRACO_CODING_RAW: return "raw";
+    case SRM_DRACO_CODING_PLAIN: return "plain";
+    default: return "none";
+    }
+}
+
+// A Draco mesh with a POSITION attribute, for the out-of-profile cases.
+std::unique_ptr<draco::Mesh> draco_mesh(const srm::Mesh &m, bool with_normals,
+                                        draco::GeometryAttribute::Type type = draco::GeometryAttribute::POSITION) {
+    auto dm = std::make_unique<draco::Mesh>();
+    const uint32_t n = static_cast<uint32_t>(m.num_vertices());
+    dm->set_num_points(n);
+    draco::GeometryAttribute ga;
+    ga.Init(type, nullptr, 3, draco::DT_FLOAT32, false, 12, 0);
+    const int a = dm->AddAttribute(ga, true, n);
+    for (uint32_t i = 0; i < n; ++i) dm->attribute(a)->SetAttributeValue(draco::AttributeValueIndex(i), &m.positions[3 * i]);
+    if (with_normals) {
+        draco::GeometryAttribute na;
+        na.Init(draco::GeometryAttribute::NORMAL, nullptr, 3, draco::DT_FLOAT32, false, 12, 0);
+        const int b = dm->AddAttribute(na, true, n);
+        for (uint32_t i = 0; i < n; ++i) dm->attribute(b)->SetAttributeValue(draco::AttributeValueIndex(i), &m.positions[3 * i]);
+    }
+    for (size_t f = 0; f < m.num_faces(); ++f)
+        dm->AddFace({draco::PointIndex(m.indices[3 * f]), draco::PointIndex(m.indices[3 * f + 1]),
+                     draco::PointIndex(m.indices[3 * f + 2])});
+    return dm;
+}
+
+std::vector<uint8_t> encode_with(const draco::Mesh &dm, int method, int bits, bool point_cloud = false) {
+    draco::Encoder enc;
+    enc.SetEncodingMethod(method);
+    enc.SetSpeedOptions(5, 5);
+    if (bits > 0) {
+        enc.SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
+        enc.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, 10);
+    }
+    draco::EncoderBuffer buf;
+    const draco::Status s = point_cloud ? enc.EncodePointCloudToBuffer(dm, &buf) : enc.EncodeMeshToBuffer(dm, &buf);
+    if (!s.ok()) throw srm::Error("libdraco: " + s.error_msg_string());
+    return std::vector<uint8_t>(buf.data(), buf.data() + buf.size());
+}
+
+struct Writer {
+    std::string dir;
+    std::FILE *list;
+
+    void add(const std::string &name, const std::vector<uint8_t> &stream, const std::string &note) {
+        srm::write_file(dir + "/" + name, stream);
+        srm_draco_info info;
+        srm_error e = srm_draco_probe(stream.data(), stream.size(), &info);
+        srm_draco_mesh m;
+        std::vector<uint8_t> ws;
+        if (e == SRM_OK) {
+            ws.resize(srm_draco_workspace_size(&info));
+            e = srm_draco_decode(stream.data(), stream.size(), ws.data(), ws.size(), &m);
+        }
+        if (e != SRM_OK) {
+            std::fprintf(list, "%-28s %-3d %s  # %s\n", name.c_str(), static_cast<int>(e), "-", note.c_str());
+            std::printf("%-28s %5zu bytes  error %d: %s\n", name.c_str(), stream.size(), e, srm_error_string(e));
+            return;
+        }
+        // Cross-check with libdraco before freezing anything.
+        const srm::DracoReference ref = srm::decode_draco_reference(stream);
+        std::vector<float> f(3 * static_cast<size_t>(m.info.num_points));
+        srm_grid_to_float(&m.grid, m.positions, m.info.num_points, f.data());
+        if (ref.indices.size() != 3 * static_cast<size_t>(m.info.num_faces) ||
+            std::memcmp(ref.indices.data(), m.indices, ref.indices.size() * 4) != 0 ||
+            std::memcmp(ref.grid.data(), m.positions, f.size() * 4) != 0 ||
+            std::memcmp(ref.positions.data(), f.data(), f.size() * 4) != 0)
+            throw srm::Error(name + ": the C99 decoder and libdraco disagree; no vector written");
+        std::fprintf(list, "%-28s %-3d %u %u %u %s %s %d %08x %08x %08x  # %s\n", name.c_str(), 0, m.info.num_faces,
+                     m.info.num_points, m.grid.bits, coding_word(m.info.index_coding),
+                     coding_word(m.info.position_coding), m.info.prediction,
+                     crc32_words(m.indices, 3 * static_cast<size_t>(m.info.num_faces)),
+                     crc32_words(m.positions, f.size()), crc32_words(f.data(), f.size()), note.c_str());
+        std::printf("%-28s %5zu bytes  %u faces, %u points, indices %s, positions %s\n", name.c_str(), stream.size(),
+                    m.info.num_faces, m.info.num_points, coding_word(m.info.index_coding),
+                    coding_word(m.info.position_coding));
+    }
+};
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: %s OUTPUT_DIR\n", argv[0]);
+        return 2;
+    }
+    try {
+        Writer w{argv[1], std::fopen((std::string(argv[1]) + "/VECTORS").c_str(), "w")};
+        if (!w.list) throw srm::Error("cannot write VECTORS");
+        std::fprintf(w.list,
+                     "# Draco base-mesh test vectors (spec/base-mesh.md, section 5).\n"
+                     "# file error [faces points bits index_coding position_coding prediction"
+                     " crc_indices crc_grid crc_floats]\n"
+                     "# error is the srm_error value (0 = decodes). CRCs are CRC-32 of the decoded\n"
+                     "# arrays as little-endian 32-bit words: face indices, grid integers, floats.\n");
+        const srm::Mesh ico = srm::make_icosphere(2), torus = srm::make_torus(12, 8, 1.0f, 0.4f);
+        const srm::Mesh rnd = srm::make_random_mesh(300, 500, 7);
+        srm::DracoOptions o;
+        o.quantization_bits = 11;
+        w.add("ico-rans.drc", srm::encode_draco(ico, o), "icosphere, compressed indices, difference");
+        o.predict_positions = false;
+        w.add("ico-nopred.drc", srm::encode_draco(ico, o), "icosphere, prediction none");
+        o = srm::DracoOptions();
+        o.quantization_bits = 8;
+        o.compress_connectivity = false;
+        o.predict_positions = false;
+        o.entropy_code_positions = false;
+        w.add("torus-plain.drc", srm::encode_draco(torus, o), "8-bit indices, plain 1-byte positions");
+        o = srm::DracoOptions();
+        o.quantization_bits = 20;
+        o.compress_connectivity = false;
+        o.entropy_code_positions = false;
+        w.add("random-plain-u16.drc", srm::encode_draco(rnd, o), "16-bit indices, plain 3-byte positions");
+        o.compress_connectivity = true;
+        o.entropy_code_positions = true;
+        w.add("random-tagged.drc", srm::encode_draco(rnd, o), "tagged indices and positions");
+        o = srm::DracoOptions();
+        o.quantization_bits = 18;
+        w.add("torus-raw-indices.drc", srm::encode_draco(srm::make_torus(16, 10, 1.0f, 0.4f), o),
+              "raw-rANS indices");
+        o = srm::DracoOptions();
+        o.quantization_bits = 20;
+        o.speed = 10;
+        o.quantization_bits = 16;
+        w.add("random-speed10.drc", srm::encode_draco(rnd, o), "speed 10");
+
+        // Valid Draco, outside the profile.
+        w.add("x-edgebreaker.drc", encode_with(*draco_mesh(ico, false), draco::MESH_EDGEBREAKER_ENCODING, 11), "edgebreaker");
+        w.add("x-point-cloud.drc", encode_with(*draco_mesh(ico, false), draco::MESH_SEQUENTIAL_ENCODING, 11, true), "point cloud");
+        w.add("x-normals.drc", encode_with(*draco_mesh(ico, true), draco::MESH_SEQUENTIAL_ENCODING, 11), "POSITION and NORMAL");
+        w.add("x-generic.drc", encode_with(*draco_mesh(ico, false, draco::GeometryAttribute::GENERIC), draco::MESH_SEQUENTIAL_ENCODING, 11), "GENERIC attribute only");
+        w.add("x-float.drc", encode_with(*draco_mesh(ico, false), draco::MESH_SEQUENTIAL_ENCODING, 0), "unquantized floats");
+        w.add("x-bits7.drc", encode_with(*draco_mesh(ico, false), draco::MESH_SEQUENTIAL_ENCODING, 7), "7-bit quantization");
+        {
+            auto dm = draco_mesh(ico, false);
+            auto md = std::make_unique<draco::GeometryMetadata>();
+            md->AddEntryString("name", "icosphere");
+            dm->AddMetadata(std::move(md));
+            w.add("x-metadata.drc", encode_with(*dm, draco::MESH_SEQUENTIAL_ENCODING, 11), "geometry metadata");
+        }
+        {
+            std::vector<uint8_t> s = srm::encode_draco(ico, srm::DracoOptions());
+            s[6] = 1;  // minor version 2.1
+            w.add("x-version-2-1.drc", s, "header says 2.1");
+        }
+        std::fclose(w.list);
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "make_vectors: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

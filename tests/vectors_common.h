@@ -1,0 +1,31 @@
+/*
+ * vectors_common.h - hashing decoded output the way spec/vectors/ records it.
+ * Shared by the C tests, the C++ conformance test and the vector generator.
+ */
+#ifndef SRMESH_TESTS_VECTORS_COMMON_H
+#define SRMESH_TESTS_VECTORS_COMMON_H
+
+#include <string.h>
+
+#include "srmesh.h"
+
+/* CRC-32 of 32-bit words serialized little-endian (independent of the host). */
+static uint32_t crc32_words(const void *words, size_t count)
+{
+    const uint8_t *p = (const uint8_t *)words;
+    uint32_t crc = 0;
+    size_t i;
+    for (i = 0; i < count; ++i) {
+        uint32_t w;
+        uint8_t b[4];
+        memcpy(&w, p + 4 * i, 4);
+        b[0] = (uint8_t)w;
+        b[1] = (uint8_t)(w >> 8);
+        b[2] = (uint8_t)(w >> 16);
+        b[3] = (uint8_t)(w >> 24);
+        crc = srm_crc32(crc, b, 4);
+    }
+    return crc;
+}
+
+#endif
