@@ -141,7 +141,7 @@ fuzz-smoke: fuzz
 	@set -e; for f in $(FUZZERS); do \
 	  name=$${f##*/fuzz_}; work=build/fuzz/work-$$name; mkdir -p $$work; \
 	  echo "== $$f for $(FUZZ_SECONDS) s"; \
-	  $$f -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=2048 -print_final_stats=1 \
+	  $$f -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=2048 -print_final_stats=1 -dict=fuzz/$$name.dict \
 	      $$work fuzz/corpus/$$name; \
 	done
 
@@ -155,14 +155,13 @@ bench: $(BUILD)/tests/bench_draco size
 
 # Decoder code size at -Os: host and a Cortex-M4 (if the cross compiler is here).
 size:
-	@mkdir -p build/size
-	@gcc -std=c99 -Os -c $(DEC_SRC) -I lib && mv *.o build/size/ && \
-	  echo "decoder code size, x86-64 gcc -Os:" && size -t build/size/*.o | tail -1
+	@mkdir -p build/size/x86-64 build/size/m4
+	@for f in $(DEC_SRC); do gcc -std=c99 -Os -c $$f -o build/size/x86-64/$$(basename $$f .c).o || exit 1; done
+	@echo "decoder code size (text data bss dec), x86-64 gcc -Os:"; size -t build/size/x86-64/*.o | tail -1
 	@if command -v arm-none-eabi-gcc >/dev/null; then \
-	  mkdir -p build/size/m4 && cd build/size/m4 && \
-	  arm-none-eabi-gcc -std=c99 -Os -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 \
-	    -c $(addprefix ../../../,$(DEC_SRC)) -I ../../../lib && \
-	  echo "decoder code size, Cortex-M4 arm-none-eabi-gcc -Os:" && arm-none-eabi-size -t *.o | tail -1; \
+	  for f in $(DEC_SRC); do arm-none-eabi-gcc -std=c99 -Os -mcpu=cortex-m4 -mthumb -mfloat-abi=hard \
+	    -mfpu=fpv4-sp-d16 -c $$f -o build/size/m4/$$(basename $$f .c).o || exit 1; done; \
+	  echo "decoder code size, Cortex-M4 arm-none-eabi-gcc -Os:"; arm-none-eabi-size -t build/size/m4/*.o | tail -1; \
 	fi
 
 # ---- vectors -----------------------------------------------------------------

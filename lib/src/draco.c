@@ -38,7 +38,7 @@ static srm_error read_header(srm_rd *r, srm_draco_info *info)
     uint8_t type;
     size_t n = srm_rd_left(r) < 5 ? srm_rd_left(r) : 5;
     srm_error e;
-    if (memcmp(srm_rd_ptr(r), magic, n) != 0) return SRM_E_DRACO_MAGIC;
+    if (n > 0 && memcmp(srm_rd_ptr(r), magic, n) != 0) return SRM_E_DRACO_MAGIC;
     if ((e = srm_rd_skip(r, 5)) != SRM_OK) return e;
     if ((e = srm_rd_u8(r, &info->version_major)) != SRM_OK) return e;
     if ((e = srm_rd_u8(r, &info->version_minor)) != SRM_OK) return e;

@@ -3,14 +3,17 @@
  *
  * libdraco looks symbols up in a table of 2^precision entries (up to 4 MiB).
  * We keep only the symbols with non-zero probability, sorted by cumulative
- * probability, and binary-search them: a valid stream has at most one such
- * symbol per decoded value, so the table is bounded by the output size.
+ * probability (a valid stream has at most one such symbol per decoded value,
+ * so this is bounded by the output size), plus at most 2^12 buckets that
+ * say where each 1/2^k of the probability range starts; a lookup is then a
+ * binary search inside one bucket, usually over one or two entries.
  */
 #include "symbols.h"
 
 #define RANS_IO_BASE 256u
 #define TAG_PRECISION_BITS 12u /* libdraco's RAnsSymbolDecoder<5> */
 #define MAX_TAG_BITS 32u
+#define MAX_BUCKET_BITS 12u
 
 typedef struct rans_entry {
     uint32_t cum;    /* cumulative probability of the symbols before it */
@@ -25,9 +28,21 @@ typedef struct rans_dec {
     uint32_t bits;      /* log2(precision) */
     const rans_entry *tab;
     uint32_t n;         /* entries in tab */
+    const uint32_t *bucket; /* bucket[b]: entry holding b << bucket_shift */
+    uint32_t bucket_shift;
+    uint32_t num_buckets;
 } rans_dec;
 
 static uint32_t min_u32(uint32_t a, uint32_t b) { return a < b ? a : b; }
+
+/* Bucket bits for a table of at most cap entries: about one entry a bucket,
+ * never more than the precision, never more than 2^MAX_BUCKET_BITS. */
+static uint32_t bucket_bits(uint32_t precision_bits, uint32_t cap)
+{
+    uint32_t k = 0;
+    while (k < MAX_BUCKET_BITS && k < precision_bits && (1u << k) < cap) ++k;
+    return k;
+}
 
 /* Reads a probability table of the form libdraco writes: for each symbol a
  * byte whose low 2 bits are either 0..2 extra bytes of probability or 3 for
@@ -75,6 +90,20 @@ static srm_error read_table(srm_rd *r, uint32_t bits, uint32_t cap,
     d->n = n;
     d->bits = bits;
     d->l_base = 4u * precision;
+    {
+        const uint32_t k = bucket_bits(bits, cap);
+        uint32_t *bucket = (uint32_t *)srm_arena_alloc(ws, sizeof(uint32_t) << k);
+        uint32_t b, entry = 0;
+        if (!bucket) return SRM_E_WORKSPACE_TOO_SMALL;
+        d->bucket_shift = bits - k;
+        d->num_buckets = 1u << k;
+        for (b = 0; b < d->num_buckets; ++b) {
+            const uint32_t start = b << d->bucket_shift;
+            while (entry + 1 < n && tab[entry + 1].cum <= start) ++entry;
+            bucket[b] = entry;
+        }
+        d->bucket = bucket;
+    }
     return SRM_OK;
 }
 
@@ -113,7 +142,7 @@ static srm_error start_rans(srm_rd *r, rans_dec *d)
 
 static srm_error rans_read(rans_dec *d, uint32_t *out)
 {
-    uint32_t quo, rem, lo, hi, prob;
+    uint32_t quo, rem, lo, hi, prob, b;
     while (d->state < d->l_base && d->offset > 0)
         d->state = d->state * RANS_IO_BASE + d->buf[--d->offset];
     /* An encoder's state never drops below l_base, so a decoder that runs
@@ -121,9 +150,12 @@ static srm_error rans_read(rans_dec *d, uint32_t *out)
     if (d->state < d->l_base) return SRM_E_CORRUPT;
     quo = d->state >> d->bits;
     rem = d->state & ((1u << d->bits) - 1u);
-    lo = 0;
-    hi = d->n;
-    while (hi - lo > 1) { /* last entry with cum <= rem; tab[0].cum == 0 */
+    /* The entry holding rem lies between the entries holding the starts of
+     * its bucket and of the next one. */
+    b = rem >> d->bucket_shift;
+    lo = d->bucket[b];
+    hi = b + 1 < d->num_buckets ? d->bucket[b + 1] + 1 : d->n;
+    while (hi - lo > 1) { /* last entry with cum <= rem */
         uint32_t mid = lo + (hi - lo) / 2;
         if (d->tab[mid].cum <= rem) lo = mid; else hi = mid;
     }
@@ -226,5 +258,7 @@ srm_error srm_symbols_decode(srm_rd *r, uint32_t num_values,
 
 size_t srm_symbols_workspace_size(uint32_t num_values)
 {
-    return srm_ws_array(min_u32(num_values, 1u << 20), sizeof(rans_entry));
+    const uint32_t cap = min_u32(num_values, 1u << 20);
+    return srm_ws_add(srm_ws_array(cap ? cap : 1, sizeof(rans_entry)),
+                      srm_ws_array((size_t)1 << bucket_bits(20, cap), sizeof(uint32_t)));
 }
