@@ -123,9 +123,12 @@ test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99
 
 # ---- demo -------------------------------------------------------------------
 
+# The main job on meshes any machine can make: code each as the base-mesh
+# profile with libdraco, decode it with the C99 decoder and with libdraco.
 demo: $(CLI)
+	$(CLI) draco --generate icosphere --bits 14
 	$(CLI) draco --generate torus --bits 14
-	$(CLI) draco --generate icosphere --bits 11 --raw-indices
+	$(CLI) draco --generate random --bits 20 --raw-indices
 
 # ---- fuzzing (clang + libFuzzer) -------------------------------------------
 

@@ -2,6 +2,7 @@
 // glTF and GLB live in gltf_io.cpp.
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -205,6 +206,8 @@ void save_ply(const std::string &path, const Mesh &m) {
 
 Mesh load_mesh(const std::string &path) {
     const std::string ext = lower_extension(path);
+    if (std::FILE *f = std::fopen(path.c_str(), "rb")) std::fclose(f);
+    else throw Error("cannot open '" + path + "': " + std::strerror(errno));
     Mesh m;
     if (ext == "obj" || ext == "ply" || ext == "stl") m = load_with_draco(path);
     else if (ext == "off") m = load_off(path);

@@ -31,7 +31,7 @@ enum {
     MAX_GRID_BITS = 20
 };
 
-/* 2.1: the 11-byte header. */
+/* 3.1: the 11-byte header. */
 static srm_error read_header(srm_rd *r, srm_draco_info *info)
 {
     static const char magic[5] = {'D', 'R', 'A', 'C', 'O'};
@@ -55,7 +55,7 @@ static srm_error read_header(srm_rd *r, srm_draco_info *info)
     return SRM_OK;
 }
 
-/* 2.2: face and point counts of the sequential method. */
+/* 3.2: face and point counts of the sequential method. */
 static srm_error read_counts(srm_rd *r, srm_draco_info *info)
 {
     srm_error e;
@@ -94,7 +94,7 @@ size_t srm_draco_workspace_size(const srm_draco_info *info)
     return srm_ws_add(n, SRM_ALIGN); /* slack for aligning the workspace */
 }
 
-/* 2.3: face indices, either entropy-coded differences or plain integers. */
+/* 3.3: face indices, either entropy-coded differences or plain integers. */
 static srm_error read_connectivity(srm_rd *r, srm_draco_info *info,
                                    uint32_t *idx, srm_arena *ws)
 {
@@ -135,7 +135,7 @@ static srm_error read_connectivity(srm_rd *r, srm_draco_info *info,
     return SRM_OK;
 }
 
-/* 2.4: the attribute descriptor; the profile allows exactly one. */
+/* 3.4: the attribute descriptor; the profile allows exactly one. */
 static srm_error read_attribute_header(srm_rd *r)
 {
     uint8_t num_decoders, type, data_type, components, normalized, coder;
@@ -162,7 +162,7 @@ static srm_error read_attribute_header(srm_rd *r)
     return SRM_OK;
 }
 
-/* 2.5: the quantized values, before prediction is undone. */
+/* 3.5: the quantized values, before prediction is undone. */
 static srm_error read_values(srm_rd *r, srm_draco_info *info, uint32_t *v,
                              uint32_t count, srm_arena *ws)
 {
@@ -181,7 +181,7 @@ static srm_error read_values(srm_rd *r, srm_draco_info *info, uint32_t *v,
     return SRM_OK;
 }
 
-/* 2.6: the difference prediction with the wrap transform. */
+/* 3.6: the difference prediction with the wrap transform. */
 static srm_error undo_difference(srm_rd *r, int32_t *q, uint32_t num_points)
 {
     int32_t lo, hi, span, prev[3] = {0, 0, 0};
@@ -205,7 +205,7 @@ static srm_error undo_difference(srm_rd *r, int32_t *q, uint32_t num_points)
     return SRM_OK;
 }
 
-/* 2.7: quantization parameters, which follow the values. */
+/* 3.7: quantization parameters, which follow the values. */
 static srm_error read_grid(srm_rd *r, srm_grid *g)
 {
     uint8_t bits;
