@@ -58,8 +58,8 @@ ENC_A := $(BUILD)/libsrmesh-encoder.a
 CLI := $(BUILD)/srmesh
 EXAMPLES := $(BUILD)/examples/decode_base
 
-C_TESTS := $(BUILD)/tests/test_reader $(BUILD)/tests/test_draco
-CXX_TESTS := $(BUILD)/tests/test_conformance
+C_TESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))
+CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp))
 REPLAY := $(BUILD)/fuzz/replay_draco
 FUZZERS := build/fuzz/fuzz_draco
 
@@ -109,7 +109,8 @@ $(BUILD)/tests/test_%: tests/test_%.c $(LIB_A)
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lcmocka $(LDOPT) -o $@
 
-$(BUILD)/tests/test_conformance: $(BUILD)/tests/test_conformance.o $(ENC_A) $(LIB_A)
+# C++ tests (cmocka) link the host side too.
+$(BUILD)/tests/test_%: $(BUILD)/tests/test_%.o $(ENC_A) $(LIB_A)
 	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -lcmocka -o $@
 
 $(BUILD)/fuzz/replay_%: fuzz/fuzz_%.c fuzz/replay.c $(LIB_A)

@@ -163,11 +163,11 @@ std::vector<std::string> shared_meshes() {
 }
 
 void test_shared_meshes(void **) {
-    const std::vector<std::string> files = shared_meshes();
-    if (files.empty()) {
+    if (shared_meshes().empty()) {  // (no live C++ objects across skip())
         std::printf("  %s not found: shared meshes skipped\n", kMeshDir);
         skip();
     }
+    const std::vector<std::string> files = shared_meshes();
     for (const std::string &f : files) {
         const srm::Mesh full = srm::load_mesh(f);
         check_mesh(f, full, full.num_faces() <= 25000);
@@ -312,8 +312,10 @@ void test_gltf_write_then_read(void **) {
 }
 
 void test_shared_gltf_files(void **) {
+    // skip() longjmps past destructors: decide before any std::string exists.
+    if (std::FILE *f = std::fopen("../shared/meshes/Box.glb", "rb")) std::fclose(f);
+    else skip();
     const std::string box = std::string(kMeshDir) + "/Box.glb", draco_box = std::string(kMeshDir) + "/Box_Draco.glb";
-    if (!std::fopen(box.c_str(), "rb")) skip();
     const srm::Mesh a = srm::weld(srm::load_mesh(box)), b = srm::weld(srm::load_mesh(draco_box));
     assert_int_equal(a.num_vertices(), 8);
     assert_int_equal(a.num_faces(), 12);
