@@ -58,7 +58,14 @@ typedef enum srm_error {
     SRM_E_DRACO_ATTRIBUTE_CODING = 27, /* attribute not quantized */
     SRM_E_DRACO_PREDICTION = 28,  /* prediction other than none/difference */
     SRM_E_DRACO_TRANSFORM = 29,   /* prediction transform other than wrap */
-    SRM_E_DRACO_QUANTIZATION = 30 /* quantization bits outside 8..20 */
+    SRM_E_DRACO_QUANTIZATION = 30,/* quantization bits outside 8..20 */
+
+    /* Container. */
+    SRM_E_MAGIC = 40,             /* not an srmesh container */
+    SRM_E_VERSION = 41,           /* container or profile version unknown */
+    SRM_E_CRC = 42,               /* a CRC-32 does not match: damaged data */
+    SRM_E_CHUNK_ORDER = 43,       /* bytes that are not the next chunks */
+    SRM_E_BASE_TOPOLOGY = 44      /* base mesh not an oriented manifold */
 } srm_error;
 
 /* A short English description of err; never NULL. Build the library with
@@ -138,6 +145,90 @@ typedef struct srm_draco_mesh {
  * [0, 2^bits - 1]. On error *out is left zeroed. */
 srm_error srm_draco_decode(const void *src, size_t size, void *workspace,
                            size_t workspace_size, srm_draco_mesh *out);
+
+/* ------------------------------------------------------------------------ */
+/* Container decoder (the format is spec/container.md).                       */
+/*                                                                            */
+/* A container is a header, the base mesh, an index of trees and chunks, and */
+/* the tree streams. A client reads the "head" (header, base mesh, index:     */
+/* srm_info.head_size bytes), then feeds chunks as it gets them, in any order */
+/* of trees but each tree's chunks in sequence, and rebuilds the mesh from    */
+/* whatever it holds.                                                         */
+/* ------------------------------------------------------------------------ */
+
+#define SRM_HEADER_SIZE 80
+#define SRM_FLAG_SCALED 1u  /* wavelets scaled by sqrt(W_l) (paper Eq. 6) */
+
+typedef struct srm_info {
+    uint32_t version;            /* container version: 1 */
+    uint32_t profile;            /* base-mesh profile version: 1 */
+    uint32_t flags;              /* SRM_FLAG_* */
+    uint32_t levels;             /* subdivision levels L, 1..8 */
+    uint32_t dir_bits;           /* direction bits per axis, at most */
+    srm_grid grid;               /* the integer grid of every position */
+    uint32_t num_base_vertices, num_base_faces;
+    uint32_t num_trees;          /* = base edges */
+    uint32_t num_chunks;
+    uint32_t base_size, index_size, streams_size;
+    uint64_t head_size;          /* header + base + index */
+    uint64_t file_size;          /* head_size + streams_size */
+} srm_info;
+
+/* Parses and checks the fixed header (SRM_HEADER_SIZE bytes at src). */
+srm_error srm_read_header(const void *src, size_t size, srm_info *info);
+
+/* Vertex and face counts of the mesh at a level (0 = base, up to levels). */
+uint64_t srm_level_vertices(const srm_info *info, uint32_t level);
+uint64_t srm_level_faces(const srm_info *info, uint32_t level);
+
+/* Workspace bytes for a decoder that rebuilds the mesh at `level`
+ * (0..info->levels); 0 if that does not fit in a size_t. */
+size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level);
+
+typedef struct srm_decoder srm_decoder;
+
+/* Checks the head (header, CRCs, base mesh, index) and sets up a decoder
+ * inside workspace. head must hold at least info.head_size bytes; the
+ * decoder keeps no pointer to it. *out points into workspace. */
+srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_size,
+                           const void *head, size_t head_size, uint32_t level);
+
+const srm_info *srm_decoder_info(const srm_decoder *dec);
+
+/* Feeds bytes [file_offset, file_offset + size) of the container. The range
+ * must lie in the streams, start and end on chunk boundaries, and each chunk
+ * in it must be the next one its tree needs or one it already holds
+ * (skipped). Anything else is SRM_E_CHUNK_ORDER and changes nothing. */
+srm_error srm_decoder_feed(srm_decoder *dec, uint64_t file_offset, const void *bytes, size_t size);
+
+typedef struct srm_tree_info {
+    float normal[3];        /* segment normal N^k (unit, or 0 if degenerate) */
+    float c;                /* C_k = S / E^2 of Eq. 21 (dimensionless) */
+    float g0;               /* distortion G_k with no chunk */
+    uint32_t num_chunks;
+    uint32_t held;          /* chunks the decoder holds */
+    uint64_t offset;        /* file offset of the tree's first chunk */
+    uint32_t size;          /* bytes of all its chunks */
+} srm_tree_info;
+
+srm_error srm_decoder_tree(const srm_decoder *dec, uint32_t tree, srm_tree_info *out);
+
+/* Size of chunk `chunk` of a tree, its file offset, and the distortion G_k
+ * once chunks 0..chunk are decoded. */
+srm_error srm_decoder_chunk(const srm_decoder *dec, uint32_t tree, uint32_t chunk,
+                            uint32_t *size, uint64_t *offset, float *g);
+
+typedef struct srm_mesh {
+    uint32_t level;
+    uint32_t num_vertices, num_faces;
+    const int32_t *grid_positions; /* 3 per vertex, on the integer grid */
+    const float *positions;        /* 3 per vertex (srm_grid_to_float) */
+    const uint32_t *indices;       /* 3 per face */
+} srm_mesh;
+
+/* Rebuilds the mesh at the decoder's level from the chunks it holds. The
+ * arrays live in the workspace and are overwritten by the next call. */
+srm_error srm_decoder_reconstruct(srm_decoder *dec, srm_mesh *out);
 
 #ifdef __cplusplus
 }

@@ -82,6 +82,44 @@ struct DracoReference {
 };
 DracoReference decode_draco_reference(const std::vector<uint8_t> &stream);
 
+// ---- the container encoder ----------------------------------------------------
+
+struct EncodeOptions {
+    int base_faces = 0;          // target faces of the base mesh (0: automatic)
+    int levels = 0;              // subdivision levels L, 1..8 (0: automatic)
+    int grid_bits = 14;          // integer grid bits per axis, 8..20
+    int dir_bits = 12;           // direction bits per axis at most, 1..12
+    bool scaled = true;          // scale wavelets by sqrt(W_l) (paper Eq. 6)
+    int min_chunk_bytes = 16;    // merge passes until a chunk has this many
+    // Called with a line of progress now and then (nullptr: silent).
+    void (*progress)(void *ctx, const char *line) = nullptr;
+    void *progress_ctx = nullptr;
+};
+
+struct EncodeReport {
+    size_t input_vertices = 0, input_faces = 0;    // after cleaning
+    std::string cleaning;                          // what cleaning changed
+    size_t base_vertices = 0, base_faces = 0, levels = 0;
+    size_t vertices = 0, faces = 0;                // semi-regular, level L
+    size_t trees = 0, chunks = 0;
+    size_t file_bytes = 0, base_bytes = 0, index_bytes = 0, stream_bytes = 0;
+    std::vector<double> wavelet_energy;            // per level 1..L: sum |w|^2, grid units
+    std::vector<size_t> wavelets_nonzero;          // per level 1..L
+    double fit_rms = 0, fit_hausdorff = 0;         // surface distance to the input
+    double fit_psnr = 0, fit_psnr_hausdorff = 0;   // as PSNR over the bbox diagonal (dB)
+    double bbox_diagonal = 0;
+    double seconds = 0;
+};
+
+// Encodes a mesh into a container (spec/container.md). The mesh is cleaned
+// (srm::clean), simplified to a base mesh, fitted with a semi-regular mesh of
+// L levels, and coded. Throws srm::Error for input it cannot handle.
+std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &opts, EncodeReport *report);
+
+// The mesh a container decodes to at full rate and level L, as floats: the
+// reference the encoder fitted (for tests and measurements).
+Mesh decode_full(const std::vector<uint8_t> &container, uint32_t level);
+
 // ---- bytes ------------------------------------------------------------------
 
 std::vector<uint8_t> read_file(const std::string &path);

@@ -30,6 +30,7 @@ double seconds_now();
 srm::Mesh input_mesh(Args &args, std::string *label);
 
 int cmd_draco(Args args);
+int cmd_encode(Args args);
 
 }  // namespace cli
 

@@ -70,6 +70,7 @@ static void usage(std::FILE *f) {
                  "usage: srmesh COMMAND [options]\n"
                  "\n"
                  "commands:\n"
+                 "  encode   turn a mesh into an srmesh container\n"
                  "  draco    code a mesh as the srmesh Draco base-mesh profile with libdraco,\n"
                  "           decode it with the C99 decoder and with libdraco, compare\n"
                  "\n"
@@ -89,6 +90,7 @@ int main(int argc, char **argv) {
     cli::Args args(std::vector<std::string>(argv + 2, argv + argc));
     try {
         if (cmd == "draco") return cli::cmd_draco(args);
+        if (cmd == "encode") return cli::cmd_encode(args);
         std::fprintf(stderr, "srmesh: unknown command '%s'\n\n", cmd.c_str());
         usage(stderr);
         return 2;

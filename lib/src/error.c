@@ -28,6 +28,11 @@ const char *srm_error_string(srm_error err)
     case SRM_E_DRACO_PREDICTION: return T("unsupported Draco prediction scheme (the profile has none and difference)");
     case SRM_E_DRACO_TRANSFORM: return T("unsupported Draco prediction transform (the profile needs wrap)");
     case SRM_E_DRACO_QUANTIZATION: return T("unsupported Draco quantization: bits outside 8..20");
+    case SRM_E_MAGIC: return T("not an srmesh container (bad magic)");
+    case SRM_E_VERSION: return T("unsupported container or base-mesh profile version");
+    case SRM_E_CRC: return T("CRC-32 mismatch: the header, base mesh or index is damaged");
+    case SRM_E_CHUNK_ORDER: return T("bytes fed are not whole chunks that come next for their trees");
+    case SRM_E_BASE_TOPOLOGY: return T("base mesh is not an oriented 2-manifold");
     }
     return T("unknown error code");
 }

@@ -1,0 +1,67 @@
+// cmd_encode.cpp - "srmesh encode": a mesh file to a container.
+#include <cstdio>
+
+#include "cli.hpp"
+
+namespace cli {
+
+static const char kHelp[] =
+    "usage: srmesh encode (MESH | --generate torus|icosphere|bumpy) -o OUT.srm [options]\n"
+    "\n"
+    "Turns a mesh (OBJ, PLY, STL, OFF, .m, glTF, GLB) into an srmesh container:\n"
+    "a Draco base mesh, a semi-regular mesh fitted to the input, its wavelets\n"
+    "coded as one progressive SPIHT stream per base edge, and an index of\n"
+    "chunks with exact distortions. Progress goes to stderr.\n"
+    "\n"
+    "options:\n"
+    "  -o FILE            output container (required)\n"
+    "  --base-faces N     faces of the base mesh (default: 512, or a quarter of a small input)\n"
+    "  --levels L         subdivision levels 1..8 (default: enough to reach the input's face count, at most 6)\n"
+    "  --grid-bits B      integer grid bits 8..20 (default 14)\n"
+    "  --dir-bits B       direction bits per axis at most, 1..12 (default 12)\n"
+    "  --no-scaling       do not scale wavelets by sqrt(W_l) (the paper's ref. [9] baseline)\n"
+    "  --chunk-bytes N    smallest chunk, merging passes below it (default 16)\n"
+    "  --quiet            no progress\n";
+
+static void print_progress(void *, const char *line) { std::fprintf(stderr, "encode %s\n", line); }
+
+int cmd_encode(Args args) {
+    if (args.has("--help") || args.has("-h")) {
+        std::fputs(kHelp, stdout);
+        return 0;
+    }
+    srm::EncodeOptions o;
+    const std::string out = args.value("-o", "");
+    o.base_faces = static_cast<int>(args.integer("--base-faces", 0, 4, 10000000));
+    o.levels = static_cast<int>(args.integer("--levels", 0, 1, 8));
+    o.grid_bits = static_cast<int>(args.integer("--grid-bits", 14, 8, 20));
+    o.dir_bits = static_cast<int>(args.integer("--dir-bits", 12, 1, 12));
+    o.scaled = !args.has("--no-scaling");
+    o.min_chunk_bytes = static_cast<int>(args.integer("--chunk-bytes", 16, 1, 65535));
+    if (!args.has("--quiet")) o.progress = print_progress;
+    std::string label;
+    const srm::Mesh mesh = input_mesh(args, &label);
+    if (out.empty()) throw UsageError("give the output file with -o");
+    srm::EncodeReport r;
+    const std::vector<uint8_t> file = srm::encode(mesh, o, &r);
+    srm::write_file(out, file);
+    std::printf("input        %s: %zu vertices, %zu faces after cleaning\n", label.c_str(), r.input_vertices,
+                r.input_faces);
+    std::printf("cleaning     %s\n", r.cleaning.c_str());
+    std::printf("base mesh    %zu vertices, %zu faces, %zu bytes\n", r.base_vertices, r.base_faces, r.base_bytes);
+    std::printf("semi-regular %zu levels: %zu vertices, %zu faces\n", r.levels, r.vertices, r.faces);
+    std::printf("fit          RMS %.4g (%.1f dB), Hausdorff %.4g (%.1f dB) over diagonal %.4g\n", r.fit_rms,
+                r.fit_psnr, r.fit_hausdorff, r.fit_psnr_hausdorff, r.bbox_diagonal);
+    for (size_t l = 0; l < r.wavelet_energy.size(); ++l)
+        std::printf("level %zu      %zu non-zero wavelets, energy %.4g (grid units^2)\n", l + 1,
+                    r.wavelets_nonzero[l], r.wavelet_energy[l]);
+    std::printf("container    %zu bytes: base %zu (%.1f%%), index %zu (%.1f%%), streams %zu; %zu trees, %zu chunks\n",
+                r.file_bytes, r.base_bytes, 100.0 * r.base_bytes / r.file_bytes, r.index_bytes,
+                100.0 * r.index_bytes / r.file_bytes, r.stream_bytes, r.trees, r.chunks);
+    std::printf("rate         %.2f bits per input vertex at full rate\n", 8.0 * r.file_bytes / r.input_vertices);
+    std::printf("time         %.2f s\n", r.seconds);
+    std::printf("written      %s\n", out.c_str());
+    return 0;
+}
+
+}  // namespace cli

@@ -1,0 +1,61 @@
+// codec_internal.hpp - the C99 library's internals, as the host encoder uses
+// them: wherever the encoder must know what a decoder will rebuild it calls
+// the decoder's own code.
+#ifndef SRMESH_CODEC_INTERNAL_HPP
+#define SRMESH_CODEC_INTERNAL_HPP
+
+#include <cstdint>
+#include <vector>
+
+extern "C" {
+#include "../src/arena.h"
+#include "../src/container.h"
+#include "../src/lattice.h"
+#include "../src/spiht.h"
+#include "../src/topology.h"
+#include "../src/tree.h"
+#include "../src/wavelet.h"
+}
+
+#include "../srmesh_encoder.hpp"
+
+namespace srm {
+
+// The base mesh's adjacency, with the memory it lives in.
+struct BaseTopology {
+    std::vector<uint32_t> faces;
+    std::vector<uint8_t> memory;
+    srm_topo topo{};
+    // Throws srm::Error when the faces are not an oriented manifold.
+    void build(const std::vector<uint32_t> &f, uint32_t num_vertices);
+};
+
+// A tree shape, with its memory.
+struct TreeShape {
+    std::vector<uint8_t> memory;
+    srm_shape shape{};
+    void build(uint32_t levels, bool boundary);
+};
+
+// One quantized wavelet: what SPIHT codes, and the vector it decodes to.
+struct Coef {
+    uint32_t mag = 0;  // scaled magnitude; 0: a zero wavelet
+    uint8_t neg = 0, bits = 0;
+    uint16_t cx = 0, cy = 0;
+    int32_t w[3] = {0, 0, 0};  // srm_wavelet_vector of the above
+};
+
+// The best code for wavelet w under scale s (Q16) and direction cap.
+Coef quantize_wavelet(const int32_t w[3], uint32_t scale_q16, uint32_t max_dir_bits);
+
+// 6 * sum over the tree's nodes of W_l * |full - decoded|^2, decoding the
+// first `bytes` bytes of `stream` (the distortion G_k, times 6).
+double tree_distortion6(const srm_shape &s, uint32_t levels, bool scaled, uint32_t dir_bits,
+                        const std::vector<const Coef *> &nodes, const uint8_t *stream, size_t bytes);
+
+// The distortion code of the index: -256 log2(g / g0), or 65535 for 0.
+uint16_t distortion_code(double g6, double g0_6);
+
+}  // namespace srm
+
+#endif

@@ -1,0 +1,346 @@
+// encode.cpp - from an ordinary mesh to a container (spec/container.md).
+//
+// clean -> simplify to a base mesh -> code the base with libdraco and decode
+// it with the C99 decoder -> level by level: predict each new vertex with the
+// decoder's butterfly rule from the vertices a decoder will have, move it
+// onto the input surface, quantize the difference (the wavelet) and rebuild
+// the vertex exactly as a decoder will -> code every edge-based tree with
+// SPIHT -> index with exact distortions -> write.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdarg>
+#include <cstring>
+
+#include "codec_internal.hpp"
+#include "geometry.hpp"
+#include "tree_writer.hpp"
+
+namespace srm {
+namespace {
+
+const uint8_t kMagic[8] = {0x89, 'S', 'R', 'M', 0x0D, 0x0A, 0x1A, 0x0A};
+constexpr int32_t kPositionLimit = 1 << 29;  // as the decoder clamps
+
+void put16(std::vector<uint8_t> &b, uint32_t v) {
+    b.push_back(uint8_t(v));
+    b.push_back(uint8_t(v >> 8));
+}
+void put32(std::vector<uint8_t> &b, uint32_t v) {
+    for (int i = 0; i < 4; ++i) b.push_back(uint8_t(v >> (8 * i)));
+}
+void putf(std::vector<uint8_t> &b, float f) {
+    uint32_t u;
+    std::memcpy(&u, &f, 4);
+    put32(b, u);
+}
+void set32(std::vector<uint8_t> &b, size_t at, uint32_t v) {
+    for (int i = 0; i < 4; ++i) b[at + i] = uint8_t(v >> (8 * i));
+}
+
+struct Progress {
+    const EncodeOptions &o;
+    std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+    void say(const char *fmt, ...) const __attribute__((format(printf, 2, 3)));
+};
+
+void Progress::say(const char *fmt, ...) const {
+    if (!o.progress) return;
+    char line[512];
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int n = std::snprintf(line, sizeof line, "[%7.2f s] ", s);
+    va_list ap;
+    va_start(ap, fmt);
+    std::vsnprintf(line + n, sizeof line - size_t(n), fmt, ap);
+    va_end(ap);
+    o.progress(o.progress_ctx, line);
+}
+
+struct EdgeList {
+    struct Item {
+        srm_pt p, q;
+        uint32_t vid;
+    };
+    std::vector<Item> items;
+    static void add(void *ctx, const srm_pt *p, const srm_pt *q, uint32_t vid) {
+        static_cast<EdgeList *>(ctx)->items.push_back({*p, *q, vid});
+    }
+};
+
+// Unit normal of a triangle of float positions (zero if degenerate), area,
+// and its three edge lengths.
+struct Tri {
+    double n[3] = {0, 0, 0}, area = 0, inv_len_sum = 0;
+};
+Tri triangle(const std::vector<float> &x, uint32_t a, uint32_t b, uint32_t c) {
+    Tri t;
+    double u[3], v[3], w[3];
+    for (int k = 0; k < 3; ++k) {
+        u[k] = double(x[3 * b + k]) - x[3 * a + k];
+        v[k] = double(x[3 * c + k]) - x[3 * a + k];
+        w[k] = double(x[3 * c + k]) - x[3 * b + k];
+    }
+    const double cr[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const double len = std::sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
+    t.area = len / 2;
+    if (len > 0)
+        for (int k = 0; k < 3; ++k) t.n[k] = cr[k] / len;
+    for (const double *e : {u, v, w}) {
+        const double l = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        if (l > 0) t.inv_len_sum += 1 / l;
+    }
+    return t;
+}
+
+int auto_levels(size_t input_faces, size_t base_faces) {
+    int l = 1;
+    while (l < 6 && base_faces * (size_t(1) << (2 * l)) < input_faces) ++l;
+    return l;
+}
+
+}  // namespace
+
+std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Progress progress{o};
+    EncodeReport rep;
+    if (o.grid_bits < 8 || o.grid_bits > 20) throw Error("grid bits must be 8..20");
+    if (o.dir_bits < 1 || o.dir_bits > SRM_MAX_DIR_BITS) throw Error("direction bits must be 1..12");
+    if (o.levels < 0 || o.levels > SRM_MAX_LEVELS) throw Error("levels must be 1..8");
+    if (o.min_chunk_bytes < 1) throw Error("the smallest chunk must have at least 1 byte");
+
+    // 1. Clean.
+    CleanReport cr;
+    const Mesh mesh = clean(input, &cr);
+    rep.input_vertices = mesh.num_vertices();
+    rep.input_faces = mesh.num_faces();
+    {
+        char line[256];
+        std::snprintf(line, sizeof line,
+                      "welded %zu vertices; removed %zu degenerate and %zu duplicate faces, %zu unused vertices; "
+                      "flipped %zu faces; split %zu non-manifold vertices",
+                      cr.welded_vertices, cr.degenerate_faces, cr.duplicate_faces, cr.unused_vertices,
+                      cr.flipped_faces, cr.split_vertices);
+        rep.cleaning = line;
+    }
+    if (mesh.num_faces() < 4) throw Error("the mesh has fewer than 4 triangles after cleaning");
+    progress.say("input: %zu vertices, %zu faces (%s)", rep.input_vertices, rep.input_faces, rep.cleaning.c_str());
+
+    // 2. Base mesh.
+    const size_t want_base = o.base_faces > 0 ? size_t(o.base_faces)
+                                              : std::max<size_t>(std::min<size_t>(512, mesh.num_faces() / 4), 4);
+    Mesh base = simplify(mesh, want_base);
+    const Topology tin = topology(mesh), tbase = topology(srm::weld(base));
+    if (tbase.nonmanifold_edges || tbase.nonmanifold_vertices)
+        throw Error("simplification left a non-manifold base mesh; try another --base-faces");
+    if (tin.genus != tbase.genus || tin.boundary_loops != tbase.boundary_loops)
+        progress.say("warning: the base mesh has genus %ld and %zu boundary loops, the input %ld and %zu",
+                     tbase.genus, tbase.boundary_loops, tin.genus, tin.boundary_loops);
+    const uint32_t L = uint32_t(o.levels > 0 ? o.levels : auto_levels(mesh.num_faces(), base.num_faces()));
+    progress.say("base mesh: %zu vertices, %zu faces; %u levels", base.num_vertices(), base.num_faces(), L);
+
+    // 3. Base through libdraco and back through the C99 decoder: everything
+    // below builds on what a decoder will have.
+    DracoOptions dopt;
+    dopt.quantization_bits = o.grid_bits;
+    const std::vector<uint8_t> draco = encode_draco(base, dopt);
+    srm_draco_info dinfo;
+    srm_error e = srm_draco_probe(draco.data(), draco.size(), &dinfo);
+    std::vector<uint8_t> dws(e == SRM_OK ? srm_draco_workspace_size(&dinfo) : 0);
+    srm_draco_mesh dm;
+    if (e == SRM_OK) e = srm_draco_decode(draco.data(), draco.size(), dws.data(), dws.size(), &dm);
+    if (e != SRM_OK) throw Error(std::string("internal: the base mesh does not decode: ") + srm_error_string(e));
+    const uint32_t V0 = dm.info.num_points;
+    BaseTopology bt;
+    bt.build(std::vector<uint32_t>(dm.indices, dm.indices + 3 * size_t(dm.info.num_faces)), V0);
+    const srm_topo &topo = bt.topo;
+    const srm_grid grid = dm.grid;
+    const double step = double(grid.range) / double((1u << grid.bits) - 1);
+
+    // 4. Levels.
+    const uint32_t n = 1u << L;
+    const uint32_t V = srm_lattice_vertex_count(&topo, n);
+    if (V == 0) throw Error("the semi-regular mesh would have more than 2^31 vertices; use fewer levels");
+    std::vector<int32_t> pos(3 * size_t(V), 0);
+    std::copy(dm.positions, dm.positions + 3 * size_t(V0), pos.begin());
+    std::vector<Coef> coef(V);
+    const SurfaceIndex surface(mesh);
+    rep.wavelet_energy.assign(L, 0.0);
+    rep.wavelets_nonzero.assign(L, 0);
+    for (uint32_t l = 1; l <= L; ++l) {
+        EdgeList edges;
+        srm_for_each_edge(&topo, n, 1u << (L - l + 1), EdgeList::add, &edges);
+        const uint32_t scale = srm_scale_q16(l, L, o.scaled);
+        for (const EdgeList::Item &it : edges.items) {
+            int32_t pred[3], w[3];
+            srm_predict(&topo, n, pos.data(), &it.p, &it.q, pred);
+            double x[3];
+            for (int c = 0; c < 3; ++c) x[c] = grid.origin[c] + double(pred[c]) * step;
+            const SurfaceIndex::Hit hit = surface.closest(x);
+            for (int c = 0; c < 3; ++c) {
+                const double target = std::floor((hit.point[c] - grid.origin[c]) / step + 0.5);
+                const double d = std::max(-double(kPositionLimit), std::min(double(kPositionLimit), target)) - pred[c];
+                w[c] = int32_t(d);
+            }
+            const Coef q = quantize_wavelet(w, scale, uint32_t(o.dir_bits));
+            coef[it.vid] = q;
+            for (int c = 0; c < 3; ++c) {
+                const int64_t v = int64_t(pred[c]) + q.w[c];
+                pos[3 * size_t(it.vid) + c] = int32_t(std::max<int64_t>(-kPositionLimit, std::min<int64_t>(kPositionLimit, v)));
+                rep.wavelet_energy[l - 1] += double(w[c]) * w[c];
+            }
+            rep.wavelets_nonzero[l - 1] += q.mag != 0;
+        }
+        progress.say("level %u: %zu new vertices, %zu non-zero wavelets", l, edges.items.size(),
+                     rep.wavelets_nonzero[l - 1]);
+    }
+
+    // 5. Trees.
+    TreeShape shapes[2];
+    shapes[0].build(L, false);
+    shapes[1].build(L, true);
+    const uint32_t T = topo.num_edges;
+    std::vector<TreeStream> streams(T);
+    std::vector<uint8_t> scratch(srm_tree_scratch_size(&shapes[0].shape, L));
+    std::vector<uint32_t> vids(shapes[0].shape.count);
+    size_t chunks = 0, stream_bytes = 0;
+    for (uint32_t k = 0; k < T; ++k) {
+        const bool boundary = topo.twin[topo.edge_he[k]] < 0;
+        const srm_shape &s = shapes[boundary].shape;
+        srm_tree_vids(&topo, k, &s, L, scratch.data(), vids.data());
+        std::vector<const Coef *> nodes(s.count);
+        for (uint32_t i = 0; i < s.count; ++i) nodes[i] = &coef[vids[i]];
+        streams[k] = write_tree(s, L, o.scaled, uint32_t(o.dir_bits), nodes, size_t(o.min_chunk_bytes));
+        chunks += streams[k].chunk_ends.size();
+        stream_bytes += streams[k].bytes.size();
+        if (streams[k].chunk_ends.size() > 65535) throw Error("a tree has more than 65535 chunks");
+        if ((k + 1) % 1000 == 0 || k + 1 == T) progress.say("trees: %u of %u coded, %zu bytes", k + 1, T, stream_bytes);
+    }
+    if (stream_bytes > 0xFFFFFFFFu) throw Error("the streams exceed 4 GiB");
+
+    // 6. Index: per tree N^k, C_k (Eq. 21, corrected: S * (sum 1/E)^2 / 72
+    // over the six edges of the two triangles), g0; per chunk size and code.
+    std::vector<float> basef(3 * size_t(V0));
+    srm_grid_to_float(&grid, dm.positions, V0, basef.data());
+    std::vector<uint8_t> index;
+    for (uint32_t k = 0; k < T; ++k) {
+        const uint32_t h = topo.edge_he[k];
+        const int32_t tw = topo.twin[h];
+        const Tri t1 = triangle(basef, topo.faces[h - h % 3], topo.faces[h - h % 3 + 1], topo.faces[h - h % 3 + 2]);
+        Tri t2 = t1;
+        if (tw >= 0) {
+            const uint32_t g = uint32_t(tw) - uint32_t(tw) % 3;
+            t2 = triangle(basef, topo.faces[g], topo.faces[g + 1], topo.faces[g + 2]);
+        }
+        // A boundary edge has one triangle: it stands for both.
+        double nk[3] = {t1.n[0] + t2.n[0], t1.n[1] + t2.n[1], t1.n[2] + t2.n[2]};
+        const double nl = std::sqrt(nk[0] * nk[0] + nk[1] * nk[1] + nk[2] * nk[2]);
+        for (int c = 0; c < 3; ++c) {
+            const double u = nl > 0 ? nk[c] / nl : 0.0;
+            put16(index, uint32_t(int16_t(std::lround(u * 32767.0))) & 0xFFFFu);
+        }
+        put16(index, uint32_t(streams[k].chunk_ends.size()));
+        const double inv = t1.inv_len_sum + t2.inv_len_sum;
+        putf(index, float((t1.area + t2.area) * inv * inv / 72.0));
+        putf(index, float(streams[k].g0_6 / 6.0));
+    }
+    for (uint32_t k = 0; k < T; ++k) {
+        size_t last = 0;
+        for (size_t j = 0; j < streams[k].chunk_ends.size(); ++j) {
+            put16(index, uint32_t(streams[k].chunk_ends[j] - last));
+            put16(index, distortion_code(streams[k].chunk_g6[j], streams[k].g0_6));
+            last = streams[k].chunk_ends[j];
+        }
+    }
+
+    // 7. Header and file.
+    std::vector<uint8_t> file(kMagic, kMagic + 8);
+    put16(file, 1);
+    put16(file, 1);
+    put32(file, o.scaled ? SRM_FLAG_SCALED : 0);
+    file.push_back(uint8_t(L));
+    file.push_back(uint8_t(o.dir_bits));
+    file.push_back(uint8_t(grid.bits));
+    file.push_back(0);
+    for (int c = 0; c < 3; ++c) putf(file, grid.origin[c]);
+    putf(file, grid.range);
+    put32(file, V0);
+    put32(file, dm.info.num_faces);
+    put32(file, T);
+    put32(file, uint32_t(chunks));
+    put32(file, uint32_t(draco.size()));
+    put32(file, uint32_t(index.size()));
+    put32(file, uint32_t(stream_bytes));
+    put32(file, srm_crc32(0, draco.data(), draco.size()));
+    put32(file, srm_crc32(0, index.data(), index.size()));
+    put32(file, 0);
+    put32(file, 0);
+    set32(file, 76, srm_crc32(0, file.data(), 76));
+    file.insert(file.end(), draco.begin(), draco.end());
+    file.insert(file.end(), index.begin(), index.end());
+    for (const TreeStream &s : streams) file.insert(file.end(), s.bytes.begin(), s.bytes.end());
+
+    // 8. The C99 decoder must rebuild exactly the mesh fitted here.
+    {
+        srm_info info;
+        if (srm_read_header(file.data(), file.size(), &info) != SRM_OK) throw Error("internal: bad header written");
+        std::vector<uint8_t> ws(srm_decoder_workspace_size(&info, L));
+        srm_decoder *dec = nullptr;
+        srm_mesh out;
+        e = srm_decoder_init(&dec, ws.data(), ws.size(), file.data(), file.size(), L);
+        if (e == SRM_OK) e = srm_decoder_feed(dec, info.head_size, file.data() + info.head_size, info.streams_size);
+        if (e == SRM_OK) e = srm_decoder_reconstruct(dec, &out);
+        if (e != SRM_OK) throw Error(std::string("internal: the container does not decode: ") + srm_error_string(e));
+        if (out.num_vertices != V || std::memcmp(out.grid_positions, pos.data(), pos.size() * 4) != 0)
+            throw Error("internal: the decoder rebuilds another mesh than the encoder fitted");
+        Mesh sr;
+        sr.positions.assign(out.positions, out.positions + 3 * size_t(out.num_vertices));
+        sr.indices.assign(out.indices, out.indices + 3 * size_t(out.num_faces));
+        progress.say("measuring the fit to the input");
+        const SurfaceDistance fit = surface_distance(mesh, sr, 200000, 1);
+        rep.fit_rms = fit.rms;
+        rep.fit_hausdorff = fit.hausdorff;
+        rep.fit_psnr = fit.psnr_rms;
+        rep.fit_psnr_hausdorff = fit.psnr_hausdorff;
+        rep.bbox_diagonal = fit.diag;
+        rep.faces = out.num_faces;
+    }
+
+    rep.base_vertices = V0;
+    rep.base_faces = dm.info.num_faces;
+    rep.levels = L;
+    rep.vertices = V;
+    rep.trees = T;
+    rep.chunks = chunks;
+    rep.file_bytes = file.size();
+    rep.base_bytes = draco.size();
+    rep.index_bytes = index.size();
+    rep.stream_bytes = stream_bytes;
+    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    progress.say("done: %zu bytes (base %zu, index %zu, streams %zu), fit %.1f dB", rep.file_bytes, rep.base_bytes,
+                 rep.index_bytes, rep.stream_bytes, rep.fit_psnr);
+    if (report) *report = rep;
+    return file;
+}
+
+Mesh decode_full(const std::vector<uint8_t> &container, uint32_t level) {
+    srm_info info;
+    srm_error e = srm_read_header(container.data(), container.size(), &info);
+    if (e != SRM_OK) throw Error(std::string("not a container: ") + srm_error_string(e));
+    std::vector<uint8_t> ws(srm_decoder_workspace_size(&info, level));
+    if (ws.empty()) throw Error("level out of range or mesh too large");
+    srm_decoder *dec = nullptr;
+    srm_mesh out;
+    e = srm_decoder_init(&dec, ws.data(), ws.size(), container.data(), container.size(), level);
+    if (e == SRM_OK && container.size() >= info.file_size)
+        e = srm_decoder_feed(dec, info.head_size, container.data() + info.head_size, info.streams_size);
+    if (e == SRM_OK) e = srm_decoder_reconstruct(dec, &out);
+    if (e != SRM_OK) throw Error(std::string("decode: ") + srm_error_string(e));
+    Mesh m;
+    m.positions.assign(out.positions, out.positions + 3 * size_t(out.num_vertices));
+    m.indices.assign(out.indices, out.indices + 3 * size_t(out.num_faces));
+    return m;
+}
+
+}  // namespace srm

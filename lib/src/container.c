@@ -1,0 +1,449 @@
+/*
+ * container.c - the srmesh container: header, index, chunk feeding and
+ * reconstruction (spec/container.md; section numbers in comments refer to
+ * it). The base mesh is decoded by draco.c, the wavelets by spiht.c.
+ */
+#include <string.h>
+
+#include "arena.h"
+#include "container.h"
+#include "reader.h"
+#include "spiht.h"
+#include "tree.h"
+
+#define TREE_RECORD 16u
+#define CHUNK_RECORD 4u
+#define POSITION_LIMIT (1 << 29) /* reconstructed coordinates are clamped here */
+
+static const uint8_t kMagic[8] = {0x89, 'S', 'R', 'M', 0x0D, 0x0A, 0x1A, 0x0A};
+
+struct srm_decoder {
+    srm_info info;
+    uint32_t level, n;          /* output level and its lattice size 2^level */
+    uint32_t num_vertices, num_faces;
+    uint32_t max_nodes;         /* nodes of the larger tree shape */
+    srm_topo topo;
+    uint32_t *base_faces;
+    int32_t *base_positions;
+    uint8_t *index;             /* copy of the index section */
+    uint32_t *tree_offset;      /* per tree: offset of its stream in the streams */
+    uint32_t *tree_first;       /* per tree: its first chunk record */
+    uint32_t *held;             /* per tree: chunks held */
+    uint8_t *streams;           /* streams_size bytes, filled as chunks come */
+    srm_shape shape[2];         /* 0: interior base edge, 1: boundary */
+    srm_coef *coef;
+    void *spiht_scratch;
+    void *tree_scratch;
+    uint32_t *vids;
+    int32_t *positions;
+    float *floats;
+    uint32_t *indices;
+};
+
+static uint16_t le16(const uint8_t *p) { return (uint16_t)(p[0] | p[1] << 8); }
+static uint32_t le32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+static float lef32(const uint8_t *p)
+{
+    const uint32_t u = le32(p);
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+/* 2: the fixed header. */
+srm_error srm_read_header(const void *src, size_t size, srm_info *info)
+{
+    const uint8_t *p = (const uint8_t *)src;
+    uint64_t index_need;
+    int c;
+    if (!info || (!src && size)) return SRM_E_INVALID_ARGUMENT;
+    memset(info, 0, sizeof *info);
+    if (memcmp(p, kMagic, size < 8 ? size : 8) != 0) return SRM_E_MAGIC;
+    if (size < SRM_HEADER_SIZE) return SRM_E_TRUNCATED;
+    if (srm_crc32(0, p, SRM_HEADER_SIZE - 4) != le32(p + 76)) return SRM_E_CRC;
+    info->version = le16(p + 8);
+    info->profile = le16(p + 10);
+    if (info->version != 1 || info->profile != 1) return SRM_E_VERSION;
+    info->flags = le32(p + 12);
+    info->levels = p[16];
+    info->dir_bits = p[17];
+    info->grid.bits = p[18];
+    for (c = 0; c < 3; ++c) info->grid.origin[c] = lef32(p + 20 + 4 * c);
+    info->grid.range = lef32(p + 32);
+    info->num_base_vertices = le32(p + 36);
+    info->num_base_faces = le32(p + 40);
+    info->num_trees = le32(p + 44);
+    info->num_chunks = le32(p + 48);
+    info->base_size = le32(p + 52);
+    info->index_size = le32(p + 56);
+    info->streams_size = le32(p + 60);
+    if (info->flags & ~SRM_FLAG_SCALED) return SRM_E_CORRUPT;
+    if (p[19] != 0 || le32(p + 72) != 0) return SRM_E_CORRUPT;
+    if (info->levels < 1 || info->levels > SRM_MAX_LEVELS) return SRM_E_CORRUPT;
+    if (info->dir_bits < 1 || info->dir_bits > SRM_MAX_DIR_BITS) return SRM_E_CORRUPT;
+    if (info->grid.bits < 8 || info->grid.bits > 20) return SRM_E_CORRUPT;
+    if (info->num_base_faces == 0 || info->num_base_vertices < 3) return SRM_E_CORRUPT;
+    if (info->num_base_faces > 0x0FFFFFFFu || info->num_trees > 3u * info->num_base_faces)
+        return SRM_E_CORRUPT;
+    index_need = (uint64_t)info->num_trees * TREE_RECORD + (uint64_t)info->num_chunks * CHUNK_RECORD;
+    if (index_need != info->index_size) return SRM_E_CORRUPT;
+    info->head_size = (uint64_t)SRM_HEADER_SIZE + info->base_size + info->index_size;
+    info->file_size = info->head_size + info->streams_size;
+    return SRM_OK;
+}
+
+uint64_t srm_level_vertices(const srm_info *info, uint32_t level)
+{
+    const uint64_t n = (uint64_t)1 << level;
+    return info->num_base_vertices + (uint64_t)info->num_trees * (n - 1) +
+           (uint64_t)info->num_base_faces * ((n - 1) * (n - 2) / 2);
+}
+
+uint64_t srm_level_faces(const srm_info *info, uint32_t level)
+{
+    return (uint64_t)info->num_base_faces << (2 * level);
+}
+
+static size_t draco_size(const srm_info *info)
+{
+    srm_draco_info d;
+    memset(&d, 0, sizeof d);
+    d.num_faces = info->num_base_faces;
+    d.num_points = info->num_base_vertices;
+    return srm_draco_workspace_size(&d);
+}
+
+size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
+{
+    uint64_t v, f;
+    size_t w, scratch;
+    uint32_t nodes;
+    if (!info || level > info->levels) return 0;
+    v = srm_level_vertices(info, level);
+    f = srm_level_faces(info, level);
+    if (v > 0x7FFFFFFFu || f > 0x7FFFFFFFu / 3) return 0;
+    nodes = srm_shape_count(info->levels, 0);
+    if (nodes == 0) return 0;
+    w = srm_ws_array(1, sizeof(srm_decoder));
+    w = srm_ws_add(w, srm_ws_array(info->index_size, 1));
+    w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 3u, sizeof(uint32_t)));
+    w = srm_ws_add(w, srm_ws_array(info->streams_size, 1));
+    w = srm_ws_add(w, srm_ws_array((size_t)info->num_base_faces * 3u, sizeof(uint32_t)));
+    w = srm_ws_add(w, srm_ws_array((size_t)v * 3u, sizeof(int32_t)));
+    w = srm_ws_add(w, srm_ws_array((size_t)v * 3u, sizeof(float)));
+    w = srm_ws_add(w, srm_ws_array((size_t)f * 3u, sizeof(uint32_t)));
+    w = srm_ws_add(w, srm_ws_array(nodes, sizeof(srm_coef)));
+    w = srm_ws_add(w, srm_ws_array(nodes, sizeof(uint32_t)));
+    w = srm_ws_add(w, srm_shape_workspace_size(info->levels, 0));
+    w = srm_ws_add(w, srm_shape_workspace_size(info->levels, 1));
+    /* Scratch sized for the interior shape, the larger of the two. */
+    w = srm_ws_add(w, srm_ws_array((size_t)nodes * 4u, sizeof(uint32_t)));
+    w = srm_ws_add(w, srm_ws_array(nodes, 2 * sizeof(srm_pt)));
+    /* The base mesh is decoded in temporary space, then the topology is
+     * built; count both, they do not overlap in time but this is simpler. */
+    scratch = srm_ws_add(draco_size(info), srm_topo_workspace_size(info->num_base_vertices,
+                                                                     info->num_base_faces));
+    w = srm_ws_add(w, scratch);
+    return srm_ws_add(w, SRM_ALIGN);
+}
+
+/* 4.1: the base mesh section, checked against the header. */
+static srm_error init_base(srm_decoder *d, const uint8_t *base, srm_arena *ws)
+{
+    srm_draco_mesh m;
+    size_t mark = srm_arena_mark(ws), need = draco_size(&d->info);
+    void *tmp = srm_arena_alloc(ws, need);
+    srm_error e;
+    if (!tmp) return SRM_E_WORKSPACE_TOO_SMALL;
+    e = srm_draco_decode(base, d->info.base_size, tmp, need, &m);
+    if (e != SRM_OK) return e;
+    if (m.info.num_faces != d->info.num_base_faces || m.info.num_points != d->info.num_base_vertices ||
+        m.grid.bits != d->info.grid.bits || memcmp(m.grid.origin, d->info.grid.origin, sizeof m.grid.origin) ||
+        memcmp(&m.grid.range, &d->info.grid.range, sizeof m.grid.range))
+        return SRM_E_CORRUPT;
+    memcpy(d->base_faces, m.indices, (size_t)m.info.num_faces * 3u * sizeof(uint32_t));
+    memcpy(d->base_positions, m.positions, (size_t)m.info.num_points * 3u * sizeof(int32_t));
+    srm_arena_reset(ws, mark);
+    e = srm_topo_build(&d->topo, d->base_faces, d->info.num_base_faces, d->info.num_base_vertices, ws);
+    if (e == SRM_E_CORRUPT) return SRM_E_BASE_TOPOLOGY;
+    if (e != SRM_OK) return e;
+    if (d->topo.num_edges != d->info.num_trees) return SRM_E_CORRUPT;
+    return SRM_OK;
+}
+
+/* 3: the index: tree records, then chunk records. */
+static srm_error init_index(srm_decoder *d)
+{
+    const uint8_t *chunks = d->index + (size_t)d->info.num_trees * TREE_RECORD;
+    uint64_t offset = 0;
+    uint32_t k, first = 0, j;
+    for (k = 0; k < d->info.num_trees; ++k) {
+        const uint8_t *r = d->index + (size_t)k * TREE_RECORD;
+        const uint32_t count = le16(r + 6);
+        const float c = lef32(r + 8), g0 = lef32(r + 12);
+        if (!srm_f32_is_finite(c) || !srm_f32_is_finite(g0) || c < 0.0f || g0 < 0.0f) return SRM_E_CORRUPT;
+        if (count > d->info.num_chunks - first) return SRM_E_CORRUPT;
+        d->tree_first[k] = first;
+        d->tree_offset[k] = (uint32_t)offset;
+        d->held[k] = 0;
+        for (j = 0; j < count; ++j) {
+            const uint32_t size = le16(chunks + (size_t)(first + j) * CHUNK_RECORD);
+            if (size == 0) return SRM_E_CORRUPT;
+            offset += size;
+        }
+        if (offset > d->info.streams_size) return SRM_E_CORRUPT;
+        first += count;
+    }
+    if (first != d->info.num_chunks || offset != d->info.streams_size) return SRM_E_CORRUPT;
+    return SRM_OK;
+}
+
+srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_size,
+                           const void *head, size_t head_size, uint32_t level)
+{
+    const uint8_t *h = (const uint8_t *)head;
+    srm_arena ws;
+    srm_decoder *d;
+    srm_info info;
+    srm_error e;
+    uint32_t nodes;
+    if (!out) return SRM_E_INVALID_ARGUMENT;
+    *out = 0;
+    if ((e = srm_read_header(head, head_size, &info)) != SRM_OK) return e;
+    if (level > info.levels) return SRM_E_INVALID_ARGUMENT;
+    if (head_size < info.head_size) return SRM_E_TRUNCATED;
+    if (workspace_size < srm_decoder_workspace_size(&info, level)) return SRM_E_WORKSPACE_TOO_SMALL;
+    if ((e = srm_arena_init(&ws, workspace, workspace_size)) != SRM_OK) return e;
+    if (srm_crc32(0, h + SRM_HEADER_SIZE, info.base_size) != le32(h + 64)) return SRM_E_CRC;
+    if (srm_crc32(0, h + SRM_HEADER_SIZE + info.base_size, info.index_size) != le32(h + 68)) return SRM_E_CRC;
+
+    d = (srm_decoder *)srm_arena_alloc(&ws, sizeof *d);
+    if (!d) return SRM_E_WORKSPACE_TOO_SMALL;
+    memset(d, 0, sizeof *d);
+    d->info = info;
+    d->level = level;
+    d->n = 1u << level;
+    d->num_vertices = (uint32_t)srm_level_vertices(&info, level);
+    d->num_faces = (uint32_t)srm_level_faces(&info, level);
+    nodes = srm_shape_count(info.levels, 0);
+    d->max_nodes = nodes;
+    d->index = (uint8_t *)srm_arena_alloc(&ws, info.index_size);
+    d->tree_offset = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_trees * 3u * sizeof(uint32_t));
+    d->streams = (uint8_t *)srm_arena_alloc(&ws, info.streams_size);
+    d->base_faces = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_base_faces * 3u * sizeof(uint32_t));
+    d->positions = (int32_t *)srm_arena_alloc(&ws, (size_t)d->num_vertices * 3u * sizeof(int32_t));
+    d->floats = (float *)srm_arena_alloc(&ws, (size_t)d->num_vertices * 3u * sizeof(float));
+    d->indices = (uint32_t *)srm_arena_alloc(&ws, (size_t)d->num_faces * 3u * sizeof(uint32_t));
+    d->coef = (srm_coef *)srm_arena_alloc(&ws, (size_t)nodes * sizeof(srm_coef));
+    d->vids = (uint32_t *)srm_arena_alloc(&ws, (size_t)nodes * sizeof(uint32_t));
+    if (!d->index || !d->tree_offset || !d->streams || !d->base_faces || !d->positions || !d->floats ||
+        !d->indices || !d->coef || !d->vids)
+        return SRM_E_WORKSPACE_TOO_SMALL;
+    d->tree_first = d->tree_offset + info.num_trees;
+    d->held = d->tree_first + info.num_trees;
+    d->base_positions = d->positions; /* base vertices come first */
+    memcpy(d->index, h + SRM_HEADER_SIZE + info.base_size, info.index_size);
+    if ((e = init_index(d)) != SRM_OK) return e;
+    if ((e = srm_shape_build(&d->shape[0], info.levels, 0, &ws)) != SRM_OK) return e;
+    if ((e = srm_shape_build(&d->shape[1], info.levels, 1, &ws)) != SRM_OK) return e;
+    d->spiht_scratch = srm_arena_alloc(&ws, (size_t)nodes * 4u * sizeof(uint32_t));
+    d->tree_scratch = srm_arena_alloc(&ws, (size_t)nodes * 2u * sizeof(srm_pt));
+    if (!d->spiht_scratch || !d->tree_scratch) return SRM_E_WORKSPACE_TOO_SMALL;
+    if ((e = init_base(d, h + SRM_HEADER_SIZE, &ws)) != SRM_OK) return e;
+    *out = d;
+    return SRM_OK;
+}
+
+const srm_info *srm_decoder_info(const srm_decoder *dec) { return dec ? &dec->info : 0; }
+
+static uint32_t chunk_size(const srm_decoder *d, uint32_t record)
+{
+    return le16(d->index + (size_t)d->info.num_trees * TREE_RECORD + (size_t)record * CHUNK_RECORD);
+}
+
+static uint32_t tree_chunks(const srm_decoder *d, uint32_t k)
+{
+    return le16(d->index + (size_t)k * TREE_RECORD + 6);
+}
+
+/* The tree whose stream holds streams offset `off`: the last tree starting
+ * at or before it (an empty tree starts where the next one does, so the last
+ * is never an empty one, unless it is the very last tree). */
+static uint32_t tree_at(const srm_decoder *d, uint32_t off)
+{
+    uint32_t lo = 0, hi = d->info.num_trees;
+    while (hi - lo > 1) {
+        const uint32_t mid = lo + (hi - lo) / 2;
+        if (d->tree_offset[mid] <= off) lo = mid; else hi = mid;
+    }
+    return lo;
+}
+
+/* 8.2: walks the chunks of [off, off + size) of the streams; with apply 0
+ * only checks that they are acceptable, with apply 1 takes them. */
+static srm_error feed_walk(srm_decoder *d, uint32_t off, const uint8_t *bytes, uint32_t size, int apply)
+{
+    uint32_t pos = 0, prev_tree = 0xFFFFFFFFu;
+    while (pos < size) {
+        const uint32_t at = off + pos, k = tree_at(d, at);
+        const uint32_t count = tree_chunks(d, k);
+        uint32_t j, start = d->tree_offset[k], sz = 0;
+        for (j = 0; j < count; ++j) {
+            sz = chunk_size(d, d->tree_first[k] + j);
+            if (start == at) break;
+            start += sz;
+            if (start > at) return SRM_E_CHUNK_ORDER; /* not on a chunk boundary */
+        }
+        if (j == count || sz > size - pos) return SRM_E_CHUNK_ORDER;
+        /* A range holds a tree's chunks in sequence, so only its first chunk
+         * of each tree must not leave a gap. */
+        if (k != prev_tree && j > d->held[k]) return SRM_E_CHUNK_ORDER;
+        if (apply && j == d->held[k]) {
+            memcpy(d->streams + at, bytes + pos, sz);
+            d->held[k] = j + 1;
+        }
+        prev_tree = k;
+        pos += sz;
+    }
+    return SRM_OK;
+}
+
+srm_error srm_decoder_feed(srm_decoder *dec, uint64_t file_offset, const void *bytes, size_t size)
+{
+    uint64_t off;
+    srm_error e;
+    if (!dec || (!bytes && size)) return SRM_E_INVALID_ARGUMENT;
+    if (file_offset < dec->info.head_size) return SRM_E_CHUNK_ORDER;
+    off = file_offset - dec->info.head_size;
+    if (off > dec->info.streams_size || size > dec->info.streams_size - off) return SRM_E_CHUNK_ORDER;
+    if ((e = feed_walk(dec, (uint32_t)off, (const uint8_t *)bytes, (uint32_t)size, 0)) != SRM_OK) return e;
+    return feed_walk(dec, (uint32_t)off, (const uint8_t *)bytes, (uint32_t)size, 1);
+}
+
+srm_error srm_decoder_tree(const srm_decoder *dec, uint32_t tree, srm_tree_info *out)
+{
+    const uint8_t *r;
+    uint32_t j, c;
+    if (!dec || !out || tree >= dec->info.num_trees) return SRM_E_INVALID_ARGUMENT;
+    r = dec->index + (size_t)tree * TREE_RECORD;
+    for (c = 0; c < 3; ++c) out->normal[c] = (float)(int16_t)le16(r + 2 * c) / 32767.0f;
+    out->num_chunks = le16(r + 6);
+    out->c = lef32(r + 8);
+    out->g0 = lef32(r + 12);
+    out->held = dec->held[tree];
+    out->offset = dec->info.head_size + dec->tree_offset[tree];
+    out->size = 0;
+    for (j = 0; j < out->num_chunks; ++j) out->size += chunk_size(dec, dec->tree_first[tree] + j);
+    return SRM_OK;
+}
+
+float srm_g_from_code(float g0, uint32_t code)
+{
+    /* 3.3: G = g0 * 2^(-code / 256), code 65535 meaning exactly 0. Computed
+     * by squaring so that no libm is needed. */
+    float g = g0, f = 0.99729605f; /* 2^(-1/256) */
+    if (code >= 65535u) return 0.0f;
+    while (code) {
+        if (code & 1u) g *= f;
+        f *= f;
+        code >>= 1;
+    }
+    return g;
+}
+
+srm_error srm_decoder_chunk(const srm_decoder *dec, uint32_t tree, uint32_t chunk, uint32_t *size,
+                            uint64_t *offset, float *g)
+{
+    uint32_t j, rec;
+    uint64_t off;
+    if (!dec || tree >= dec->info.num_trees || chunk >= tree_chunks(dec, tree)) return SRM_E_INVALID_ARGUMENT;
+    rec = dec->tree_first[tree] + chunk;
+    off = dec->info.head_size + dec->tree_offset[tree];
+    for (j = 0; j < chunk; ++j) off += chunk_size(dec, dec->tree_first[tree] + j);
+    if (size) *size = chunk_size(dec, rec);
+    if (offset) *offset = off;
+    if (g) {
+        const uint8_t *r = dec->index + (size_t)tree * TREE_RECORD;
+        *g = srm_g_from_code(lef32(r + 12),
+                             le16(dec->index + (size_t)dec->info.num_trees * TREE_RECORD +
+                                  (size_t)rec * CHUNK_RECORD + 2));
+    }
+    return SRM_OK;
+}
+
+/* 7 and 6: every tree's held prefix to wavelet vectors, stored at their
+ * vertices (base vertices excepted). */
+srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
+{
+    uint32_t k, i;
+    for (k = 0; k < d->info.num_trees; ++k) {
+        const srm_shape *s = &d->shape[d->topo.twin[d->topo.edge_he[k]] < 0 ? 1 : 0];
+        const uint32_t count = s->through[d->level];
+        uint32_t size = 0, j;
+        srm_bit_reader br;
+        srm_spiht_io io;
+        srm_error e;
+        for (j = 0; j < d->held[k]; ++j) size += chunk_size(d, d->tree_first[k] + j);
+        srm_bit_reader_init(&br, d->streams + d->tree_offset[k], size);
+        io.symbol = srm_bit_reader_symbol;
+        io.ctx = &br;
+        if ((e = srm_spiht_run(s, d->info.dir_bits, &io, d->coef, d->spiht_scratch)) != SRM_OK) return e;
+        srm_tree_vids(&d->topo, k, s, d->level, d->tree_scratch, d->vids);
+        for (i = 0; i < count; ++i) {
+            const srm_coef *c = &d->coef[i];
+            int32_t *out = w + 3 * (size_t)d->vids[i];
+            if (c->sig) {
+                srm_wavelet_vector(srm_coef_magnitude(c), c->neg, c->bits, c->cx, c->cy,
+                                   srm_scale_q16(s->level[i], d->info.levels, d->info.flags & SRM_FLAG_SCALED),
+                                   out);
+            } else {
+                out[0] = out[1] = out[2] = 0;
+            }
+        }
+    }
+    return SRM_OK;
+}
+
+typedef struct rebuild_ctx {
+    srm_decoder *d;
+} rebuild_ctx;
+
+static int32_t clamp_position(int64_t v)
+{
+    return (int32_t)(v > POSITION_LIMIT ? POSITION_LIMIT : v < -POSITION_LIMIT ? -POSITION_LIMIT : v);
+}
+
+/* 4.4: a new vertex is its prediction plus its wavelet (stored there). */
+static void rebuild_vertex(void *ctx, const srm_pt *p, const srm_pt *q, uint32_t vid)
+{
+    srm_decoder *d = ((rebuild_ctx *)ctx)->d;
+    int32_t pred[3], *x = d->positions + 3 * (size_t)vid;
+    int c;
+    srm_predict(&d->topo, d->n, d->positions, p, q, pred);
+    for (c = 0; c < 3; ++c) x[c] = clamp_position((int64_t)pred[c] + x[c]);
+}
+
+srm_error srm_decoder_reconstruct(srm_decoder *dec, srm_mesh *out)
+{
+    rebuild_ctx ctx;
+    uint32_t l;
+    srm_error e;
+    if (!dec || !out) return SRM_E_INVALID_ARGUMENT;
+    memset(out, 0, sizeof *out);
+    if ((e = srm_decoder_wavelets(dec, dec->positions)) != SRM_OK) return e;
+    ctx.d = dec;
+    for (l = 1; l <= dec->level; ++l)
+        srm_for_each_edge(&dec->topo, dec->n, 1u << (dec->level - l + 1), rebuild_vertex, &ctx);
+    srm_grid_to_float(&dec->info.grid, dec->positions, dec->num_vertices, dec->floats);
+    srm_lattice_triangles(&dec->topo, dec->n, dec->indices);
+    out->level = dec->level;
+    out->num_vertices = dec->num_vertices;
+    out->num_faces = dec->num_faces;
+    out->grid_positions = dec->positions;
+    out->positions = dec->floats;
+    out->indices = dec->indices;
+    return SRM_OK;
+}

@@ -1,0 +1,61 @@
+/*
+ * lattice.h - the semi-regular mesh as one triangular lattice per base face
+ * (container spec, sections 4.2 to 4.5).
+ *
+ * At output level l every base face (c0, c1, c2) carries the points
+ * b = (b0, b1, b2), b0 + b1 + b2 = n = 2^l, b_k >= 0: the point of weight
+ * b_k / n on corner k. Points on a base edge belong to both faces of the
+ * edge and points at corners to every face around the vertex; srm_pt_vid()
+ * gives each point its one vertex number.
+ */
+#ifndef SRM_LATTICE_H
+#define SRM_LATTICE_H
+
+#include "topology.h"
+
+#define SRM_MAX_VALENCE 16 /* largest valence with a tabled butterfly rule */
+
+typedef struct srm_pt {
+    uint32_t f;   /* base face whose frame b is in */
+    int32_t b[3]; /* barycentric lattice coordinates, sum n */
+} srm_pt;
+
+/* p += s * R_dir, R_0..R_5 the lattice directions counter-clockwise from
+ * corner 0 towards corner 1. */
+void srm_pt_step(srm_pt *p, int dir, int32_t s);
+
+/* Direction index of (q - p) / s, or -1 if it is not a lattice direction. */
+int srm_pt_dir(const srm_pt *p, const srm_pt *q, int32_t s);
+
+/* Brings a point just outside its face (one negative coordinate) into the
+ * face across that edge. Returns 1 if the point exists, 0 if it lies beyond
+ * the mesh boundary or further than one face away. */
+int srm_pt_normalize(const srm_topo *t, srm_pt *p);
+
+/* Vertex number of a point of the level-n lattice (inside its face). */
+uint32_t srm_pt_vid(const srm_topo *t, uint32_t n, const srm_pt *p);
+
+/* Vertices of the semi-regular mesh at level log2(n); 0 if > 2^31. */
+uint32_t srm_lattice_vertex_count(const srm_topo *t, uint32_t n);
+
+/* Prediction (section 4.4) of the vertex at the midpoint of lattice edge
+ * p -> q, from the positions of the coarser vertices in pos (xyz per vertex
+ * number). p and q are in the same face frame, which also holds the
+ * triangle on the left of p -> q. */
+void srm_predict(const srm_topo *t, uint32_t n, const int32_t *pos,
+                 const srm_pt *p, const srm_pt *q, int32_t out[3]);
+
+/* Calls fn once for every edge of the sub-lattice of the given spacing (a
+ * power of two, 2 <= spacing <= n), in the canonical order of section 4.3,
+ * with the edge in a frame whose face holds its left triangle, and the vertex
+ * number of its midpoint. With spacing 2^(l0 - l + 1), l0 = log2(n), these
+ * midpoints are exactly the vertices that level l adds. */
+typedef void (*srm_edge_fn)(void *ctx, const srm_pt *p, const srm_pt *q, uint32_t vid);
+void srm_for_each_edge(const srm_topo *t, uint32_t n, uint32_t spacing, srm_edge_fn fn,
+                       void *ctx);
+
+/* Triangles of the level-n mesh, 3 vertex numbers each, face by face
+ * (section 4.5): 3 * num_faces * n * n entries. */
+void srm_lattice_triangles(const srm_topo *t, uint32_t n, uint32_t *out);
+
+#endif

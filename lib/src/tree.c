@@ -1,0 +1,134 @@
+/* tree.c - edge-based tree shapes and their vertices (see tree.h). */
+#include "tree.h"
+
+enum { KIND_BOUNDARY = 0, KIND_INTERIOR = 1, KIND_FACE = 2 };
+
+uint32_t srm_shape_count(uint32_t levels, int boundary)
+{
+    /* Per level: boundary-edge nodes double and each adds one face node;
+     * interior-edge nodes double and add two; face nodes make four. */
+    uint64_t b = boundary ? 1 : 0, i = boundary ? 0 : 1, f = 0, total = 0;
+    uint32_t l;
+    for (l = 1; l <= levels; ++l) {
+        uint64_t nb, ni, nf;
+        total += b + i + f;
+        nb = 2 * b;
+        ni = 2 * i;
+        nf = b + 2 * i + 4 * f;
+        b = nb;
+        i = ni;
+        f = nf;
+    }
+    return total > 0x7FFFFFFFu ? 0 : (uint32_t)total;
+}
+
+size_t srm_shape_workspace_size(uint32_t levels, int boundary)
+{
+    const uint32_t n = srm_shape_count(levels, boundary);
+    size_t w = srm_ws_array(n, sizeof(uint32_t));
+    w = srm_ws_add(w, srm_ws_array(n, 1));
+    w = srm_ws_add(w, srm_ws_array(n, 1));
+    return srm_ws_add(w, srm_ws_array(n, 1)); /* kinds, temporary */
+}
+
+srm_error srm_shape_build(srm_shape *s, uint32_t levels, int boundary, srm_arena *ws)
+{
+    const uint32_t n = srm_shape_count(levels, boundary);
+    uint8_t *kind;
+    uint32_t i, next = 1, l;
+    size_t mark;
+    if (levels < 1 || levels > SRM_MAX_LEVELS || n == 0) return SRM_E_LIMIT;
+    s->levels = levels;
+    s->count = n;
+    s->first_child = (uint32_t *)srm_arena_alloc(ws, (size_t)n * sizeof(uint32_t));
+    s->num_children = (uint8_t *)srm_arena_alloc(ws, n);
+    s->level = (uint8_t *)srm_arena_alloc(ws, n);
+    mark = srm_arena_mark(ws);
+    kind = (uint8_t *)srm_arena_alloc(ws, n);
+    if (!s->first_child || !s->num_children || !s->level || !kind) return SRM_E_WORKSPACE_TOO_SMALL;
+    kind[0] = boundary ? KIND_BOUNDARY : KIND_INTERIOR;
+    s->level[0] = 1;
+    for (i = 0; i < n; ++i) {
+        const uint8_t k = kind[i];
+        uint8_t c, nc = s->level[i] < levels ? (k == KIND_BOUNDARY ? 3 : 4) : 0;
+        s->first_child[i] = next;
+        s->num_children[i] = nc;
+        for (c = 0; c < nc; ++c) {
+            /* Halves keep the kind; parallel edges lie inside a face. */
+            kind[next] = c < 2 ? k : (uint8_t)KIND_FACE;
+            s->level[next] = (uint8_t)(s->level[i] + 1);
+            ++next;
+        }
+    }
+    s->through[0] = 0;
+    for (l = 1; l <= SRM_MAX_LEVELS; ++l) {
+        uint32_t c = 0;
+        for (i = 0; i < n; ++i) c += s->level[i] <= l;
+        s->through[l] = c;
+    }
+    srm_arena_reset(ws, mark);
+    return SRM_OK;
+}
+
+typedef struct tedge {
+    srm_pt p, q; /* same frame, left triangle in it */
+} tedge;
+
+size_t srm_tree_scratch_size(const srm_shape *s, uint32_t out_level)
+{
+    return srm_ws_array(s->through[out_level], sizeof(tedge));
+}
+
+void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_t out_level,
+                   void *scratch, uint32_t *vids)
+{
+    const uint32_t n = 1u << out_level, count = s->through[out_level];
+    const uint32_t h = t->edge_he[tree], j = h % 3;
+    tedge *q = (tedge *)scratch;
+    uint32_t i, tail = 1;
+    /* The root: base edge `tree` in the frame of its first half-edge's face,
+     * which lies on the left of the edge's direction. */
+    q[0].p.f = q[0].q.f = h / 3;
+    q[0].p.b[0] = q[0].p.b[1] = q[0].p.b[2] = 0;
+    q[0].q = q[0].p;
+    q[0].p.b[j] = (int32_t)n;
+    q[0].q.b[(j + 1) % 3] = (int32_t)n;
+    for (i = 0; i < count; ++i) {
+        const tedge e = q[i];
+        srm_pt m;
+        int32_t step = 0;
+        int k, dir;
+        m.f = e.p.f;
+        for (k = 0; k < 3; ++k) {
+            m.b[k] = (e.p.b[k] + e.q.b[k]) / 2;
+            if (e.q.b[k] - e.p.b[k] > step) step = e.q.b[k] - e.p.b[k];
+        }
+        vids[i] = srm_pt_vid(t, n, &m);
+        if (s->level[i] >= out_level || s->num_children[i] == 0) continue;
+        dir = srm_pt_dir(&e.p, &e.q, step);
+        step /= 2;
+        /* Halves. */
+        q[tail].p = e.p;
+        q[tail++].q = m;
+        q[tail].p = m;
+        q[tail++].q = e.q;
+        /* Parallel edges: in the triangle (p, q, a) on the left, from the
+         * midpoint of p-a to that of q-a, a half-length edge in the same
+         * direction; then the same on the right, which for an edge on a base
+         * edge lies in the next face. */
+        q[tail].p = e.p;
+        srm_pt_step(&q[tail].p, dir + 1, step);
+        q[tail].q = q[tail].p;
+        srm_pt_step(&q[tail].q, dir, step);
+        ++tail;
+        if (s->num_children[i] == 4) {
+            q[tail].p = e.p;
+            srm_pt_step(&q[tail].p, dir + 5, step);
+            q[tail].q = q[tail].p;
+            srm_pt_step(&q[tail].q, dir, step);
+            srm_pt_normalize(t, &q[tail].p);
+            srm_pt_normalize(t, &q[tail].q);
+            ++tail;
+        }
+    }
+}

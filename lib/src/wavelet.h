@@ -1,0 +1,32 @@
+/*
+ * wavelet.h - from decoded coefficient to wavelet vector (container spec,
+ * section 6): inverse scaling by sqrt(W_l) of the paper's Eq. 6 in fixed
+ * point, and the octahedral direction code of vector wavelets.
+ */
+#ifndef SRM_WAVELET_H
+#define SRM_WAVELET_H
+
+#include "../srmesh.h"
+
+#define SRM_MAX_DIR_BITS 12
+#define SRM_MAX_PLANE 30
+
+/* round(65536 * sqrt(W)), W = (5 * 4^(levels - level) + 1) / 6, when scaled;
+ * 65536 (no scaling) otherwise. */
+uint32_t srm_scale_q16(uint32_t level, uint32_t levels, int scaled);
+
+/* 6 * W_l = 5 * 4^(levels - level) + 1: the integer distortion weight. */
+uint64_t srm_weight6(uint32_t level, uint32_t levels);
+
+/* Direction bits per axis for a coefficient found significant at plane p. */
+uint32_t srm_direction_bits(uint32_t plane, uint32_t max_bits);
+
+/* floor(sqrt(v)). */
+uint64_t srm_isqrt64(uint64_t v);
+
+/* The wavelet of magnitude `mag` (scaled units), sign `negative`, and
+ * direction code (cx, cy) of `bits` bits each, with scale s (Q16). */
+void srm_wavelet_vector(uint32_t mag, int negative, uint32_t bits, uint32_t cx, uint32_t cy,
+                        uint32_t scale_q16, int32_t out[3]);
+
+#endif
