@@ -230,6 +230,34 @@ typedef struct srm_mesh {
  * arrays live in the workspace and are overwritten by the next call. */
 srm_error srm_decoder_reconstruct(srm_decoder *dec, srm_mesh *out);
 
+/* ------------------------------------------------------------------------ */
+/* Choosing chunks for a byte budget.                                         */
+/* ------------------------------------------------------------------------ */
+
+typedef struct srm_range {
+    uint64_t offset; /* file offset */
+    uint64_t size;   /* bytes */
+} srm_range;
+
+/* Workspace bytes for srm_select() on a container of these counts. */
+size_t srm_select_workspace_size(uint32_t num_trees, uint32_t num_chunks);
+
+/* Picks, for every tree, how many chunks to hold (target[k] >= held[k]) so
+ * that the weighted distortion sum_k weights[k] * G_k drops the most while
+ * the new chunks take at most `budget` bytes. weights NULL means all 1 (a
+ * view-independent choice); held NULL means the chunks the decoder holds.
+ * *spent (may be NULL) receives the bytes chosen. Greedy over each tree's
+ * lower convex hull; never asks for a chunk already held. */
+srm_error srm_select(const srm_decoder *dec, const float *weights, const uint32_t *held, uint64_t budget,
+                     void *workspace, size_t workspace_size, uint32_t *target, uint64_t *spent);
+
+/* The byte ranges that bring every tree from held[k] (NULL: the decoder's)
+ * to target[k] chunks, in file order, adjacent ranges merged. Writes at most
+ * max_ranges; *num_ranges is the number needed (SRM_E_WORKSPACE_TOO_SMALL if
+ * more than max_ranges). */
+srm_error srm_select_ranges(const srm_decoder *dec, const uint32_t *held, const uint32_t *target,
+                            srm_range *ranges, uint32_t max_ranges, uint32_t *num_ranges);
+
 #ifdef __cplusplus
 }
 #endif

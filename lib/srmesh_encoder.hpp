@@ -29,9 +29,11 @@ struct Mesh {
 
 // ---- files ---------------------------------------------------------------
 
-// Reads OBJ, PLY, STL (through Draco's readers), OFF, Hoppe's .m, and glTF or
+// Reads OBJ, PLY, STL (through Draco's readers), OFF, Hoppe's .m, glTF or
 // GLB (every triangle primitive of the default scene, node transforms
-// applied; KHR_draco_mesh_compression primitives decoded with libdraco).
+// applied; KHR_draco_mesh_compression primitives decoded with libdraco), and
+// the JavaScript modules of npm mesh packages such as `bunny` (.js with
+// `exports.positions` and `exports.cells`).
 // Polygons are split into triangle fans. The format comes from the extension.
 Mesh load_mesh(const std::string &path);
 
@@ -44,6 +46,10 @@ void save_mesh(const std::string &path, const Mesh &mesh);
 Mesh make_icosphere(int levels);
 // Torus around the z axis: major radius R, minor radius r.
 Mesh make_torus(int major_segments, int minor_segments, float R, float r);
+// Icosphere with radial bumps: r = 1 + amplitude * sin(5x) sin(4y) sin(3z).
+Mesh make_bumpy_sphere(int levels, float amplitude);
+// Open height field z = 0.2 sin(3x) cos(2y) over [-1, 1]^2, n x n quads.
+Mesh make_height_field(int n);
 // Random positions in [-1, 1]^3 and random faces of distinct vertices; not a
 // manifold, only a stress test for coders.
 Mesh make_random_mesh(uint32_t num_vertices, uint32_t num_faces, uint32_t seed);
@@ -91,6 +97,7 @@ struct EncodeOptions {
     int dir_bits = 12;           // direction bits per axis at most, 1..12
     bool scaled = true;          // scale wavelets by sqrt(W_l) (paper Eq. 6)
     int min_chunk_bytes = 16;    // merge passes until a chunk has this many
+    bool keep_mesh = false;      // return the fitted mesh in EncodeReport::grid_positions
     // Called with a line of progress now and then (nullptr: silent).
     void (*progress)(void *ctx, const char *line) = nullptr;
     void *progress_ctx = nullptr;
@@ -109,6 +116,7 @@ struct EncodeReport {
     double fit_psnr = 0, fit_psnr_hausdorff = 0;   // as PSNR over the bbox diagonal (dB)
     double bbox_diagonal = 0;
     double seconds = 0;
+    std::vector<int32_t> grid_positions;           // level-L vertices (keep_mesh only)
 };
 
 // Encodes a mesh into a container (spec/container.md). The mesh is cleaned

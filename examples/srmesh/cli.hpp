@@ -31,6 +31,8 @@ srm::Mesh input_mesh(Args &args, std::string *label);
 
 int cmd_draco(Args args);
 int cmd_encode(Args args);
+int cmd_decode(Args args);
+int cmd_info(Args args);
 
 }  // namespace cli
 

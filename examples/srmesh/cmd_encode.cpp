@@ -6,7 +6,7 @@
 namespace cli {
 
 static const char kHelp[] =
-    "usage: srmesh encode (MESH | --generate torus|icosphere|bumpy) -o OUT.srm [options]\n"
+    "usage: srmesh encode (MESH | --generate bumpy|torus|icosphere|field) -o OUT.srm [options]\n"
     "\n"
     "Turns a mesh (OBJ, PLY, STL, OFF, .m, glTF, GLB) into an srmesh container:\n"
     "a Draco base mesh, a semi-regular mesh fitted to the input, its wavelets\n"
@@ -15,7 +15,7 @@ static const char kHelp[] =
     "\n"
     "options:\n"
     "  -o FILE            output container (required)\n"
-    "  --base-faces N     faces of the base mesh (default: 512, or a quarter of a small input)\n"
+    "  --base-faces N     faces of the base mesh (default: input faces / 32, within 64..512)\n"
     "  --levels L         subdivision levels 1..8 (default: enough to reach the input's face count, at most 6)\n"
     "  --grid-bits B      integer grid bits 8..20 (default 14)\n"
     "  --dir-bits B       direction bits per axis at most, 1..12 (default 12)\n"

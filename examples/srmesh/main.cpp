@@ -55,7 +55,9 @@ srm::Mesh input_mesh(Args &args, std::string *label) {
         if (gen == "torus") return srm::make_torus(48, 24, 1.0f, 0.35f);
         if (gen == "icosphere") return srm::make_icosphere(3);
         if (gen == "random") return srm::make_random_mesh(2000, 4000, 1);
-        throw UsageError("--generate takes torus, icosphere or random (got '" + gen + "')");
+        if (gen == "bumpy") return srm::make_bumpy_sphere(5, 0.15f);
+        if (gen == "field") return srm::make_height_field(64);
+        throw UsageError("--generate takes torus, icosphere, bumpy, field or random (got '" + gen + "')");
     }
     std::vector<std::string> pos = args.positional();
     if (pos.size() != 1) throw UsageError("give one input mesh file, or --generate NAME");
@@ -71,6 +73,8 @@ static void usage(std::FILE *f) {
                  "\n"
                  "commands:\n"
                  "  encode   turn a mesh into an srmesh container\n"
+                 "  info     what a container holds\n"
+                 "  decode   rebuild the mesh from a container, or from what a budget buys\n"
                  "  draco    code a mesh as the srmesh Draco base-mesh profile with libdraco,\n"
                  "           decode it with the C99 decoder and with libdraco, compare\n"
                  "\n"
@@ -91,6 +95,8 @@ int main(int argc, char **argv) {
     try {
         if (cmd == "draco") return cli::cmd_draco(args);
         if (cmd == "encode") return cli::cmd_encode(args);
+        if (cmd == "decode") return cli::cmd_decode(args);
+        if (cmd == "info") return cli::cmd_info(args);
         std::fprintf(stderr, "srmesh: unknown command '%s'\n\n", cmd.c_str());
         usage(stderr);
         return 2;

@@ -53,7 +53,8 @@ Coef quantize_wavelet(const int32_t w[3], uint32_t scale_q16, uint32_t max_dir_b
 double tree_distortion6(const srm_shape &s, uint32_t levels, bool scaled, uint32_t dir_bits,
                         const std::vector<const Coef *> &nodes, const uint8_t *stream, size_t bytes);
 
-// The distortion code of the index: -256 log2(g / g0), or 65535 for 0.
+// The distortion code of the index: round(-64 log2(g / g0)) within 0..65534,
+// or 65535 for 0.
 uint16_t distortion_code(double g6, double g0_6);
 
 }  // namespace srm

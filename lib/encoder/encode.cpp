@@ -14,6 +14,8 @@
 #include <cstring>
 
 #include "codec_internal.hpp"
+#include "draco/compression/entropy/symbol_encoding.h"
+#include "draco/core/encoder_buffer.h"
 #include "geometry.hpp"
 #include "tree_writer.hpp"
 
@@ -93,6 +95,33 @@ Tri triangle(const std::vector<float> &x, uint32_t a, uint32_t b, uint32_t c) {
     return t;
 }
 
+// Octahedral code of a direction, 8 bits per axis (spec 3.3).
+void octahedral_code(const double n[3], uint32_t *u, uint32_t *v) {
+    const double l1 = std::abs(n[0]) + std::abs(n[1]) + std::abs(n[2]);
+    double x = l1 > 0 ? n[0] / l1 : 0, y = l1 > 0 ? n[1] / l1 : 0;
+    if (l1 > 0 && n[2] < 0) {
+        const double ox = x;
+        x = (1 - std::abs(y)) * (ox < 0 ? -1 : 1);
+        y = (1 - std::abs(ox)) * (y < 0 ? -1 : 1);
+    }
+    *u = uint32_t(std::lround((x + 1) / 2 * 255));
+    *v = uint32_t(std::lround((y + 1) / 2 * 255));
+}
+
+// C_k as 16 codes per octave, 128 for 1, 0 for 0 (spec 3.4).
+uint32_t c_code(double c) {
+    if (!(c > 0)) return 0;
+    const long q = std::lround(16 * std::log2(c)) + 128;
+    return uint32_t(std::max(1L, std::min(255L, q)));
+}
+
+void put_symbols(std::vector<uint8_t> &out, const std::vector<uint32_t> &values, int components) {
+    draco::EncoderBuffer buf;
+    if (!values.empty() && !draco::EncodeSymbols(values.data(), int(values.size()), components, nullptr, &buf))
+        throw Error("libdraco cannot code an index array");
+    out.insert(out.end(), buf.data(), buf.data() + buf.size());
+}
+
 int auto_levels(size_t input_faces, size_t base_faces) {
     int l = 1;
     while (l < 6 && base_faces * (size_t(1) << (2 * l)) < input_faces) ++l;
@@ -128,8 +157,10 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     progress.say("input: %zu vertices, %zu faces (%s)", rep.input_vertices, rep.input_faces, rep.cleaning.c_str());
 
     // 2. Base mesh.
+    // Default base: a thirty-second of the input, 64..512 faces; then as
+    // many levels as it takes to reach the input's face count.
     const size_t want_base = o.base_faces > 0 ? size_t(o.base_faces)
-                                              : std::max<size_t>(std::min<size_t>(512, mesh.num_faces() / 4), 4);
+                                              : std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
     Mesh base = simplify(mesh, want_base);
     const Topology tin = topology(mesh), tbase = topology(srm::weld(base));
     if (tbase.nonmanifold_edges || tbase.nonmanifold_vertices)
@@ -219,40 +250,52 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     }
     if (stream_bytes > 0xFFFFFFFFu) throw Error("the streams exceed 4 GiB");
 
-    // 6. Index: per tree N^k, C_k (Eq. 21, corrected: S * (sum 1/E)^2 / 72
-    // over the six edges of the two triangles), g0; per chunk size and code.
+    // 6. Index (spec 3): the largest G0, then symbol arrays coded as the
+    // base mesh's are: chunks per tree, G0 codes, normals N^k, C_k codes,
+    // chunk sizes, and distortion codes as rises.
     std::vector<float> basef(3 * size_t(V0));
     srm_grid_to_float(&grid, dm.positions, V0, basef.data());
-    std::vector<uint8_t> index;
+    double gmax6 = 0;
+    for (const TreeStream &t : streams) gmax6 = std::max(gmax6, t.g0_6);
+    const float gmax = float(gmax6 / 6.0);
+    std::vector<uint32_t> counts, g0codes, normals, ccodes, sizes, rises;
     for (uint32_t k = 0; k < T; ++k) {
         const uint32_t h = topo.edge_he[k];
         const int32_t tw = topo.twin[h];
         const Tri t1 = triangle(basef, topo.faces[h - h % 3], topo.faces[h - h % 3 + 1], topo.faces[h - h % 3 + 2]);
-        Tri t2 = t1;
+        Tri t2 = t1;  // a boundary edge has one triangle: it stands for both
         if (tw >= 0) {
             const uint32_t g = uint32_t(tw) - uint32_t(tw) % 3;
             t2 = triangle(basef, topo.faces[g], topo.faces[g + 1], topo.faces[g + 2]);
         }
-        // A boundary edge has one triangle: it stands for both.
-        double nk[3] = {t1.n[0] + t2.n[0], t1.n[1] + t2.n[1], t1.n[2] + t2.n[2]};
-        const double nl = std::sqrt(nk[0] * nk[0] + nk[1] * nk[1] + nk[2] * nk[2]);
-        for (int c = 0; c < 3; ++c) {
-            const double u = nl > 0 ? nk[c] / nl : 0.0;
-            put16(index, uint32_t(int16_t(std::lround(u * 32767.0))) & 0xFFFFu);
-        }
-        put16(index, uint32_t(streams[k].chunk_ends.size()));
+        const double nk[3] = {t1.n[0] + t2.n[0], t1.n[1] + t2.n[1], t1.n[2] + t2.n[2]};
+        uint32_t u, v;
+        octahedral_code(nk, &u, &v);
+        const TreeStream &ts = streams[k];
+        counts.push_back(uint32_t(ts.chunk_ends.size()));
+        g0codes.push_back(ts.g0_6 > 0 ? std::min<uint32_t>(65534, distortion_code(ts.g0_6, gmax6)) : 65535);
+        normals.push_back(u);
+        normals.push_back(v);
+        // C_k = S / E^2 of Eq. 21 with the product the brief corrects:
+        // (S1 + S2) (sum of 1/E over the six edges)^2 / 72.
         const double inv = t1.inv_len_sum + t2.inv_len_sum;
-        putf(index, float((t1.area + t2.area) * inv * inv / 72.0));
-        putf(index, float(streams[k].g0_6 / 6.0));
-    }
-    for (uint32_t k = 0; k < T; ++k) {
+        ccodes.push_back(c_code((t1.area + t2.area) * inv * inv / 72.0));
         size_t last = 0;
-        for (size_t j = 0; j < streams[k].chunk_ends.size(); ++j) {
-            put16(index, uint32_t(streams[k].chunk_ends[j] - last));
-            put16(index, distortion_code(streams[k].chunk_g6[j], streams[k].g0_6));
-            last = streams[k].chunk_ends[j];
+        uint32_t prev = 0;
+        for (size_t j = 0; j < ts.chunk_ends.size(); ++j) {
+            sizes.push_back(uint32_t(ts.chunk_ends[j] - last - 1));
+            last = ts.chunk_ends[j];
+            if (j + 1 < ts.chunk_ends.size()) {
+                const uint32_t code = distortion_code(ts.chunk_g6[j], ts.g0_6);
+                rises.push_back(code - prev);
+                prev = code;
+            }
         }
     }
+    std::vector<uint8_t> index;
+    putf(index, gmax);
+    for (const std::vector<uint32_t> *a : {&counts, &g0codes, &normals, &ccodes, &sizes, &rises})
+        put_symbols(index, *a, a == &normals ? 2 : 1);
 
     // 7. Header and file.
     std::vector<uint8_t> file(kMagic, kMagic + 8);
@@ -317,6 +360,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     rep.base_bytes = draco.size();
     rep.index_bytes = index.size();
     rep.stream_bytes = stream_bytes;
+    if (o.keep_mesh) rep.grid_positions = pos;
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     progress.say("done: %zu bytes (base %zu, index %zu, streams %zu), fit %.1f dB", rep.file_bytes, rep.base_bytes,
                  rep.index_bytes, rep.stream_bytes, rep.fit_psnr);

@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cerrno>
 #include <cstdio>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -170,6 +172,42 @@ Mesh load_hoppe_m(const std::string &path) {
     return m;
 }
 
+// npm mesh modules: `exports.positions=[[x,y,z],...]` and
+// `exports.cells=[[a,b,c],...]` (the convention of packages like `bunny`).
+Mesh load_js_module(const std::string &path) {
+    const std::vector<uint8_t> bytes = read_file(path);
+    const std::string text(bytes.begin(), bytes.end());
+    auto numbers = [&](const char *key) {
+        const size_t at = text.find(key);
+        if (at == std::string::npos) throw Error(path + ": no '" + key + "' in this module");
+        size_t p = text.find('[', at);
+        std::vector<double> out;
+        int depth = 0;
+        for (; p < text.size(); ++p) {
+            const char c = text[p];
+            if (c == '[') ++depth;
+            else if (c == ']') {
+                if (--depth == 0) break;
+            } else if (c == '-' || c == '.' || (c >= '0' && c <= '9')) {
+                char *end = nullptr;
+                out.push_back(std::strtod(text.c_str() + p, &end));
+                p = size_t(end - text.c_str()) - 1;
+            }
+        }
+        if (depth != 0) throw Error(path + ": '" + key + "' does not close");
+        return out;
+    };
+    const std::vector<double> pos = numbers("positions"), cells = numbers("cells");
+    if (pos.size() % 3 || cells.size() % 3) throw Error(path + ": positions or cells are not triples");
+    Mesh m;
+    for (double v : pos) m.positions.push_back(static_cast<float>(v));
+    for (double v : cells) {
+        if (v < 0 || v != std::floor(v)) throw Error(path + ": a cell index is not a non-negative integer");
+        m.indices.push_back(static_cast<uint32_t>(v));
+    }
+    return m;
+}
+
 Mesh load_with_draco(const std::string &path) {
     auto result = draco::ReadMeshFromFile(path);
     if (!result.ok()) throw Error(path + ": " + result.status().error_msg_string());
@@ -213,7 +251,8 @@ Mesh load_mesh(const std::string &path) {
     else if (ext == "off") m = load_off(path);
     else if (ext == "m") m = load_hoppe_m(path);
     else if (ext == "gltf" || ext == "glb") m = load_gltf(path);
-    else throw Error(path + ": unknown mesh format '." + ext + "' (use obj, ply, stl, off, m, gltf or glb)");
+    else if (ext == "js") m = load_js_module(path);
+    else throw Error(path + ": unknown mesh format '." + ext + "' (use obj, ply, stl, off, m, gltf, glb or js)");
     check_indices(m, path);
     if (m.num_faces() == 0) throw Error(path + ": the file holds no triangles");
     return m;

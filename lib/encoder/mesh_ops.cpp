@@ -65,6 +65,33 @@ Mesh make_torus(int major_segments, int minor_segments, float R, float r) {
     return m;
 }
 
+Mesh make_bumpy_sphere(int levels, float amplitude) {
+    Mesh m = make_icosphere(levels);
+    for (size_t i = 0; i < m.num_vertices(); ++i) {
+        float *p = &m.positions[3 * i];
+        const float r = 1.0f + amplitude * std::sin(5 * p[0]) * std::sin(4 * p[1]) * std::sin(3 * p[2]);
+        for (int c = 0; c < 3; ++c) p[c] *= r;
+    }
+    return m;
+}
+
+Mesh make_height_field(int n) {
+    if (n < 1) throw Error("a height field needs at least one quad");
+    Mesh m;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            const float x = -1.0f + 2.0f * i / n, y = -1.0f + 2.0f * j / n;
+            m.positions.insert(m.positions.end(), {x, y, 0.2f * std::sin(3 * x) * std::cos(2 * y)});
+        }
+    auto at = [n](int i, int j) { return uint32_t(j * (n + 1) + i); };
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+            m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+        }
+    return m;
+}
+
 Mesh make_random_mesh(uint32_t num_vertices, uint32_t num_faces, uint32_t seed) {
     if (num_vertices < 3) throw Error("a random mesh needs at least 3 vertices");
     std::mt19937 rng(seed);

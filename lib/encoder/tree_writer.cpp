@@ -92,7 +92,8 @@ TreeStream write_tree(const srm_shape &s, uint32_t levels, bool scaled, uint32_t
     // Keep a candidate when the chunk it closes is big enough and the
     // distortion has not risen since the last kept one (a partly refined
     // coefficient can sit further from its value than before), unless the
-    // 16-bit size forces a cut.
+    // 16-bit size forces a cut. The stream ends where the distortion first
+    // reaches 0: the bits after it only confirm what is already exact.
     size_t last = 0;
     double g_last = out.g0_6;
     for (size_t i = 0; i < cand.size(); ++i) {
@@ -107,7 +108,9 @@ TreeStream write_tree(const srm_shape &s, uint32_t levels, bool scaled, uint32_t
         out.chunk_g6.push_back(g);
         last = b;
         g_last = g;
+        if (g == 0) break;  // every wavelet exact: the rest of the stream adds nothing
     }
+    out.bytes.resize(last);
     return out;
 }
 

@@ -92,7 +92,7 @@ double tree_distortion6(const srm_shape &s, uint32_t levels, bool scaled, uint32
 
 uint16_t distortion_code(double g6, double g0_6) {
     if (g6 <= 0 || g0_6 <= 0) return 65535;
-    const double c = std::floor(-256.0 * std::log2(g6 / g0_6) + 0.5);
+    const double c = std::floor(-64.0 * std::log2(g6 / g0_6) + 0.5);
     return static_cast<uint16_t>(c < 0 ? 0 : c > 65534 ? 65534 : c);
 }
 

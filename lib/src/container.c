@@ -9,10 +9,9 @@
 #include "container.h"
 #include "reader.h"
 #include "spiht.h"
+#include "symbols.h"
 #include "tree.h"
 
-#define TREE_RECORD 16u
-#define CHUNK_RECORD 4u
 #define POSITION_LIMIT (1 << 29) /* reconstructed coordinates are clamped here */
 
 static const uint8_t kMagic[8] = {0x89, 'S', 'R', 'M', 0x0D, 0x0A, 0x1A, 0x0A};
@@ -25,10 +24,14 @@ struct srm_decoder {
     srm_topo topo;
     uint32_t *base_faces;
     int32_t *base_positions;
-    uint8_t *index;             /* copy of the index section */
     uint32_t *tree_offset;      /* per tree: offset of its stream in the streams */
-    uint32_t *tree_first;       /* per tree: its first chunk record */
+    uint32_t *tree_first;       /* per tree: its first chunk */
     uint32_t *held;             /* per tree: chunks held */
+    uint32_t *tree_chunks;      /* per tree: chunks */
+    float *tree_g0, *tree_c;    /* per tree: G with no chunk, C_k */
+    float *tree_normal;         /* per tree: N^k, 3 floats */
+    uint32_t *chunk_bytes;      /* per chunk, trees in order */
+    uint16_t *chunk_code;       /* per chunk: distortion code after it */
     uint8_t *streams;           /* streams_size bytes, filled as chunks come */
     srm_shape shape[2];         /* 0: interior base edge, 1: boundary */
     srm_coef *coef;
@@ -57,7 +60,6 @@ static float lef32(const uint8_t *p)
 srm_error srm_read_header(const void *src, size_t size, srm_info *info)
 {
     const uint8_t *p = (const uint8_t *)src;
-    uint64_t index_need;
     int c;
     if (!info || (!src && size)) return SRM_E_INVALID_ARGUMENT;
     memset(info, 0, sizeof *info);
@@ -88,8 +90,8 @@ srm_error srm_read_header(const void *src, size_t size, srm_info *info)
     if (info->num_base_faces == 0 || info->num_base_vertices < 3) return SRM_E_CORRUPT;
     if (info->num_base_faces > 0x0FFFFFFFu || info->num_trees > 3u * info->num_base_faces)
         return SRM_E_CORRUPT;
-    index_need = (uint64_t)info->num_trees * TREE_RECORD + (uint64_t)info->num_chunks * CHUNK_RECORD;
-    if (index_need != info->index_size) return SRM_E_CORRUPT;
+    /* The index holds at least its 4-byte largest G0; chunks need bytes. */
+    if (info->index_size < 4 || info->num_chunks > info->streams_size) return SRM_E_CORRUPT;
     info->head_size = (uint64_t)SRM_HEADER_SIZE + info->base_size + info->index_size;
     info->file_size = info->head_size + info->streams_size;
     return SRM_OK;
@@ -106,6 +108,8 @@ uint64_t srm_level_faces(const srm_info *info, uint32_t level)
 {
     return (uint64_t)info->num_base_faces << (2 * level);
 }
+
+static size_t index_scratch_size(const srm_info *info);
 
 static size_t draco_size(const srm_info *info)
 {
@@ -128,8 +132,10 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
     nodes = srm_shape_count(info->levels, 0);
     if (nodes == 0) return 0;
     w = srm_ws_array(1, sizeof(srm_decoder));
-    w = srm_ws_add(w, srm_ws_array(info->index_size, 1));
-    w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 3u, sizeof(uint32_t)));
+    w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 4u, sizeof(uint32_t)));
+    w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 5u, sizeof(float)));
+    w = srm_ws_add(w, srm_ws_array(info->num_chunks, sizeof(uint32_t)));
+    w = srm_ws_add(w, srm_ws_array(info->num_chunks, sizeof(uint16_t)));
     w = srm_ws_add(w, srm_ws_array(info->streams_size, 1));
     w = srm_ws_add(w, srm_ws_array((size_t)info->num_base_faces * 3u, sizeof(uint32_t)));
     w = srm_ws_add(w, srm_ws_array((size_t)v * 3u, sizeof(int32_t)));
@@ -146,6 +152,7 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
      * built; count both, they do not overlap in time but this is simpler. */
     scratch = srm_ws_add(draco_size(info), srm_topo_workspace_size(info->num_base_vertices,
                                                                      info->num_base_faces));
+    scratch = srm_ws_add(scratch, index_scratch_size(info));
     w = srm_ws_add(w, scratch);
     return srm_ws_add(w, SRM_ALIGN);
 }
@@ -174,30 +181,146 @@ static srm_error init_base(srm_decoder *d, const uint8_t *base, srm_arena *ws)
     return SRM_OK;
 }
 
-/* 3: the index: tree records, then chunk records. */
-static srm_error init_index(srm_decoder *d)
+/* 3.2: codes of the index. */
+#define C_CODE_ONE 128 /* C_k code of 1; 16 codes per octave */
+#define NORMAL_MAX 255
+
+/* x * 2^(-code / 64) by squaring, without libm; code 65535 is 0. */
+static float scale_down(float x, uint32_t code)
 {
-    const uint8_t *chunks = d->index + (size_t)d->info.num_trees * TREE_RECORD;
+    float f = 0.989228013f; /* 2^(-1/64) */
+    if (code >= 65535u) return 0.0f;
+    while (code) {
+        if (code & 1u) x *= f;
+        f *= f;
+        code >>= 1;
+    }
+    return x;
+}
+
+float srm_g_from_code(float g0, uint32_t code) { return scale_down(g0, code); }
+
+/* C_k = 2^((code - 128) / 16), code 0 meaning 0. */
+static float c_from_code(uint32_t code)
+{
+    float c = 0.00390625f, f = 1.044273782f; /* 2^-8, 2^(1/16) */
+    if (code == 0) return 0.0f;
+    while (code) {
+        if (code & 1u) c *= f;
+        f *= f;
+        code >>= 1;
+    }
+    return c;
+}
+
+/* sqrt by Newton's method, for a normal's length (no libm). */
+static float sqrt_f(float v)
+{
+    float r = v > 1.0f ? v : 1.0f;
+    int i;
+    if (!(v > 0.0f)) return 0.0f;
+    for (i = 0; i < 40; ++i) r = 0.5f * (r + v / r);
+    return r;
+}
+
+/* Octahedral normal of two 8-bit codes. */
+static void normal_from_code(uint32_t u, uint32_t v, float out[3])
+{
+    float x = (float)u / NORMAL_MAX * 2.0f - 1.0f, y = (float)v / NORMAL_MAX * 2.0f - 1.0f;
+    float z = 1.0f - (x < 0 ? -x : x) - (y < 0 ? -y : y), len;
+    if (z < 0.0f) { /* the lower half is folded over the diagonals */
+        const float ox = x;
+        x = (1.0f - (y < 0 ? -y : y)) * (ox < 0 ? -1.0f : 1.0f);
+        y = (1.0f - (ox < 0 ? -ox : ox)) * (y < 0 ? -1.0f : 1.0f);
+    }
+    len = sqrt_f(x * x + y * y + z * z);
+    out[0] = len > 0 ? x / len : 0.0f;
+    out[1] = len > 0 ? y / len : 0.0f;
+    out[2] = len > 0 ? z / len : 0.0f;
+}
+
+static size_t index_scratch_size(const srm_info *info)
+{
+    const uint32_t most = info->num_chunks > 2 * info->num_trees ? info->num_chunks : 2 * info->num_trees;
+    return srm_ws_add(srm_ws_array(most ? most : 1, sizeof(uint32_t)), srm_symbols_workspace_size(most));
+}
+
+/* 3: the index: the largest G0, then six symbol arrays. */
+static srm_error init_index(srm_decoder *d, const uint8_t *index, srm_arena *ws)
+{
+    const uint32_t T = d->info.num_trees, C = d->info.num_chunks;
+    const uint32_t most = C > 2 * T ? C : 2 * T;
+    size_t mark = srm_arena_mark(ws);
+    uint32_t *sym = (uint32_t *)srm_arena_alloc(ws, (size_t)(most ? most : 1) * sizeof(uint32_t));
+    uint32_t k, j, first = 0, coded = 0, nonempty = 0;
     uint64_t offset = 0;
-    uint32_t k, first = 0, j;
-    for (k = 0; k < d->info.num_trees; ++k) {
-        const uint8_t *r = d->index + (size_t)k * TREE_RECORD;
-        const uint32_t count = le16(r + 6);
-        const float c = lef32(r + 8), g0 = lef32(r + 12);
-        if (!srm_f32_is_finite(c) || !srm_f32_is_finite(g0) || c < 0.0f || g0 < 0.0f) return SRM_E_CORRUPT;
-        if (count > d->info.num_chunks - first) return SRM_E_CORRUPT;
+    float gmax;
+    uint8_t coding;
+    srm_rd r;
+    srm_error e;
+    if (!sym) return SRM_E_WORKSPACE_TOO_SMALL;
+    srm_rd_init(&r, index, d->info.index_size);
+    if ((e = srm_rd_f32(&r, &gmax)) != SRM_OK) return e;
+    if (!srm_f32_is_finite(gmax) || gmax < 0.0f) return SRM_E_CORRUPT;
+    /* 3.1: chunks per tree. */
+    if ((e = srm_symbols_decode(&r, T, 1, sym, ws, &coding)) != SRM_OK) return e;
+    for (k = 0; k < T; ++k) {
+        if (sym[k] > 65535u || sym[k] > C - first) return SRM_E_CORRUPT;
+        d->tree_chunks[k] = sym[k];
         d->tree_first[k] = first;
-        d->tree_offset[k] = (uint32_t)offset;
         d->held[k] = 0;
-        for (j = 0; j < count; ++j) {
-            const uint32_t size = le16(chunks + (size_t)(first + j) * CHUNK_RECORD);
-            if (size == 0) return SRM_E_CORRUPT;
-            offset += size;
+        first += sym[k];
+        nonempty += sym[k] > 0;
+    }
+    if (first != C) return SRM_E_CORRUPT;
+    /* 3.2: G0 per tree, as a code below the largest. */
+    if ((e = srm_symbols_decode(&r, T, 1, sym, ws, &coding)) != SRM_OK) return e;
+    for (k = 0; k < T; ++k) {
+        if (sym[k] > 65535u) return SRM_E_CORRUPT;
+        d->tree_g0[k] = scale_down(gmax, sym[k]);
+    }
+    /* 3.3: segment normals, two octahedral codes each. */
+    if ((e = srm_symbols_decode(&r, 2 * T, 2, sym, ws, &coding)) != SRM_OK) return e;
+    for (k = 0; k < T; ++k) {
+        if (sym[2 * k] > NORMAL_MAX || sym[2 * k + 1] > NORMAL_MAX) return SRM_E_CORRUPT;
+        normal_from_code(sym[2 * k], sym[2 * k + 1], d->tree_normal + 3 * (size_t)k);
+    }
+    /* 3.4: C_k. */
+    if ((e = srm_symbols_decode(&r, T, 1, sym, ws, &coding)) != SRM_OK) return e;
+    for (k = 0; k < T; ++k) {
+        if (sym[k] > 255u) return SRM_E_CORRUPT;
+        d->tree_c[k] = c_from_code(sym[k]);
+    }
+    /* 3.5: chunk sizes minus one, trees in order. */
+    if ((e = srm_symbols_decode(&r, C, 1, sym, ws, &coding)) != SRM_OK) return e;
+    for (k = 0; k < T; ++k) {
+        d->tree_offset[k] = (uint32_t)offset;
+        for (j = 0; j < d->tree_chunks[k]; ++j) {
+            const uint32_t size = sym[d->tree_first[k] + j];
+            if (size > 65534u) return SRM_E_CORRUPT;
+            d->chunk_bytes[d->tree_first[k] + j] = size + 1;
+            offset += size + 1;
         }
         if (offset > d->info.streams_size) return SRM_E_CORRUPT;
-        first += count;
     }
-    if (first != d->info.num_chunks || offset != d->info.streams_size) return SRM_E_CORRUPT;
+    if (offset != d->info.streams_size) return SRM_E_CORRUPT;
+    /* 3.6: distortion codes as rises over the previous chunk's (0 before the
+     * first), for every chunk but each tree's last, whose G is 0. */
+    if ((e = srm_symbols_decode(&r, C - nonempty, 1, sym, ws, &coding)) != SRM_OK) return e;
+    for (k = 0; k < T; ++k) {
+        uint32_t code = 0;
+        for (j = 0; j < d->tree_chunks[k]; ++j) {
+            if (j + 1 == d->tree_chunks[k]) {
+                code = 65535u;
+            } else {
+                if (sym[coded] > 65534u - code) return SRM_E_CORRUPT;
+                code += sym[coded++];
+            }
+            d->chunk_code[d->tree_first[k] + j] = (uint16_t)code;
+        }
+    }
+    if (srm_rd_left(&r) != 0) return SRM_E_CORRUPT;
+    srm_arena_reset(ws, mark);
     return SRM_OK;
 }
 
@@ -230,8 +353,10 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->num_faces = (uint32_t)srm_level_faces(&info, level);
     nodes = srm_shape_count(info.levels, 0);
     d->max_nodes = nodes;
-    d->index = (uint8_t *)srm_arena_alloc(&ws, info.index_size);
-    d->tree_offset = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_trees * 3u * sizeof(uint32_t));
+    d->tree_offset = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_trees * 4u * sizeof(uint32_t));
+    d->tree_g0 = (float *)srm_arena_alloc(&ws, (size_t)info.num_trees * 5u * sizeof(float));
+    d->chunk_bytes = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_chunks * sizeof(uint32_t));
+    d->chunk_code = (uint16_t *)srm_arena_alloc(&ws, (size_t)info.num_chunks * sizeof(uint16_t));
     d->streams = (uint8_t *)srm_arena_alloc(&ws, info.streams_size);
     d->base_faces = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_base_faces * 3u * sizeof(uint32_t));
     d->positions = (int32_t *)srm_arena_alloc(&ws, (size_t)d->num_vertices * 3u * sizeof(int32_t));
@@ -239,14 +364,16 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->indices = (uint32_t *)srm_arena_alloc(&ws, (size_t)d->num_faces * 3u * sizeof(uint32_t));
     d->coef = (srm_coef *)srm_arena_alloc(&ws, (size_t)nodes * sizeof(srm_coef));
     d->vids = (uint32_t *)srm_arena_alloc(&ws, (size_t)nodes * sizeof(uint32_t));
-    if (!d->index || !d->tree_offset || !d->streams || !d->base_faces || !d->positions || !d->floats ||
-        !d->indices || !d->coef || !d->vids)
+    if (!d->tree_offset || !d->tree_g0 || !d->chunk_bytes || !d->chunk_code || !d->streams || !d->base_faces ||
+        !d->positions || !d->floats || !d->indices || !d->coef || !d->vids)
         return SRM_E_WORKSPACE_TOO_SMALL;
     d->tree_first = d->tree_offset + info.num_trees;
     d->held = d->tree_first + info.num_trees;
+    d->tree_chunks = d->held + info.num_trees;
+    d->tree_c = d->tree_g0 + info.num_trees;
+    d->tree_normal = d->tree_c + info.num_trees;
     d->base_positions = d->positions; /* base vertices come first */
-    memcpy(d->index, h + SRM_HEADER_SIZE + info.base_size, info.index_size);
-    if ((e = init_index(d)) != SRM_OK) return e;
+    if ((e = init_index(d, h + SRM_HEADER_SIZE + info.base_size, &ws)) != SRM_OK) return e;
     if ((e = srm_shape_build(&d->shape[0], info.levels, 0, &ws)) != SRM_OK) return e;
     if ((e = srm_shape_build(&d->shape[1], info.levels, 1, &ws)) != SRM_OK) return e;
     d->spiht_scratch = srm_arena_alloc(&ws, (size_t)nodes * 4u * sizeof(uint32_t));
@@ -259,15 +386,9 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
 
 const srm_info *srm_decoder_info(const srm_decoder *dec) { return dec ? &dec->info : 0; }
 
-static uint32_t chunk_size(const srm_decoder *d, uint32_t record)
-{
-    return le16(d->index + (size_t)d->info.num_trees * TREE_RECORD + (size_t)record * CHUNK_RECORD);
-}
+static uint32_t chunk_size(const srm_decoder *d, uint32_t chunk) { return d->chunk_bytes[chunk]; }
 
-static uint32_t tree_chunks(const srm_decoder *d, uint32_t k)
-{
-    return le16(d->index + (size_t)k * TREE_RECORD + 6);
-}
+static uint32_t tree_chunks(const srm_decoder *d, uint32_t k) { return d->tree_chunks[k]; }
 
 /* The tree whose stream holds streams offset `off`: the last tree starting
  * at or before it (an empty tree starts where the next one does, so the last
@@ -325,33 +446,17 @@ srm_error srm_decoder_feed(srm_decoder *dec, uint64_t file_offset, const void *b
 
 srm_error srm_decoder_tree(const srm_decoder *dec, uint32_t tree, srm_tree_info *out)
 {
-    const uint8_t *r;
-    uint32_t j, c;
+    uint32_t j;
     if (!dec || !out || tree >= dec->info.num_trees) return SRM_E_INVALID_ARGUMENT;
-    r = dec->index + (size_t)tree * TREE_RECORD;
-    for (c = 0; c < 3; ++c) out->normal[c] = (float)(int16_t)le16(r + 2 * c) / 32767.0f;
-    out->num_chunks = le16(r + 6);
-    out->c = lef32(r + 8);
-    out->g0 = lef32(r + 12);
+    memcpy(out->normal, dec->tree_normal + 3 * (size_t)tree, sizeof out->normal);
+    out->num_chunks = dec->tree_chunks[tree];
+    out->c = dec->tree_c[tree];
+    out->g0 = dec->tree_g0[tree];
     out->held = dec->held[tree];
     out->offset = dec->info.head_size + dec->tree_offset[tree];
     out->size = 0;
     for (j = 0; j < out->num_chunks; ++j) out->size += chunk_size(dec, dec->tree_first[tree] + j);
     return SRM_OK;
-}
-
-float srm_g_from_code(float g0, uint32_t code)
-{
-    /* 3.3: G = g0 * 2^(-code / 256), code 65535 meaning exactly 0. Computed
-     * by squaring so that no libm is needed. */
-    float g = g0, f = 0.99729605f; /* 2^(-1/256) */
-    if (code >= 65535u) return 0.0f;
-    while (code) {
-        if (code & 1u) g *= f;
-        f *= f;
-        code >>= 1;
-    }
-    return g;
 }
 
 srm_error srm_decoder_chunk(const srm_decoder *dec, uint32_t tree, uint32_t chunk, uint32_t *size,
@@ -361,17 +466,34 @@ srm_error srm_decoder_chunk(const srm_decoder *dec, uint32_t tree, uint32_t chun
     uint64_t off;
     if (!dec || tree >= dec->info.num_trees || chunk >= tree_chunks(dec, tree)) return SRM_E_INVALID_ARGUMENT;
     rec = dec->tree_first[tree] + chunk;
-    off = dec->info.head_size + dec->tree_offset[tree];
-    for (j = 0; j < chunk; ++j) off += chunk_size(dec, dec->tree_first[tree] + j);
     if (size) *size = chunk_size(dec, rec);
-    if (offset) *offset = off;
-    if (g) {
-        const uint8_t *r = dec->index + (size_t)tree * TREE_RECORD;
-        *g = srm_g_from_code(lef32(r + 12),
-                             le16(dec->index + (size_t)dec->info.num_trees * TREE_RECORD +
-                                  (size_t)rec * CHUNK_RECORD + 2));
+    if (offset) {
+        off = dec->info.head_size + dec->tree_offset[tree];
+        for (j = 0; j < chunk; ++j) off += chunk_size(dec, dec->tree_first[tree] + j);
+        *offset = off;
     }
+    if (g) *g = srm_dec_g(dec, tree, chunk + 1);
     return SRM_OK;
+}
+
+uint32_t srm_dec_tree_chunks(const srm_decoder *d, uint32_t tree) { return tree_chunks(d, tree); }
+
+uint32_t srm_dec_chunk_size(const srm_decoder *d, uint32_t tree, uint32_t chunk)
+{
+    return chunk_size(d, d->tree_first[tree] + chunk);
+}
+
+uint64_t srm_dec_tree_offset(const srm_decoder *d, uint32_t tree)
+{
+    return d->info.head_size + d->tree_offset[tree];
+}
+
+uint32_t srm_dec_held(const srm_decoder *d, uint32_t tree) { return d->held[tree]; }
+
+float srm_dec_g(const srm_decoder *d, uint32_t tree, uint32_t r)
+{
+    if (r == 0) return d->tree_g0[tree];
+    return srm_g_from_code(d->tree_g0[tree], d->chunk_code[d->tree_first[tree] + r - 1]);
 }
 
 /* 7 and 6: every tree's held prefix to wavelet vectors, stored at their

@@ -1,0 +1,69 @@
+// cmd_decode.cpp - "srmesh decode": a container (or a prefix of it) to a mesh.
+#include <cstdio>
+#include <cstdlib>
+
+#include "cli.hpp"
+#include "session.hpp"
+
+namespace cli {
+
+static const char kHelp[] =
+    "usage: srmesh decode FILE.srm [-o OUT.obj|.ply|.glb] [options]\n"
+    "\n"
+    "Rebuilds the mesh from a container, from all its chunks or from what a\n"
+    "byte budget buys, and reports the size and the quality against the\n"
+    "full-rate mesh (PSNR of vertex positions over the bounding-box diagonal).\n"
+    "\n"
+    "options:\n"
+    "  -o FILE          write the mesh (OBJ, PLY or GLB by extension)\n"
+    "  --level L        rebuild at level L (default: the finest)\n"
+    "  --budget BYTES   total bytes to use, head (header, base, index) included;\n"
+    "                   chunks are chosen view-independently. Default: everything\n";
+
+int cmd_decode(Args args) {
+    if (args.has("--help") || args.has("-h")) {
+        std::fputs(kHelp, stdout);
+        return 0;
+    }
+    const std::string out = args.value("-o", "");
+    const long level = args.integer("--level", -1, 0, 8);
+    const std::string budget_s = args.value("--budget", "");
+    std::vector<std::string> pos = args.positional();
+    if (pos.size() != 1) throw UsageError("give one container file");
+    Session s(pos[0], level < 0 ? 0xFFFFFFFFu : uint32_t(level));
+    const srm_info &info = s.info();
+    uint64_t used = info.head_size;
+    if (budget_s.empty()) {
+        s.fetch_all();
+        used = info.file_size;
+    } else {
+        char *end = nullptr;
+        const unsigned long long b = std::strtoull(budget_s.c_str(), &end, 10);
+        if (*end || budget_s[0] == '-') throw UsageError("--budget takes a byte count");
+        if (b < info.head_size)
+            throw srm::Error("the budget is below the head (header, base mesh, index): " +
+                             std::to_string(info.head_size) + " bytes");
+        used += s.fetch(b - info.head_size, nullptr);
+    }
+    const srm_mesh m = s.reconstruct();
+    const srm::Mesh mesh = Session::to_mesh(m);
+    std::printf("decoded    level %u: %u vertices, %u faces\n", m.level, m.num_vertices, m.num_faces);
+    std::printf("bytes      %llu of %llu (%.1f%%): head %llu, chunks %llu\n", (unsigned long long)used,
+                (unsigned long long)info.file_size, 100.0 * double(used) / double(info.file_size),
+                (unsigned long long)info.head_size, (unsigned long long)(used - info.head_size));
+    if (used < info.file_size) {
+        Session full(pos[0], m.level);
+        full.fetch_all();
+        const srm_mesh ref = full.reconstruct();
+        double rms = 0;
+        const double psnr = vertex_psnr(ref, m, &rms);
+        std::printf("quality    %.2f dB PSNR against the full-rate mesh (RMS %.4g)\n", psnr, rms);
+    }
+    if (!out.empty()) {
+        srm::save_mesh(out, mesh);
+        std::printf("written    %s\n", out.c_str());
+    }
+    return 0;
+}
+
+}  // namespace cli

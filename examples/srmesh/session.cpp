@@ -1,0 +1,72 @@
+// session.cpp - see session.hpp.
+#include "session.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cli {
+
+static void check(srm_error e, const char *what) {
+    if (e != SRM_OK) throw srm::Error(std::string(what) + ": " + srm_error_string(e));
+}
+
+Session::Session(const std::string &path, uint32_t level) : file_(srm::read_file(path)) {
+    check(srm_read_header(file_.data(), file_.size(), &info_), path.c_str());
+    if (level == 0xFFFFFFFFu) level = info_.levels;
+    if (level > info_.levels)
+        throw srm::Error("the container has " + std::to_string(info_.levels) + " levels; --level " +
+                         std::to_string(level) + " is beyond them");
+    if (file_.size() < info_.file_size) throw srm::Error(path + ": the file is shorter than its header says");
+    if (file_.size() > info_.file_size) throw srm::Error(path + ": bytes after the end of the container");
+    ws_.resize(srm_decoder_workspace_size(&info_, level));
+    if (ws_.empty()) throw srm::Error("the mesh at that level is too large for this machine");
+    check(srm_decoder_init(&dec_, ws_.data(), ws_.size(), file_.data(), file_.size(), level), path.c_str());
+}
+
+uint64_t Session::fetch(uint64_t budget, const float *weights) {
+    std::vector<uint8_t> ws(srm_select_workspace_size(info_.num_trees, info_.num_chunks));
+    std::vector<uint32_t> target(info_.num_trees);
+    uint64_t spent = 0;
+    check(srm_select(dec_, weights, nullptr, budget, ws.data(), ws.size(), target.data(), &spent), "select");
+    uint32_t n = 0;
+    srm_select_ranges(dec_, nullptr, target.data(), nullptr, 0, &n);
+    std::vector<srm_range> ranges(n);
+    check(srm_select_ranges(dec_, nullptr, target.data(), ranges.data(), n, &n), "ranges");
+    for (const srm_range &r : ranges) check(srm_decoder_feed(dec_, r.offset, file_.data() + r.offset, r.size), "feed");
+    return spent;
+}
+
+void Session::fetch_all() {
+    check(srm_decoder_feed(dec_, info_.head_size, file_.data() + info_.head_size, info_.streams_size), "feed");
+}
+
+srm_mesh Session::reconstruct() {
+    srm_mesh m;
+    check(srm_decoder_reconstruct(dec_, &m), "reconstruct");
+    return m;
+}
+
+srm::Mesh Session::to_mesh(const srm_mesh &m) {
+    srm::Mesh out;
+    out.positions.assign(m.positions, m.positions + 3 * size_t(m.num_vertices));
+    out.indices.assign(m.indices, m.indices + 3 * size_t(m.num_faces));
+    return out;
+}
+
+double vertex_psnr(const srm_mesh &ref, const srm_mesh &m, double *rms) {
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, sum = 0;
+    for (uint32_t i = 0; i < ref.num_vertices; ++i)
+        for (int c = 0; c < 3; ++c) {
+            const double a = ref.positions[3 * i + c], b = m.positions[3 * i + c];
+            lo[c] = std::min(lo[c], a);
+            hi[c] = std::max(hi[c], a);
+            sum += (a - b) * (a - b);
+        }
+    const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                  (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    const double r = std::sqrt(sum / std::max<uint32_t>(ref.num_vertices, 1));
+    if (rms) *rms = r;
+    return r > 0 ? 20 * std::log10(diag / r) : INFINITY;
+}
+
+}  // namespace cli
