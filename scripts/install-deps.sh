@@ -3,7 +3,7 @@
 # Runs apt-get as root (through sudo when not root). Safe to run again.
 set -eu
 
-PACKAGES="build-essential pkg-config libdraco-dev draco libtinygltf-dev nlohmann-json3-dev \
+PACKAGES="build-essential pkg-config curl ca-certificates libdraco-dev draco libtinygltf-dev nlohmann-json3-dev \
 libcmocka-dev libmeshoptimizer-dev clang lld libclang-rt-14-dev gcc-arm-none-eabi"
 
 missing=""

@@ -100,16 +100,83 @@ struct Writer {
 
 }  // namespace
 
+// Chunks held per tree for a truncation rule: none, first, half, all.
+uint32_t rule_chunks(const std::string &rule, uint32_t n) {
+    if (rule == "none") return 0;
+    if (rule == "first") return n ? 1 : 0;
+    if (rule == "half") return (n + 1) / 2;
+    return n;
+}
+
+void write_containers(const std::string &dir) {
+    std::FILE *list = std::fopen((dir + "/VECTORS").c_str(), "w");
+    if (!list) throw srm::Error("cannot write " + dir + "/VECTORS");
+    std::fprintf(list,
+                 "# Container test vectors (spec/container.md, section 10).\n"
+                 "# file level rule vertices faces crc_grid crc_indices\n"
+                 "# rule: chunks held per tree of n: none 0, first min(1, n), half ceil(n/2), all n.\n"
+                 "# CRCs are CRC-32 of the grid positions and of the triangle indices, as\n"
+                 "# little-endian 32-bit words.\n");
+    struct Case {
+        const char *file;
+        srm::Mesh mesh;
+        int base, levels;
+        bool scaled;
+    };
+    const Case cases[] = {{"bumpy-l3.srm", srm::make_bumpy_sphere(3, 0.2f), 40, 3, true},
+                          {"torus-unscaled.srm", srm::make_torus(24, 12, 1.0f, 0.4f), 64, 2, false},
+                          {"field-boundary.srm", srm::make_height_field(16), 32, 3, true}};
+    for (const Case &c : cases) {
+        srm::EncodeOptions o;
+        o.base_faces = c.base;
+        o.levels = c.levels;
+        o.scaled = c.scaled;
+        const std::vector<uint8_t> file = srm::encode(c.mesh, o, nullptr);
+        srm::write_file(dir + "/" + c.file, file);
+        srm_info info;
+        srm_read_header(file.data(), file.size(), &info);
+        for (uint32_t level = info.levels - 1; level <= info.levels; ++level)
+            for (const char *rule : {"none", "first", "half", "all"}) {
+                std::vector<uint8_t> ws(srm_decoder_workspace_size(&info, level));
+                srm_decoder *d = nullptr;
+                if (srm_decoder_init(&d, ws.data(), ws.size(), file.data(), file.size(), level) != SRM_OK)
+                    throw srm::Error(std::string(c.file) + ": does not open");
+                for (uint32_t k = 0; k < info.num_trees; ++k) {
+                    srm_tree_info t;
+                    srm_decoder_tree(d, k, &t);
+                    const uint32_t want = rule_chunks(rule, t.num_chunks);
+                    uint64_t bytes = 0;
+                    for (uint32_t j = 0; j < want; ++j) {
+                        uint32_t sz;
+                        srm_decoder_chunk(d, k, j, &sz, nullptr, nullptr);
+                        bytes += sz;
+                    }
+                    if (bytes && srm_decoder_feed(d, t.offset, file.data() + t.offset, bytes) != SRM_OK)
+                        throw srm::Error("feed failed");
+                }
+                srm_mesh m;
+                if (srm_decoder_reconstruct(d, &m) != SRM_OK) throw srm::Error("reconstruct failed");
+                std::fprintf(list, "%-20s %u %-5s %u %u %08x %08x\n", c.file, level, rule, m.num_vertices, m.num_faces,
+                             crc32_words(m.grid_positions, 3 * size_t(m.num_vertices)),
+                             crc32_words(m.indices, 3 * size_t(m.num_faces)));
+            }
+        std::printf("%-28s %5zu bytes, %u levels, %u trees, %u chunks\n", c.file, file.size(), info.levels,
+                    info.num_trees, info.num_chunks);
+    }
+    std::fclose(list);
+}
+
 int main(int argc, char **argv) {
-    if (argc != 2) {
-        std::fprintf(stderr, "usage: %s OUTPUT_DIR\n", argv[0]);
+    if (argc != 3) {
+        std::fprintf(stderr, "usage: %s DRACO_DIR CONTAINER_DIR\n", argv[0]);
         return 2;
     }
     try {
+        write_containers(argv[2]);
         Writer w{argv[1], std::fopen((std::string(argv[1]) + "/VECTORS").c_str(), "w")};
         if (!w.list) throw srm::Error("cannot write VECTORS");
         std::fprintf(w.list,
-                     "# Draco base-mesh test vectors (spec/base-mesh.md, section 5).\n"
+                     "# Draco base-mesh test vectors (spec/base-mesh.md, section 7).\n"
                      "# file error [faces points bits index_coding position_coding prediction"
                      " crc_indices crc_grid crc_floats]\n"
                      "# error is the srm_error value (0 = decodes). CRCs are CRC-32 of the decoded\n"

@@ -1,4 +1,5 @@
 // cmd_decode.cpp - "srmesh decode": a container (or a prefix of it) to a mesh.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -18,7 +19,40 @@ static const char kHelp[] =
     "  -o FILE          write the mesh (OBJ, PLY or GLB by extension)\n"
     "  --level L        rebuild at level L (default: the finest)\n"
     "  --budget BYTES   total bytes to use, head (header, base, index) included;\n"
-    "                   chunks are chosen view-independently. Default: everything\n";
+    "                   chunks are chosen view-independently. Default: everything\n"
+    "  --sweep P,P,...  decode at these percentages of the file, one line each\n";
+
+static int sweep(const std::string &path, uint32_t level, const std::string &list) {
+    Session full(path, level);
+    full.fetch_all();
+    const srm_mesh ref = full.reconstruct();
+    const srm_info &info = full.info();
+    std::printf("%8s %10s %9s %10s\n", "percent", "bytes", "bits/vtx", "PSNR dB");
+    size_t at = 0;
+    while (at < list.size()) {
+        const size_t comma = std::min(list.find(',', at), list.size());
+        const std::string item = list.substr(at, comma - at);
+        at = comma + 1;
+        char *end = nullptr;
+        const double pct = std::strtod(item.c_str(), &end);
+        if (*end || !(pct > 0 && pct <= 100)) throw UsageError("--sweep takes percentages in (0, 100]");
+        const uint64_t budget = uint64_t(pct / 100.0 * double(info.file_size));
+        if (budget < info.head_size) {
+            std::printf("%7.1f%% %10llu  (below the head of %llu bytes)\n", pct, (unsigned long long)budget,
+                        (unsigned long long)info.head_size);
+            continue;
+        }
+        Session s(path, level);
+        const uint64_t used = info.head_size + s.fetch(budget - info.head_size, nullptr);
+        const srm_mesh m = s.reconstruct();
+        const double psnr = vertex_psnr(ref, m, nullptr);
+        std::printf("%7.1f%% %10llu %9.3f %10.2f\n", pct, (unsigned long long)used,
+                    8.0 * double(used) / double(ref.num_vertices), psnr);
+    }
+    std::printf("(bits per vertex of the semi-regular mesh; PSNR of vertex positions\n"
+                " against the full-rate mesh, over its bounding-box diagonal)\n");
+    return 0;
+}
 
 int cmd_decode(Args args) {
     if (args.has("--help") || args.has("-h")) {
@@ -28,8 +62,10 @@ int cmd_decode(Args args) {
     const std::string out = args.value("-o", "");
     const long level = args.integer("--level", -1, 0, 8);
     const std::string budget_s = args.value("--budget", "");
+    const std::string sweep_s = args.value("--sweep", "");
     std::vector<std::string> pos = args.positional();
     if (pos.size() != 1) throw UsageError("give one container file");
+    if (!sweep_s.empty()) return sweep(pos[0], level < 0 ? 0xFFFFFFFFu : uint32_t(level), sweep_s);
     Session s(pos[0], level < 0 ? 0xFFFFFFFFu : uint32_t(level));
     const srm_info &info = s.info();
     uint64_t used = info.head_size;

@@ -1,0 +1,126 @@
+// geometry.hpp - surface queries, topology, cleaning and surface distance for
+// the host encoder.
+//
+// Fitting a coarse mesh to the original asks for the original surface's
+// point nearest to a coarse one, or where a line through it meets the
+// surface; rating the fit asks how far apart the two surfaces are. Both go
+// through SurfaceIndex. clean() gives the later stages what they assume: a
+// welded, edge- and vertex-manifold, consistently oriented mesh without
+// degenerate or repeated faces.
+#ifndef SRMESH_GEOMETRY_HPP
+#define SRMESH_GEOMETRY_HPP
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "../srmesh_encoder.hpp"
+
+namespace srm {
+
+// Closest-point and line queries against a triangle mesh: a flat AABB tree
+// over a copy of the triangles, so the mesh need not outlive the index.
+// Built once; const queries keep no state and are safe from many threads.
+class SurfaceIndex {
+public:
+    // Throws srm::Error on an out-of-range index or a non-finite coordinate.
+    explicit SurfaceIndex(const Mesh &m);
+
+    // A point on the surface: `face` is the index of the face in the mesh
+    // given to the constructor and `bary` its weights for that face's three
+    // vertices in their order in Mesh::indices. dist2 is the squared
+    // distance from the query point (closest) or from the line's origin
+    // (intersect_line).
+    struct Hit {
+        double point[3] = {0, 0, 0};
+        uint32_t face = 0;
+        double bary[3] = {0, 0, 0};
+        double dist2 = 0;
+    };
+
+    // The exact closest point on the surface (degenerate faces count as
+    // their segments or points). Throws srm::Error when the mesh has no
+    // faces or p is not finite.
+    Hit closest(const double p[3]) const;
+
+    // The intersection of the line origin + t*dir, |t| <= max_t (both signs
+    // of t, t in units of |dir|), with the smallest |t|; false if none.
+    // Zero-area faces are never hit. Throws srm::Error when dir is zero or
+    // an input is not finite.
+    bool intersect_line(const double origin[3], const double dir[3], double max_t, Hit *hit) const;
+
+    size_t num_faces() const { return face_ids_.size(); }
+
+private:
+    // Inner nodes have count 0 and their children at index and index + 1;
+    // leaves hold triangles [index, index + count).
+    struct Node {
+        double lo[3], hi[3];
+        uint32_t index, count;
+    };
+    struct Triangle {
+        double v[3][3];
+    };
+    std::vector<Node> nodes_;
+    std::vector<Triangle> tris_;      // in leaf order
+    std::vector<uint32_t> face_ids_;  // mesh face of each entry of tris_
+};
+
+// Counts over the mesh as given (weld first to count by position). A face
+// side from a vertex to itself is not an edge.
+struct Topology {
+    size_t vertices_used = 0, faces = 0, edges = 0, boundary_edges = 0, boundary_loops = 0, components = 0,
+           nonmanifold_edges = 0, nonmanifold_vertices = 0;
+    long euler = 0;        // vertices_used - edges + faces
+    // (2 * components - boundary_loops - euler) / 2 when no edge is used by
+    // more than two faces and no vertex joins two fans; -1 otherwise, and
+    // also -1 when that numerator is odd (no orientable surface has it).
+    long genus = -1;
+    // Every edge used by two or more faces is used by exactly two, once in
+    // each direction.
+    bool oriented = true;
+};
+// Components are joined through shared vertices; boundary loops are the
+// connected pieces of the boundary edges (exact on vertex-manifold meshes).
+// Throws srm::Error on an out-of-range index.
+Topology topology(const Mesh &m);
+
+// What clean() changed, in counts of the input's vertices and faces.
+struct CleanReport {
+    size_t welded_vertices = 0;   // merged into an earlier vertex at the bit-identical position
+    size_t degenerate_faces = 0;  // removed: a vertex used twice (after welding) or zero area
+    size_t duplicate_faces = 0;   // removed: same three vertices as an earlier face, in any order
+    size_t unused_vertices = 0;   // removed: no remaining face uses them
+    size_t flipped_faces = 0;     // reversed to agree with the first face of their component
+    size_t split_vertices = 0;    // joined several fans; now one vertex per fan (k fans: k - 1 copies)
+};
+// Welds bit-identical positions, removes degenerate then duplicate faces,
+// repairs vertices where fans meet by giving each further fan its own copy
+// (appended after the other vertices), orients every edge-connected
+// component like its first face, and removes unused vertices; faces and
+// vertices otherwise keep their order. Throws srm::Error, naming the count
+// and an example, when an edge is used by more than two faces or a
+// component is one-sided (Moebius-like). `report` may be null.
+Mesh clean(const Mesh &m, CleanReport *report);
+
+// Sampled symmetric distance between two surfaces.
+struct SurfaceDistance {
+    double rms_ab = 0, rms_ba = 0, rms = 0, hausdorff = 0, diag = 0, psnr_rms = 0, psnr_hausdorff = 0;
+    size_t samples = 0;  // on both meshes together
+};
+// Samples each mesh at every vertex a face uses plus `samples_per_mesh`
+// points spread uniformly by area (the same for the same seed on every
+// platform), and measures each sample's distance to the other surface.
+// Distances below 1e-12 of the largest coordinate magnitude are rounding in
+// the sampling and count as 0, so that a mesh is at distance 0 from itself.
+// rms = sqrt((sum_ab + sum_ba) / (n_a + n_b)); hausdorff is the larger
+// one-sided maximum; diag is bbox_diagonal(a); psnr_x = 20 log10(diag / x),
+// +infinity when x is 0. Throws srm::Error when either mesh has no faces.
+SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed);
+
+// Length of the diagonal of the bounding box of every vertex; 0 when empty.
+double bbox_diagonal(const Mesh &m);
+
+}  // namespace srm
+
+#endif  // SRMESH_GEOMETRY_HPP

@@ -1,0 +1,134 @@
+// geometry_distance.cpp - sampled symmetric distance between two surfaces,
+// the error measure the rate-distortion choices are judged by.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "geometry_internal.hpp"
+
+namespace srm {
+
+double bbox_diagonal(const Mesh &m) {
+    const size_t n = m.num_vertices();
+    if (n == 0) return 0;
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) lo[k] = hi[k] = m.positions[k];
+    for (size_t i = 1; i < n; ++i)
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::min(lo[k], static_cast<double>(m.positions[3 * i + k]));
+            hi[k] = std::max(hi[k], static_cast<double>(m.positions[3 * i + k]));
+        }
+    return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                     (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+namespace {
+
+// A double in [0, 1) from two draws, as in the reference mt19937 code:
+// std::uniform_real_distribution differs between standard libraries, and
+// samples must not.
+double uniform(std::mt19937 &rng) {
+    const uint32_t a = static_cast<uint32_t>(rng() >> 5), b = static_cast<uint32_t>(rng() >> 6);
+    return (a * 67108864.0 + b) / 9007199254740992.0;
+}
+
+// Every vertex a face uses, then `count` points uniform by area.
+std::vector<double> samples(const Mesh &m, size_t count, std::mt19937 &rng) {
+    std::vector<double> out;
+    std::vector<uint8_t> used(m.num_vertices(), 0);
+    for (uint32_t i : m.indices) used[i] = 1;
+    for (size_t v = 0; v < m.num_vertices(); ++v)
+        if (used[v]) out.insert(out.end(), &m.positions[3 * v], &m.positions[3 * v] + 3);
+
+    std::vector<double> cumulative(m.num_faces());
+    double total = 0;
+    for (size_t f = 0; f < m.num_faces(); ++f) {
+        const float *a = &m.positions[3 * m.indices[3 * f]], *b = &m.positions[3 * m.indices[3 * f + 1]],
+                    *c = &m.positions[3 * m.indices[3 * f + 2]];
+        double u[3], w[3];
+        for (int k = 0; k < 3; ++k) {
+            u[k] = static_cast<double>(b[k]) - a[k];
+            w[k] = static_cast<double>(c[k]) - a[k];
+        }
+        const double n0 = u[1] * w[2] - u[2] * w[1], n1 = u[2] * w[0] - u[0] * w[2], n2 = u[0] * w[1] - u[1] * w[0];
+        total += std::sqrt(n0 * n0 + n1 * n1 + n2 * n2);
+        cumulative[f] = total;
+    }
+    if (!(total > 0)) return out;  // nothing has area: the vertices are all there is
+    out.reserve(out.size() + 3 * count);
+    for (size_t s = 0; s < count; ++s) {
+        const double pick = uniform(rng) * total;
+        const size_t f = std::min(static_cast<size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), pick) -
+                                                      cumulative.begin()),
+                                  cumulative.size() - 1);
+        // sqrt makes the point uniform over the triangle, not bunched at a corner.
+        const double r = std::sqrt(uniform(rng)), t = uniform(rng);
+        const double wa = 1 - r, wb = r * (1 - t), wc = r * t;
+        for (int k = 0; k < 3; ++k)
+            out.push_back(wa * m.positions[3 * m.indices[3 * f] + k] + wb * m.positions[3 * m.indices[3 * f + 1] + k] +
+                          wc * m.positions[3 * m.indices[3 * f + 2] + k]);
+    }
+    return out;
+}
+
+struct OneSided {
+    double sum2 = 0, max = 0;
+    size_t n = 0;
+};
+
+// Samples are built in double from float corners and the closest point is
+// found in double again, so a sample on the other surface is typically some
+// 1e-16 of the coordinates off it. Distances that small are that rounding
+// (the inputs themselves only hold 6e-8), and they count as zero: a mesh is
+// at distance 0 from itself.
+double rounding_floor(const Mesh &a, const Mesh &b) {
+    double scale = 0;
+    for (float x : a.positions) scale = std::max(scale, std::abs(static_cast<double>(x)));
+    for (float x : b.positions) scale = std::max(scale, std::abs(static_cast<double>(x)));
+    return 1e-12 * scale;
+}
+
+OneSided one_sided(const std::vector<double> &points, const SurfaceIndex &to, double rounding) {
+    OneSided r;
+    r.n = points.size() / 3;
+    for (size_t i = 0; i < r.n; ++i) {
+        double d2 = to.closest(&points[3 * i]).dist2;
+        if (d2 < rounding * rounding) d2 = 0;
+        r.sum2 += d2;
+        r.max = std::max(r.max, d2);
+    }
+    r.max = std::sqrt(r.max);
+    return r;
+}
+
+double psnr(double diag, double x) {
+    return x == 0 ? std::numeric_limits<double>::infinity() : 20 * std::log10(diag / x);
+}
+
+}  // namespace
+
+SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed) {
+    geom::check_mesh(a, "surface distance, first mesh");
+    geom::check_mesh(b, "surface distance, second mesh");
+    if (a.num_faces() == 0 || b.num_faces() == 0)
+        throw Error(std::string("surface distance: the ") + (a.num_faces() == 0 ? "first" : "second") +
+                    " mesh has no faces");
+    std::mt19937 rng(seed);
+    const std::vector<double> on_a = samples(a, samples_per_mesh, rng), on_b = samples(b, samples_per_mesh, rng);
+    const double rounding = rounding_floor(a, b);
+    const OneSided ab = one_sided(on_a, SurfaceIndex(b), rounding), ba = one_sided(on_b, SurfaceIndex(a), rounding);
+    SurfaceDistance d;
+    d.samples = ab.n + ba.n;
+    d.rms_ab = std::sqrt(ab.sum2 / static_cast<double>(ab.n));
+    d.rms_ba = std::sqrt(ba.sum2 / static_cast<double>(ba.n));
+    d.rms = std::sqrt((ab.sum2 + ba.sum2) / static_cast<double>(d.samples));
+    d.hausdorff = std::max(ab.max, ba.max);
+    d.diag = bbox_diagonal(a);
+    d.psnr_rms = psnr(d.diag, d.rms);
+    d.psnr_hausdorff = psnr(d.diag, d.hausdorff);
+    return d;
+}
+
+}  // namespace srm
