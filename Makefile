@@ -63,7 +63,7 @@ CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp
 REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container
 FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container
 
-.PHONY: all test demo fuzz fuzz-smoke bench size vectors install deps clean check-c99
+.PHONY: all test demo fuzz fuzz-smoke bench size report vectors install deps clean check-c99
 
 all: $(LIB_A) $(LIB_SO) $(ENC_A) $(CLI) $(EXAMPLES)
 
@@ -177,6 +177,13 @@ size:
 	    -mfpu=fpv4-sp-d16 -c $$f -o build/size/m4/$$(basename $$f .c).o || exit 1; done; \
 	  echo "decoder code size, Cortex-M4 arm-none-eabi-gcc -Os:"; arm-none-eabi-size -t build/size/m4/*.o | tail -1; \
 	fi
+
+# Per-mesh codec figures (sizes, times, fit, PSNR at 1/2/4/8 bits per vertex).
+$(BUILD)/tests/codec_report: $(BUILD)/tests/codec_report.o $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -o $@
+
+report: $(BUILD)/tests/codec_report
+	$(BUILD)/tests/codec_report
 
 # ---- vectors -----------------------------------------------------------------
 

@@ -161,11 +161,31 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     // many levels as it takes to reach the input's face count.
     const size_t want_base = o.base_faces > 0 ? size_t(o.base_faces)
                                               : std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
-    Mesh base = simplify(mesh, want_base);
-    const Topology tin = topology(mesh), tbase = topology(srm::weld(base));
-    if (tbase.nonmanifold_edges || tbase.nonmanifold_vertices)
-        throw Error("simplification left a non-manifold base mesh; try another --base-faces");
-    if (tin.genus != tbase.genus || tin.boundary_loops != tbase.boundary_loops)
+    // Simplification can pinch the surface (an edge or vertex shared by too
+    // many faces) or change its topology at some targets; try nearby ones,
+    // larger first, and take the first that keeps a manifold of the input's
+    // genus and boundary loops (or, failing that, any manifold).
+    const Topology tin = topology(mesh);
+    Mesh base;
+    Topology tbase;
+    bool found = false, same = false;
+    for (int attempt = 0; attempt < 12 && !same; ++attempt) {
+        const double f = attempt % 2 ? std::pow(1.2, (attempt + 1) / 2) : std::pow(1.2, -(attempt / 2));
+        const size_t target = std::max<size_t>(4, size_t(double(want_base) * (attempt == 0 ? 1.0 : f)));
+        Mesh b = simplify(mesh, std::min(target, mesh.num_faces()));
+        const Topology t = topology(srm::weld(b));
+        if (t.nonmanifold_edges || t.nonmanifold_vertices || !t.oriented) continue;
+        const bool keeps = t.genus == tin.genus && t.boundary_loops == tin.boundary_loops;
+        if (!found || keeps) {
+            base = std::move(b);
+            tbase = t;
+            found = true;
+            same = keeps;
+        }
+    }
+    if (!found) throw Error("simplification gives no manifold base mesh near " + std::to_string(want_base) +
+                            " faces; try another --base-faces");
+    if (!same)
         progress.say("warning: the base mesh has genus %ld and %zu boundary loops, the input %ld and %zu",
                      tbase.genus, tbase.boundary_loops, tin.genus, tin.boundary_loops);
     const uint32_t L = uint32_t(o.levels > 0 ? o.levels : auto_levels(mesh.num_faces(), base.num_faces()));

@@ -125,6 +125,7 @@ Mesh weld(const Mesh &mesh) {
 
 Mesh simplify(const Mesh &mesh, size_t target_faces) {
     Mesh w = weld(mesh);
+    if (target_faces >= w.num_faces()) return w;  // nothing to remove
     std::vector<unsigned int> idx(w.indices.size());
     float error = 0;
     // target_error 1 (the whole extent) lets meshoptimizer go as far as the
