@@ -10,6 +10,7 @@
 #include "draco/metadata/geometry_metadata.h"
 #include "srmesh.h"
 #include "srmesh_encoder.hpp"
+#include "draco_fixtures.hpp"
 #include "vectors_common.h"
 
 namespace {
@@ -21,42 +22,6 @@ const char *coding_word(int c) {
     case SRM_DRACO_CODING_PLAIN: return "plain";
     default: return "none";
     }
-}
-
-// A Draco mesh with a POSITION attribute, for the out-of-profile cases.
-std::unique_ptr<draco::Mesh> draco_mesh(const srm::Mesh &m, bool with_normals,
-                                        draco::GeometryAttribute::Type type = draco::GeometryAttribute::POSITION) {
-    auto dm = std::make_unique<draco::Mesh>();
-    const uint32_t n = static_cast<uint32_t>(m.num_vertices());
-    dm->set_num_points(n);
-    draco::GeometryAttribute ga;
-    ga.Init(type, nullptr, 3, draco::DT_FLOAT32, false, 12, 0);
-    const int a = dm->AddAttribute(ga, true, n);
-    for (uint32_t i = 0; i < n; ++i) dm->attribute(a)->SetAttributeValue(draco::AttributeValueIndex(i), &m.positions[3 * i]);
-    if (with_normals) {
-        draco::GeometryAttribute na;
-        na.Init(draco::GeometryAttribute::NORMAL, nullptr, 3, draco::DT_FLOAT32, false, 12, 0);
-        const int b = dm->AddAttribute(na, true, n);
-        for (uint32_t i = 0; i < n; ++i) dm->attribute(b)->SetAttributeValue(draco::AttributeValueIndex(i), &m.positions[3 * i]);
-    }
-    for (size_t f = 0; f < m.num_faces(); ++f)
-        dm->AddFace({draco::PointIndex(m.indices[3 * f]), draco::PointIndex(m.indices[3 * f + 1]),
-                     draco::PointIndex(m.indices[3 * f + 2])});
-    return dm;
-}
-
-std::vector<uint8_t> encode_with(const draco::Mesh &dm, int method, int bits, bool point_cloud = false) {
-    draco::Encoder enc;
-    enc.SetEncodingMethod(method);
-    enc.SetSpeedOptions(5, 5);
-    if (bits > 0) {
-        enc.SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
-        enc.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, 10);
-    }
-    draco::EncoderBuffer buf;
-    const draco::Status s = point_cloud ? enc.EncodePointCloudToBuffer(dm, &buf) : enc.EncodeMeshToBuffer(dm, &buf);
-    if (!s.ok()) throw srm::Error("libdraco: " + s.error_msg_string());
-    return std::vector<uint8_t>(buf.data(), buf.data() + buf.size());
 }
 
 struct Writer {
@@ -213,18 +178,18 @@ int main(int argc, char **argv) {
         w.add("random-speed10.drc", srm::encode_draco(rnd, o), "speed 10");
 
         // Valid Draco, outside the profile.
-        w.add("x-edgebreaker.drc", encode_with(*draco_mesh(ico, false), draco::MESH_EDGEBREAKER_ENCODING, 11), "edgebreaker");
-        w.add("x-point-cloud.drc", encode_with(*draco_mesh(ico, false), draco::MESH_SEQUENTIAL_ENCODING, 11, true), "point cloud");
-        w.add("x-normals.drc", encode_with(*draco_mesh(ico, true), draco::MESH_SEQUENTIAL_ENCODING, 11), "POSITION and NORMAL");
-        w.add("x-generic.drc", encode_with(*draco_mesh(ico, false, draco::GeometryAttribute::GENERIC), draco::MESH_SEQUENTIAL_ENCODING, 11), "GENERIC attribute only");
-        w.add("x-float.drc", encode_with(*draco_mesh(ico, false), draco::MESH_SEQUENTIAL_ENCODING, 0), "unquantized floats");
-        w.add("x-bits7.drc", encode_with(*draco_mesh(ico, false), draco::MESH_SEQUENTIAL_ENCODING, 7), "7-bit quantization");
+        w.add("x-edgebreaker.drc", fixtures::libdraco_encode(*fixtures::to_draco_mesh(ico, false), draco::MESH_EDGEBREAKER_ENCODING, 11), "edgebreaker");
+        w.add("x-point-cloud.drc", fixtures::libdraco_encode(*fixtures::to_draco_mesh(ico, false), draco::MESH_SEQUENTIAL_ENCODING, 11, true), "point cloud");
+        w.add("x-normals.drc", fixtures::libdraco_encode(*fixtures::to_draco_mesh(ico, true), draco::MESH_SEQUENTIAL_ENCODING, 11), "POSITION and NORMAL");
+        w.add("x-generic.drc", fixtures::libdraco_encode(*fixtures::to_draco_mesh(ico, false, draco::GeometryAttribute::GENERIC), draco::MESH_SEQUENTIAL_ENCODING, 11), "GENERIC attribute only");
+        w.add("x-float.drc", fixtures::libdraco_encode(*fixtures::to_draco_mesh(ico, false), draco::MESH_SEQUENTIAL_ENCODING, 0), "unquantized floats");
+        w.add("x-bits7.drc", fixtures::libdraco_encode(*fixtures::to_draco_mesh(ico, false), draco::MESH_SEQUENTIAL_ENCODING, 7), "7-bit quantization");
         {
-            auto dm = draco_mesh(ico, false);
+            auto dm = fixtures::to_draco_mesh(ico, false);
             auto md = std::make_unique<draco::GeometryMetadata>();
             md->AddEntryString("name", "icosphere");
             dm->AddMetadata(std::move(md));
-            w.add("x-metadata.drc", encode_with(*dm, draco::MESH_SEQUENTIAL_ENCODING, 11), "geometry metadata");
+            w.add("x-metadata.drc", fixtures::libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, 11), "geometry metadata");
         }
         {
             std::vector<uint8_t> s = srm::encode_draco(ico, srm::DracoOptions());

@@ -22,6 +22,7 @@
 #include "draco/metadata/geometry_metadata.h"
 #include "srmesh.h"
 #include "srmesh_encoder.hpp"
+#include "draco_fixtures.hpp"
 
 // cmocka last: its macros (fail, skip) would clash with the C++ headers.
 extern "C" {
@@ -242,52 +243,22 @@ void test_u32_indices(void **) {
 
 // ---- outside the profile -----------------------------------------------------
 
-std::unique_ptr<draco::Mesh> to_draco(const srm::Mesh &m, bool normals) {
-    auto dm = std::make_unique<draco::Mesh>();
-    const uint32_t n = static_cast<uint32_t>(m.num_vertices());
-    dm->set_num_points(n);
-    draco::GeometryAttribute ga;
-    ga.Init(draco::GeometryAttribute::POSITION, nullptr, 3, draco::DT_FLOAT32, false, 12, 0);
-    const int a = dm->AddAttribute(ga, true, n);
-    for (uint32_t i = 0; i < n; ++i) dm->attribute(a)->SetAttributeValue(draco::AttributeValueIndex(i), &m.positions[3 * i]);
-    if (normals) {
-        ga.Init(draco::GeometryAttribute::NORMAL, nullptr, 3, draco::DT_FLOAT32, false, 12, 0);
-        const int b = dm->AddAttribute(ga, true, n);
-        for (uint32_t i = 0; i < n; ++i) dm->attribute(b)->SetAttributeValue(draco::AttributeValueIndex(i), &m.positions[3 * i]);
-    }
-    for (size_t f = 0; f < m.num_faces(); ++f)
-        dm->AddFace({draco::PointIndex(m.indices[3 * f]), draco::PointIndex(m.indices[3 * f + 1]),
-                     draco::PointIndex(m.indices[3 * f + 2])});
-    return dm;
-}
-
-std::vector<uint8_t> libdraco_encode(const draco::Mesh &dm, int method, int bits, bool as_point_cloud = false) {
-    draco::Encoder enc;
-    enc.SetEncodingMethod(method);
-    enc.SetSpeedOptions(5, 5);
-    if (bits) enc.SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
-    draco::EncoderBuffer buf;
-    const draco::Status s = as_point_cloud ? enc.EncodePointCloudToBuffer(dm, &buf) : enc.EncodeMeshToBuffer(dm, &buf);
-    if (!s.ok()) fail_msg("libdraco: %s", s.error_msg_string().c_str());
-    return std::vector<uint8_t>(buf.data(), buf.data() + buf.size());
-}
-
 void test_out_of_profile_streams(void **) {
     const std::vector<srm::Mesh> meshes = {srm::make_icosphere(2), srm::make_torus(20, 10, 1.0f, 0.3f)};
     for (const srm::Mesh &m : meshes) {
-        auto dm = to_draco(m, false);
-        assert_int_equal(decode_ours(libdraco_encode(*dm, draco::MESH_EDGEBREAKER_ENCODING, 11)).error, SRM_E_DRACO_METHOD);
-        assert_int_equal(decode_ours(libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, 11, true)).error, SRM_E_DRACO_GEOMETRY);
-        assert_int_equal(decode_ours(libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, 0)).error, SRM_E_DRACO_ATTRIBUTE_CODING);
+        auto dm = fixtures::to_draco_mesh(m, false);
+        assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_EDGEBREAKER_ENCODING, 11)).error, SRM_E_DRACO_METHOD);
+        assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, 11, true)).error, SRM_E_DRACO_GEOMETRY);
+        assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, 0)).error, SRM_E_DRACO_ATTRIBUTE_CODING);
         // (Above 21 bits libdraco's encoder needs gigabytes for its tables.)
         for (int bits : {1, 4, 7, 21})
-            assert_int_equal(decode_ours(libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, bits)).error, SRM_E_DRACO_QUANTIZATION);
-        assert_int_equal(decode_ours(libdraco_encode(*to_draco(m, true), draco::MESH_SEQUENTIAL_ENCODING, 11)).error,
+            assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, bits)).error, SRM_E_DRACO_QUANTIZATION);
+        assert_int_equal(decode_ours(fixtures::libdraco_encode(*fixtures::to_draco_mesh(m, true), draco::MESH_SEQUENTIAL_ENCODING, 11)).error,
                          SRM_E_DRACO_ATTRIBUTES);
         auto md = std::make_unique<draco::GeometryMetadata>();
         md->AddEntryInt("answer", 42);
         dm->AddMetadata(std::move(md));
-        assert_int_equal(decode_ours(libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, 11)).error, SRM_E_DRACO_METADATA);
+        assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, 11)).error, SRM_E_DRACO_METADATA);
         // Older and newer versions, patched into a valid stream.
         std::vector<uint8_t> s = srm::encode_draco(m, srm::DracoOptions());
         for (auto v : {std::make_pair(1, 3), std::make_pair(2, 0), std::make_pair(2, 1), std::make_pair(2, 3), std::make_pair(3, 0)}) {

@@ -33,25 +33,6 @@ typedef struct vector {
 static vector g_vectors[MAX_VECTORS];
 static int g_count;
 
-static uint8_t *read_all(const char *path, size_t *size)
-{
-    FILE *f = fopen(path, "rb");
-    uint8_t *p;
-    long n;
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    p = (uint8_t *)malloc((size_t)n);
-    if (p && fread(p, 1, (size_t)n, f) != (size_t)n) {
-        free(p);
-        p = NULL;
-    }
-    fclose(f);
-    *size = (size_t)n;
-    return p;
-}
-
 static int load_vectors(void **state)
 {
     FILE *f = fopen(VECTOR_DIR "VECTORS", "r");

@@ -5,12 +5,14 @@
 #ifndef SRMESH_TESTS_VECTORS_COMMON_H
 #define SRMESH_TESTS_VECTORS_COMMON_H
 
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "srmesh.h"
 
 /* CRC-32 of 32-bit words serialized little-endian (independent of the host). */
-static uint32_t crc32_words(const void *words, size_t count)
+static inline uint32_t crc32_words(const void *words, size_t count)
 {
     const uint8_t *p = (const uint8_t *)words;
     uint32_t crc = 0;
@@ -26,6 +28,27 @@ static uint32_t crc32_words(const void *words, size_t count)
         crc = srm_crc32(crc, b, 4);
     }
     return crc;
+}
+
+/* A whole file in a malloc'd block of exactly its size (NULL on failure). */
+static inline uint8_t *read_all(const char *path, size_t *size)
+{
+    FILE *f = fopen(path, "rb");
+    uint8_t *p;
+    long n;
+    if (!f) return NULL;
+    if (fseek(f, 0, SEEK_END) != 0 || (n = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
+        fclose(f);
+        return NULL;
+    }
+    p = (uint8_t *)malloc(n ? (size_t)n : 1);
+    if (p && fread(p, 1, (size_t)n, f) != (size_t)n) {
+        free(p);
+        p = NULL;
+    }
+    fclose(f);
+    *size = (size_t)n;
+    return p;
 }
 
 #endif
