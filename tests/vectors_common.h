@@ -36,6 +36,7 @@ static inline uint8_t *read_all(const char *path, size_t *size)
     FILE *f = fopen(path, "rb");
     uint8_t *p;
     long n;
+    *size = 0;
     if (!f) return NULL;
     if (fseek(f, 0, SEEK_END) != 0 || (n = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
         fclose(f);
