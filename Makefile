@@ -43,7 +43,7 @@ endif
 DEC_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror -fPIC $(OPT)
 CXXFLAGS_ALL := -std=c++17 -Wall -Wextra $(OPT) -Ilib
 TEST_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror $(OPT) -Ilib
-ENC_LIBS := -ldraco -lmeshoptimizer -lpthread
+ENC_LIBS := -ldraco -lmeshoptimizer -lpthread -lm
 
 DEC_SRC := $(wildcard lib/src/*.c)
 DEC_OBJ := $(DEC_SRC:%.c=$(BUILD)/%.o)
@@ -82,7 +82,7 @@ $(LIB_A): $(DEC_OBJ)
 	ar rcs $@ $^
 
 $(LIB_SO): $(DEC_OBJ)
-	$(CC) -shared $(LDOPT) -Wl,-soname,libsrmesh.so.0 $^ -o $@
+	$(CC) -shared $(LDOPT) -Wl,-soname,libsrmesh.so.0 $^ -lm -o $@
 
 $(ENC_A): $(ENC_OBJ)
 	@rm -f $@
@@ -93,7 +93,7 @@ $(CLI): $(CLI_OBJ) $(ENC_A) $(LIB_A)
 
 $(BUILD)/examples/%: examples/%.c $(LIB_A)
 	@mkdir -p $(dir $@)
-	$(CC) $(TEST_CFLAGS) $< $(LIB_A) $(LDOPT) -o $@
+	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lm $(LDOPT) -o $@
 
 # The decoder must stay C99-clean with both compilers.
 check-c99:
@@ -107,7 +107,7 @@ check-c99:
 
 $(BUILD)/tests/test_%: tests/test_%.c $(LIB_A)
 	@mkdir -p $(dir $@)
-	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lcmocka $(LDOPT) -o $@
+	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lcmocka -lm $(LDOPT) -o $@
 
 # C++ tests (cmocka) link the host side too.
 $(BUILD)/tests/test_%: $(BUILD)/tests/test_%.o $(ENC_A) $(LIB_A)
@@ -115,7 +115,7 @@ $(BUILD)/tests/test_%: $(BUILD)/tests/test_%.o $(ENC_A) $(LIB_A)
 
 $(BUILD)/fuzz/replay_%: fuzz/fuzz_%.c fuzz/replay.c $(LIB_A)
 	@mkdir -p $(dir $@)
-	$(CC) $(TEST_CFLAGS) $^ $(LDOPT) -o $@
+	$(CC) $(TEST_CFLAGS) $^ -lm $(LDOPT) -o $@
 
 test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99
 	@set -e; for t in $(C_TESTS) $(CXX_TESTS); do echo "== $$t"; $$t; done
@@ -147,7 +147,7 @@ FUZZ_FLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-
 
 build/fuzz/fuzz_%: fuzz/fuzz_%.c $(DEC_SRC)
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) $(FUZZ_FLAGS) $^ -o $@
+	$(FUZZ_CC) $(FUZZ_FLAGS) $^ -lm -o $@
 
 fuzz: $(FUZZERS)
 

@@ -95,7 +95,9 @@ static void decode(const uint8_t *data, size_t size)
             target = (uint32_t *)malloc(sizeof(uint32_t) * (info.num_trees ? info.num_trees : 1));
             if (sws && target) {
                 uint64_t spent = 0;
-                if (srm_select(dec, NULL, NULL, size / 3, sws, need, target, &spent) == SRM_OK &&
+                srm_tables t;
+                if (srm_decoder_tables(dec, &t) != SRM_OK) abort();
+                if (srm_select(&t, NULL, NULL, size / 3, sws, need, target, &spent) == SRM_OK &&
                     spent > size / 3)
                     abort();
             }

@@ -231,31 +231,92 @@ typedef struct srm_mesh {
 srm_error srm_decoder_reconstruct(srm_decoder *dec, srm_mesh *out);
 
 /* ------------------------------------------------------------------------ */
-/* Choosing chunks for a byte budget.                                         */
+/* Choosing chunks: the rate-distortion tables, weights for a view and a     */
+/* light (the paper's Eqs. 19-21), and greedy allocation under a budget.     */
+/* Not normative: any choice of chunks decodes.                              */
 /* ------------------------------------------------------------------------ */
+
+/* The tables allocation reads. A decoder provides them (srm_decoder_tables);
+ * a server or a test may fill one itself. Per tree k: chunks n_k, the index
+ * of its first chunk in the per-chunk arrays, G with no chunk, the segment
+ * normal N^k, C_k, a bounding sphere of the segment (grid-independent float
+ * units, as the decoded positions), and the offset of its first chunk from
+ * streams_offset. Per chunk: size in bytes and G once decoded. */
+typedef struct srm_tables {
+    uint32_t num_trees, num_chunks;
+    const uint32_t *tree_chunks;
+    const uint32_t *tree_first;
+    const float *tree_g0;
+    const float *tree_normal;   /* 3 per tree, unit (or 0 for a degenerate segment) */
+    const float *tree_c;
+    const float *tree_center;   /* 3 per tree */
+    const float *tree_radius;
+    const uint32_t *tree_offset;
+    const uint32_t *tree_held;  /* chunks held (may be NULL: none) */
+    const uint32_t *chunk_size;
+    const float *chunk_g;
+    uint64_t streams_offset;    /* file offset of tree 0's first chunk */
+} srm_tables;
+
+/* The decoder's tables; valid while the decoder lives (tree_held follows
+ * what it is fed). */
+srm_error srm_decoder_tables(const srm_decoder *dec, srm_tables *out);
+
+typedef enum srm_mode {
+    SRM_MODE_UNIFORM = 0,    /* view-independent: every weight 1 */
+    SRM_MODE_VIEW = 1,       /* screen-space error only (Eq. 19) */
+    SRM_MODE_VIEW_LIGHT = 2  /* lambda * screen-space + illumination (Eqs. 19, 20) */
+} srm_mode;
+
+/* Blinn-Phong material and light intensities; all zero means the paper's
+ * values: I_a = I_d = I_s = 1, k_a = 0.2, k_d = 0.8, k_s = 1, m = 10. */
+typedef struct srm_material {
+    float ia, id, is, ka, kd, ks, m;
+} srm_material;
+
+/* What the viewer sees. Zero-initialise, then set what you need. */
+typedef struct srm_view {
+    srm_mode mode;
+    int perspective;       /* 0: orthographic along `view`; 1: a camera */
+    float view[3];         /* orthographic: direction from the object to the viewer */
+    float eye[3];          /* camera position */
+    float forward[3];      /* camera: direction it looks along */
+    float up[3];           /* camera: up, not parallel to forward */
+    float fov_y;           /* camera: vertical field of view, radians, (0, pi) */
+    float aspect;          /* camera: width / height, > 0 */
+    float light[3];        /* direction from the object to a directional light */
+    srm_material material;
+    float lambda;          /* weight of the screen-space term, >= 0 (paper: 0.5) */
+} srm_view;
+
+/* Per-tree weights F_k of the distortion model D_k = F_k G_k (container
+ * spec, section 9): SRM_E_INVALID_ARGUMENT for a NaN, infinite or zero-length
+ * vector, a field of view or aspect out of range, a negative lambda or
+ * material value, or m < 1. */
+srm_error srm_weights(const srm_tables *t, const srm_view *view, float *weights);
 
 typedef struct srm_range {
     uint64_t offset; /* file offset */
     uint64_t size;   /* bytes */
 } srm_range;
 
-/* Workspace bytes for srm_select() on a container of these counts. */
+/* Workspace bytes for srm_select() on tables of these counts. */
 size_t srm_select_workspace_size(uint32_t num_trees, uint32_t num_chunks);
 
 /* Picks, for every tree, how many chunks to hold (target[k] >= held[k]) so
- * that the weighted distortion sum_k weights[k] * G_k drops the most while
- * the new chunks take at most `budget` bytes. weights NULL means all 1 (a
- * view-independent choice); held NULL means the chunks the decoder holds.
- * *spent (may be NULL) receives the bytes chosen. Greedy over each tree's
- * lower convex hull; never asks for a chunk already held. */
-srm_error srm_select(const srm_decoder *dec, const float *weights, const uint32_t *held, uint64_t budget,
+ * that sum_k weights[k] * G_k drops the most while the new chunks take at
+ * most `budget` bytes. weights NULL: all 1. held NULL: the tables' held
+ * counts (none if those are NULL too). *spent (may be NULL) receives the
+ * bytes chosen. Greedy over each tree's lower convex hull, O((trees +
+ * chunks) log trees); it never asks for a chunk already held. Reentrant. */
+srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *held, uint64_t budget,
                      void *workspace, size_t workspace_size, uint32_t *target, uint64_t *spent);
 
-/* The byte ranges that bring every tree from held[k] (NULL: the decoder's)
- * to target[k] chunks, in file order, adjacent ranges merged. Writes at most
+/* The byte ranges that bring every tree from held[k] (NULL as above) to
+ * target[k] chunks, in file order, adjacent ranges merged. Writes at most
  * max_ranges; *num_ranges is the number needed (SRM_E_WORKSPACE_TOO_SMALL if
  * more than max_ranges). */
-srm_error srm_select_ranges(const srm_decoder *dec, const uint32_t *held, const uint32_t *target,
+srm_error srm_select_ranges(const srm_tables *t, const uint32_t *held, const uint32_t *target,
                             srm_range *ranges, uint32_t max_ranges, uint32_t *num_ranges);
 
 #ifdef __cplusplus

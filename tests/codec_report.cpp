@@ -41,11 +41,14 @@ double psnr_at(const std::vector<uint8_t> &f, const std::vector<float> &ref, dou
     std::vector<uint8_t> sws(srm_select_workspace_size(dec.info.num_trees, dec.info.num_chunks));
     std::vector<uint32_t> target(dec.info.num_trees);
     uint64_t spent;
-    srm_select(dec.d, nullptr, nullptr, budget - dec.info.head_size, sws.data(), sws.size(), target.data(), &spent);
+    srm_tables t;
+    srm_decoder_tables(dec.d, &t);
+    srm_select(&t, nullptr, nullptr, budget - dec.info.head_size, sws.data(), sws.size(), target.data(), &spent);
     uint32_t n = 0;
-    srm_select_ranges(dec.d, nullptr, target.data(), nullptr, 0, &n);
+    srm_select_ranges(&t, nullptr, target.data(), nullptr, 0, &n);
     std::vector<srm_range> r(n);
-    srm_select_ranges(dec.d, nullptr, target.data(), r.data(), n, &n);
+    srm_select_ranges(&t, nullptr, target.data(), r.data(), n, &n);
+    r.resize(n);
     for (const srm_range &x : r) srm_decoder_feed(dec.d, x.offset, f.data() + x.offset, x.size);
     srm_mesh m;
     srm_decoder_reconstruct(dec.d, &m);

@@ -199,12 +199,14 @@ void test_budgets_decode_and_improve(void **) {
     for (int step = 0; step <= 20; ++step) {
         const uint64_t budget = d.info.streams_size / 20 + 1;
         uint64_t spent = 0;
-        assert_int_equal(srm_select(d.d, nullptr, nullptr, budget, sws.data(), sws.size(), target.data(), &spent), SRM_OK);
+        srm_tables t;
+        assert_int_equal(srm_decoder_tables(d.d, &t), SRM_OK);
+        assert_int_equal(srm_select(&t, nullptr, nullptr, budget, sws.data(), sws.size(), target.data(), &spent), SRM_OK);
         assert_true(spent <= budget);
         uint32_t n = 0;
-        srm_select_ranges(d.d, nullptr, target.data(), nullptr, 0, &n);
+        srm_select_ranges(&t, nullptr, target.data(), nullptr, 0, &n);
         std::vector<srm_range> ranges(n);
-        assert_int_equal(srm_select_ranges(d.d, nullptr, target.data(), ranges.data(), n, &n), SRM_OK);
+        assert_int_equal(srm_select_ranges(&t, nullptr, target.data(), ranges.data(), n, &n), SRM_OK);
         uint64_t bytes = 0;
         for (uint32_t i = 0; i < n; ++i) {
             assert_int_equal(srm_decoder_feed(d.d, ranges[i].offset, e.file.data() + ranges[i].offset, ranges[i].size),

@@ -27,11 +27,14 @@ uint64_t Session::fetch(uint64_t budget, const float *weights) {
     std::vector<uint8_t> ws(srm_select_workspace_size(info_.num_trees, info_.num_chunks));
     std::vector<uint32_t> target(info_.num_trees);
     uint64_t spent = 0;
-    check(srm_select(dec_, weights, nullptr, budget, ws.data(), ws.size(), target.data(), &spent), "select");
+    srm_tables t;
+    check(srm_decoder_tables(dec_, &t), "tables");
+    check(srm_select(&t, weights, nullptr, budget, ws.data(), ws.size(), target.data(), &spent), "select");
     uint32_t n = 0;
-    srm_select_ranges(dec_, nullptr, target.data(), nullptr, 0, &n);
+    srm_select_ranges(&t, nullptr, target.data(), nullptr, 0, &n);
     std::vector<srm_range> ranges(n);
-    check(srm_select_ranges(dec_, nullptr, target.data(), ranges.data(), n, &n), "ranges");
+    check(srm_select_ranges(&t, nullptr, target.data(), ranges.data(), n, &n), "ranges");
+    ranges.resize(n);
     for (const srm_range &r : ranges) check(srm_decoder_feed(dec_, r.offset, file_.data() + r.offset, r.size), "feed");
     return spent;
 }

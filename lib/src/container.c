@@ -30,8 +30,10 @@ struct srm_decoder {
     uint32_t *tree_chunks;      /* per tree: chunks */
     float *tree_g0, *tree_c;    /* per tree: G with no chunk, C_k */
     float *tree_normal;         /* per tree: N^k, 3 floats */
+    float *tree_center;         /* per tree: segment centre, 3 floats */
+    float *tree_radius;         /* per tree: radius of a sphere holding the segment */
     uint32_t *chunk_bytes;      /* per chunk, trees in order */
-    uint16_t *chunk_code;       /* per chunk: distortion code after it */
+    float *chunk_g;             /* per chunk: G once it is decoded */
     uint8_t *streams;           /* streams_size bytes, filled as chunks come */
     srm_shape shape[2];         /* 0: interior base edge, 1: boundary */
     srm_coef *coef;
@@ -133,9 +135,9 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
     if (nodes == 0) return 0;
     w = srm_ws_array(1, sizeof(srm_decoder));
     w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 4u, sizeof(uint32_t)));
-    w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 5u, sizeof(float)));
+    w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 9u, sizeof(float)));
     w = srm_ws_add(w, srm_ws_array(info->num_chunks, sizeof(uint32_t)));
-    w = srm_ws_add(w, srm_ws_array(info->num_chunks, sizeof(uint16_t)));
+    w = srm_ws_add(w, srm_ws_array(info->num_chunks, sizeof(float)));
     w = srm_ws_add(w, srm_ws_array(info->streams_size, 1));
     w = srm_ws_add(w, srm_ws_array((size_t)info->num_base_faces * 3u, sizeof(uint32_t)));
     w = srm_ws_add(w, srm_ws_array((size_t)v * 3u, sizeof(int32_t)));
@@ -316,12 +318,41 @@ static srm_error init_index(srm_decoder *d, const uint8_t *index, srm_arena *ws)
                 if (sym[coded] > 65534u - code) return SRM_E_CORRUPT;
                 code += sym[coded++];
             }
-            d->chunk_code[d->tree_first[k] + j] = (uint16_t)code;
+            d->chunk_g[d->tree_first[k] + j] = scale_down(d->tree_g0[k], code);
         }
     }
     if (srm_rd_left(&r) != 0) return SRM_E_CORRUPT;
     srm_arena_reset(ws, mark);
     return SRM_OK;
+}
+
+/* Each segment's centre (its base edge's midpoint) and a radius that holds
+ * the two triangles beside it, in decoded float units: for view culling. */
+static void init_spheres(srm_decoder *d)
+{
+    const srm_topo *t = &d->topo;
+    uint32_t k;
+    for (k = 0; k < d->info.num_trees; ++k) {
+        const uint32_t h = t->edge_he[k];
+        uint32_t v[4], nv = 3, i;
+        float p[4][3], *c = d->tree_center + 3 * (size_t)k, r2 = 0;
+        v[0] = t->faces[h];
+        v[1] = t->faces[h - h % 3 + (h % 3 + 1) % 3];
+        v[2] = t->faces[h - h % 3 + (h % 3 + 2) % 3];
+        if (t->twin[h] >= 0) {
+            const uint32_t g = (uint32_t)t->twin[h];
+            v[3] = t->faces[g - g % 3 + (g % 3 + 2) % 3];
+            nv = 4;
+        }
+        for (i = 0; i < nv; ++i) srm_grid_to_float(&d->info.grid, d->base_positions + 3 * (size_t)v[i], 1, p[i]);
+        for (i = 0; i < 3; ++i) c[i] = 0.5f * (p[0][i] + p[1][i]);
+        for (i = 0; i < nv; ++i) {
+            const float dx = p[i][0] - c[0], dy = p[i][1] - c[1], dz = p[i][2] - c[2];
+            const float q = dx * dx + dy * dy + dz * dz;
+            if (q > r2) r2 = q;
+        }
+        d->tree_radius[k] = sqrt_f(r2);
+    }
 }
 
 srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_size,
@@ -354,9 +385,9 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     nodes = srm_shape_count(info.levels, 0);
     d->max_nodes = nodes;
     d->tree_offset = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_trees * 4u * sizeof(uint32_t));
-    d->tree_g0 = (float *)srm_arena_alloc(&ws, (size_t)info.num_trees * 5u * sizeof(float));
+    d->tree_g0 = (float *)srm_arena_alloc(&ws, (size_t)info.num_trees * 9u * sizeof(float));
     d->chunk_bytes = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_chunks * sizeof(uint32_t));
-    d->chunk_code = (uint16_t *)srm_arena_alloc(&ws, (size_t)info.num_chunks * sizeof(uint16_t));
+    d->chunk_g = (float *)srm_arena_alloc(&ws, (size_t)info.num_chunks * sizeof(float));
     d->streams = (uint8_t *)srm_arena_alloc(&ws, info.streams_size);
     d->base_faces = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_base_faces * 3u * sizeof(uint32_t));
     d->positions = (int32_t *)srm_arena_alloc(&ws, (size_t)d->num_vertices * 3u * sizeof(int32_t));
@@ -364,7 +395,7 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->indices = (uint32_t *)srm_arena_alloc(&ws, (size_t)d->num_faces * 3u * sizeof(uint32_t));
     d->coef = (srm_coef *)srm_arena_alloc(&ws, (size_t)nodes * sizeof(srm_coef));
     d->vids = (uint32_t *)srm_arena_alloc(&ws, (size_t)nodes * sizeof(uint32_t));
-    if (!d->tree_offset || !d->tree_g0 || !d->chunk_bytes || !d->chunk_code || !d->streams || !d->base_faces ||
+    if (!d->tree_offset || !d->tree_g0 || !d->chunk_bytes || !d->chunk_g || !d->streams || !d->base_faces ||
         !d->positions || !d->floats || !d->indices || !d->coef || !d->vids)
         return SRM_E_WORKSPACE_TOO_SMALL;
     d->tree_first = d->tree_offset + info.num_trees;
@@ -372,6 +403,8 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->tree_chunks = d->held + info.num_trees;
     d->tree_c = d->tree_g0 + info.num_trees;
     d->tree_normal = d->tree_c + info.num_trees;
+    d->tree_center = d->tree_normal + 3 * (size_t)info.num_trees;
+    d->tree_radius = d->tree_center + 3 * (size_t)info.num_trees;
     d->base_positions = d->positions; /* base vertices come first */
     if ((e = init_index(d, h + SRM_HEADER_SIZE + info.base_size, &ws)) != SRM_OK) return e;
     if ((e = srm_shape_build(&d->shape[0], info.levels, 0, &ws)) != SRM_OK) return e;
@@ -380,6 +413,7 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->tree_scratch = srm_arena_alloc(&ws, (size_t)nodes * 2u * sizeof(srm_pt));
     if (!d->spiht_scratch || !d->tree_scratch) return SRM_E_WORKSPACE_TOO_SMALL;
     if ((e = init_base(d, h + SRM_HEADER_SIZE, &ws)) != SRM_OK) return e;
+    init_spheres(d);
     *out = d;
     return SRM_OK;
 }
@@ -493,7 +527,27 @@ uint32_t srm_dec_held(const srm_decoder *d, uint32_t tree) { return d->held[tree
 float srm_dec_g(const srm_decoder *d, uint32_t tree, uint32_t r)
 {
     if (r == 0) return d->tree_g0[tree];
-    return srm_g_from_code(d->tree_g0[tree], d->chunk_code[d->tree_first[tree] + r - 1]);
+    return d->chunk_g[d->tree_first[tree] + r - 1];
+}
+
+srm_error srm_decoder_tables(const srm_decoder *dec, srm_tables *out)
+{
+    if (!dec || !out) return SRM_E_INVALID_ARGUMENT;
+    out->num_trees = dec->info.num_trees;
+    out->num_chunks = dec->info.num_chunks;
+    out->tree_chunks = dec->tree_chunks;
+    out->tree_first = dec->tree_first;
+    out->tree_g0 = dec->tree_g0;
+    out->tree_normal = dec->tree_normal;
+    out->tree_c = dec->tree_c;
+    out->tree_center = dec->tree_center;
+    out->tree_radius = dec->tree_radius;
+    out->tree_offset = dec->tree_offset;
+    out->tree_held = dec->held;
+    out->chunk_size = dec->chunk_bytes;
+    out->chunk_g = dec->chunk_g;
+    out->streams_offset = dec->info.head_size;
+    return SRM_OK;
 }
 
 /* 7 and 6: every tree's held prefix to wavelet vectors, stored at their

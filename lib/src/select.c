@@ -12,7 +12,6 @@
 #include <string.h>
 
 #include "arena.h"
-#include "container.h"
 
 typedef struct heap_item {
     float key; /* weighted distortion drop per byte of the next segment */
@@ -26,7 +25,7 @@ typedef struct hull_pt {
 } hull_pt;
 
 typedef struct selector {
-    const srm_decoder *dec;
+    const srm_tables *t;
     hull_pt *pts;      /* all hulls, tree after tree */
     uint32_t *at;      /* per tree: its hull's first point in pts */
     uint32_t *len;     /* per tree: points in its hull */
@@ -52,10 +51,10 @@ static void build_hull(selector *s, uint32_t k, uint32_t from, uint32_t to)
     uint32_t bytes = 0;
     for (r = from; r <= to; ++r) {
         hull_pt p;
-        if (r > from) bytes += srm_dec_chunk_size(s->dec, k, r - 1);
+        if (r > from) bytes += s->t->chunk_size[s->t->tree_first[k] + r - 1];
         p.r = r;
         p.bytes = bytes;
-        p.g = srm_dec_g(s->dec, k, r);
+        p.g = r ? s->t->chunk_g[s->t->tree_first[k] + r - 1] : s->t->tree_g0[k];
         if (n > 0 && !(p.g < h[n - 1].g)) continue; /* no gain over the last point */
         /* Drop the last point while it lies on or above the segment from the
          * one before it to p. */
@@ -108,81 +107,99 @@ static uint32_t heap_pop(selector *s)
     return top.tree;
 }
 
-srm_error srm_select(const srm_decoder *dec, const float *weights, const uint32_t *held, uint64_t budget,
+/* The tables must be self-consistent before any index becomes a pointer. */
+static srm_error check_tables(const srm_tables *t)
+{
+    uint32_t k, first = 0;
+    if (!t || !t->tree_chunks || !t->tree_first || !t->tree_g0 || !t->tree_offset || !t->chunk_size ||
+        !t->chunk_g)
+        return SRM_E_INVALID_ARGUMENT;
+    for (k = 0; k < t->num_trees; ++k) {
+        if (t->tree_first[k] != first || t->tree_chunks[k] > t->num_chunks - first) return SRM_E_INVALID_ARGUMENT;
+        first += t->tree_chunks[k];
+    }
+    return first == t->num_chunks ? SRM_OK : SRM_E_INVALID_ARGUMENT;
+}
+
+static uint32_t held_of(const srm_tables *t, const uint32_t *held, uint32_t k)
+{
+    return held ? held[k] : t->tree_held ? t->tree_held[k] : 0;
+}
+
+srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *held, uint64_t budget,
                      void *workspace, size_t workspace_size, uint32_t *target, uint64_t *spent)
 {
-    const srm_info *info = srm_decoder_info(dec);
     srm_arena ws;
     selector s;
     uint32_t k, at = 0;
     uint64_t used = 0;
     srm_error e;
-    if (!dec || !target) return SRM_E_INVALID_ARGUMENT;
-    if (workspace_size < srm_select_workspace_size(info->num_trees, info->num_chunks))
-        return SRM_E_WORKSPACE_TOO_SMALL;
+    if (!target) return SRM_E_INVALID_ARGUMENT;
+    if ((e = check_tables(t)) != SRM_OK) return e;
+    if (workspace_size < srm_select_workspace_size(t->num_trees, t->num_chunks)) return SRM_E_WORKSPACE_TOO_SMALL;
     if ((e = srm_arena_init(&ws, workspace, workspace_size)) != SRM_OK) return e;
     memset(&s, 0, sizeof s);
-    s.dec = dec;
-    s.pts = (hull_pt *)srm_arena_alloc(&ws, ((size_t)info->num_chunks + info->num_trees) * sizeof(hull_pt));
-    s.at = (uint32_t *)srm_arena_alloc(&ws, (size_t)info->num_trees * 3u * sizeof(uint32_t));
-    s.heap = (heap_item *)srm_arena_alloc(&ws, (size_t)info->num_trees * sizeof(heap_item));
+    s.t = t;
+    s.pts = (hull_pt *)srm_arena_alloc(&ws, ((size_t)t->num_chunks + t->num_trees) * sizeof(hull_pt));
+    s.at = (uint32_t *)srm_arena_alloc(&ws, (size_t)t->num_trees * 3u * sizeof(uint32_t));
+    s.heap = (heap_item *)srm_arena_alloc(&ws, (size_t)t->num_trees * sizeof(heap_item));
     if (!s.pts || !s.at || !s.heap) return SRM_E_WORKSPACE_TOO_SMALL;
-    s.len = s.at + info->num_trees;
-    s.next = s.len + info->num_trees;
-    for (k = 0; k < info->num_trees; ++k) {
-        const uint32_t n = srm_dec_tree_chunks(dec, k), h = held ? held[k] : srm_dec_held(dec, k);
-        if (h > n) return SRM_E_INVALID_ARGUMENT;
+    s.len = s.at + t->num_trees;
+    s.next = s.len + t->num_trees;
+    for (k = 0; k < t->num_trees; ++k) {
+        const uint32_t h = held_of(t, held, k);
+        if (h > t->tree_chunks[k]) return SRM_E_INVALID_ARGUMENT;
         if (weights && !(weights[k] >= 0.0f && weights[k] <= 3.4e38f)) return SRM_E_INVALID_ARGUMENT;
         target[k] = h;
         s.at[k] = at;
-        at += n + 1; /* a hull has at most the tree's points */
+        at += t->tree_chunks[k] + 1; /* a hull has at most the tree's points */
     }
-    for (k = 0; k < info->num_trees; ++k) {
-        const uint32_t n = srm_dec_tree_chunks(dec, k);
-        if (target[k] == n || (weights && weights[k] == 0.0f)) continue;
-        build_hull(&s, k, target[k], n);
+    for (k = 0; k < t->num_trees; ++k) {
+        if (target[k] == t->tree_chunks[k] || (weights && weights[k] == 0.0f)) continue;
+        build_hull(&s, k, target[k], t->tree_chunks[k]);
         if (s.len[k] >= 2) heap_push(&s, k, segment_key(&s, k, weights));
     }
     while (s.heap_size) {
-        const uint32_t t = heap_pop(&s), i = s.next[t];
-        const hull_pt *h = s.pts + s.at[t];
+        const uint32_t tr = heap_pop(&s), i = s.next[tr];
+        const hull_pt *h = s.pts + s.at[tr];
         const uint64_t cost = h[i].bytes - h[i - 1].bytes;
         if (cost <= budget - used) {
             used += cost;
-            target[t] = h[i].r;
-            if (++s.next[t] < s.len[t]) heap_push(&s, t, segment_key(&s, t, weights));
+            target[tr] = h[i].r;
+            if (++s.next[tr] < s.len[tr]) heap_push(&s, tr, segment_key(&s, tr, weights));
         } else {
             /* Rebuild over the points still within the budget, if any. */
-            const uint32_t n = srm_dec_tree_chunks(dec, t);
-            uint32_t last = target[t];
+            const uint32_t *size = t->chunk_size + t->tree_first[tr];
+            uint32_t last = target[tr];
             uint64_t bytes = 0;
-            while (last < n && bytes + srm_dec_chunk_size(dec, t, last) <= budget - used)
-                bytes += srm_dec_chunk_size(dec, t, last++);
-            if (last == target[t]) continue;
-            build_hull(&s, t, target[t], last);
-            if (s.len[t] >= 2) heap_push(&s, t, segment_key(&s, t, weights));
+            while (last < t->tree_chunks[tr] && bytes + size[last] <= budget - used) bytes += size[last++];
+            if (last == target[tr]) continue;
+            build_hull(&s, tr, target[tr], last);
+            if (s.len[tr] >= 2) heap_push(&s, tr, segment_key(&s, tr, weights));
         }
     }
     if (spent) *spent = used;
     return SRM_OK;
 }
 
-srm_error srm_select_ranges(const srm_decoder *dec, const uint32_t *held, const uint32_t *target,
+srm_error srm_select_ranges(const srm_tables *t, const uint32_t *held, const uint32_t *target,
                             srm_range *ranges, uint32_t max_ranges, uint32_t *num_ranges)
 {
-    const srm_info *info = srm_decoder_info(dec);
     uint32_t k, n = 0;
     uint64_t last_end = 0;
-    if (!dec || !target || !num_ranges || (max_ranges && !ranges)) return SRM_E_INVALID_ARGUMENT;
-    for (k = 0; k < info->num_trees; ++k) {
-        const uint32_t h = held ? held[k] : srm_dec_held(dec, k), c = srm_dec_tree_chunks(dec, k);
-        uint64_t from = srm_dec_tree_offset(dec, k), to;
+    srm_error e;
+    if (!target || !num_ranges || (max_ranges && !ranges)) return SRM_E_INVALID_ARGUMENT;
+    if ((e = check_tables(t)) != SRM_OK) return e;
+    for (k = 0; k < t->num_trees; ++k) {
+        const uint32_t h = held_of(t, held, k);
+        const uint32_t *size = t->chunk_size + t->tree_first[k];
+        uint64_t from = t->streams_offset + t->tree_offset[k], to;
         uint32_t j;
-        if (target[k] > c || target[k] < h) return SRM_E_INVALID_ARGUMENT;
+        if (target[k] > t->tree_chunks[k] || target[k] < h) return SRM_E_INVALID_ARGUMENT;
         if (target[k] == h) continue;
-        for (j = 0; j < h; ++j) from += srm_dec_chunk_size(dec, k, j);
+        for (j = 0; j < h; ++j) from += size[j];
         to = from;
-        for (j = h; j < target[k]; ++j) to += srm_dec_chunk_size(dec, k, j);
+        for (j = h; j < target[k]; ++j) to += size[j];
         if (n > 0 && last_end == from) { /* adjacent: one request */
             if (n <= max_ranges) ranges[n - 1].size += to - from;
         } else {
