@@ -60,8 +60,8 @@ EXAMPLES := $(BUILD)/examples/decode_base
 
 C_TESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))
 CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp))
-REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container
-FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container
+REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container $(BUILD)/fuzz/replay_select
+FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container build/fuzz/fuzz_select
 
 .PHONY: all test demo fuzz fuzz-smoke bench size report vectors install deps clean check-c99
 
@@ -164,8 +164,20 @@ fuzz-smoke: fuzz
 $(BUILD)/tests/bench_draco: $(BUILD)/tests/bench_draco.o $(ENC_A) $(LIB_A)
 	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -o $@
 
-bench: $(BUILD)/tests/bench_draco size
+$(BUILD)/tests/bench_select: tests/bench_select.c $(LIB_A)
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lm $(LDOPT) -o $@
+
+# Bench inputs: containers made here from the shared meshes when present.
+BENCH_SRM := $(patsubst %,build/bench/%.srm,horse bun_zipper)
+build/bench/%.srm: $(CLI)
+	@mkdir -p build/bench
+	@if [ -f ../shared/meshes/$*.ply ]; then $(CLI) encode ../shared/meshes/$*.ply -o $@ --quiet >/dev/null; \
+	 else $(CLI) encode --generate bumpy -o $@ --quiet >/dev/null; fi
+
+bench: $(BUILD)/tests/bench_draco $(BUILD)/tests/bench_select $(BENCH_SRM) size
 	$(BUILD)/tests/bench_draco
+	$(BUILD)/tests/bench_select $(BENCH_SRM)
 
 # Decoder code size at -Os: host and a Cortex-M4 (if the cross compiler is here).
 size:

@@ -290,9 +290,10 @@ typedef struct srm_view {
 } srm_view;
 
 /* Per-tree weights F_k of the distortion model D_k = F_k G_k (container
- * spec, section 9): SRM_E_INVALID_ARGUMENT for a NaN, infinite or zero-length
- * vector, a field of view or aspect out of range, a negative lambda or
- * material value, or m < 1. */
+ * spec, section 9), each finite and >= 0: SRM_E_INVALID_ARGUMENT for a NaN,
+ * infinite or zero-length vector, a field of view or aspect out of range, a
+ * negative lambda or material value, m < 1, or tables with a non-finite
+ * normal, centre or radius or a negative C_k or radius. */
 srm_error srm_weights(const srm_tables *t, const srm_view *view, float *weights);
 
 typedef struct srm_range {

@@ -33,6 +33,7 @@ int cmd_draco(Args args);
 int cmd_encode(Args args);
 int cmd_decode(Args args);
 int cmd_info(Args args);
+int cmd_select(Args args);
 
 }  // namespace cli
 

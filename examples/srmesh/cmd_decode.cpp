@@ -5,6 +5,7 @@
 
 #include "cli.hpp"
 #include "session.hpp"
+#include "view_args.hpp"
 
 namespace cli {
 
@@ -18,8 +19,9 @@ static const char kHelp[] =
     "options:\n"
     "  -o FILE          write the mesh (OBJ, PLY or GLB by extension)\n"
     "  --level L        rebuild at level L (default: the finest)\n"
-    "  --budget BYTES   total bytes to use, head (header, base, index) included;\n"
-    "                   chunks are chosen view-independently. Default: everything\n"
+    "  --budget BYTES   total bytes to use, head (header, base, index) and chunks\n"
+    "                   held included; chunks are chosen for the view below\n"
+    "                   (view-independently without one). Default: everything\n"
     "  --sweep P,P,...  decode at these percentages of the file, one line each\n";
 
 static int sweep(const std::string &path, uint32_t level, const std::string &list) {
@@ -43,7 +45,7 @@ static int sweep(const std::string &path, uint32_t level, const std::string &lis
             continue;
         }
         Session s(path, level);
-        const uint64_t used = info.head_size + s.fetch(budget - info.head_size, nullptr);
+        const uint64_t used = info.head_size + s.fetch(budget - info.head_size);
         const srm_mesh m = s.reconstruct();
         const double psnr = vertex_psnr(ref, m, nullptr);
         std::printf("%7.1f%% %10llu %9.3f %10.2f\n", pct, (unsigned long long)used,
@@ -57,29 +59,36 @@ static int sweep(const std::string &path, uint32_t level, const std::string &lis
 int cmd_decode(Args args) {
     if (args.has("--help") || args.has("-h")) {
         std::fputs(kHelp, stdout);
+        std::fputs(kViewHelp, stdout);
         return 0;
     }
     const std::string out = args.value("-o", "");
     const long level = args.integer("--level", -1, 0, 8);
     const std::string budget_s = args.value("--budget", "");
     const std::string sweep_s = args.value("--sweep", "");
+    const std::string have = args.value("--have", "");
+    const srm_view view = parse_view(args);
     std::vector<std::string> pos = args.positional();
     if (pos.size() != 1) throw UsageError("give one container file");
     if (!sweep_s.empty()) return sweep(pos[0], level < 0 ? 0xFFFFFFFFu : uint32_t(level), sweep_s);
     Session s(pos[0], level < 0 ? 0xFFFFFFFFu : uint32_t(level));
     const srm_info &info = s.info();
-    uint64_t used = info.head_size;
+    if (!have.empty()) s.feed_state(read_state(have, info.num_trees));
+    uint64_t used = info.head_size + s.held_bytes();
     if (budget_s.empty()) {
+        if (view.mode != SRM_MODE_UNIFORM) throw UsageError("a view needs --budget (everything would be sent)");
         s.fetch_all();
         used = info.file_size;
     } else {
         char *end = nullptr;
         const unsigned long long b = std::strtoull(budget_s.c_str(), &end, 10);
         if (*end || budget_s[0] == '-') throw UsageError("--budget takes a byte count");
-        if (b < info.head_size)
-            throw srm::Error("the budget is below the head (header, base mesh, index): " +
-                             std::to_string(info.head_size) + " bytes");
-        used += s.fetch(b - info.head_size, nullptr);
+        if (b < used)
+            throw srm::Error("the budget is below the head (header, base mesh, index) and the chunks held: " +
+                             std::to_string(used) + " bytes");
+        const Session::Choice c = s.choose(b - used, view);
+        s.feed(c.ranges);
+        used += c.bytes;
     }
     const srm_mesh m = s.reconstruct();
     const srm::Mesh mesh = Session::to_mesh(m);

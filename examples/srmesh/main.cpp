@@ -74,6 +74,7 @@ static void usage(std::FILE *f) {
                  "commands:\n"
                  "  encode   turn a mesh into an srmesh container\n"
                  "  info     what a container holds\n"
+                 "  select   the byte ranges to fetch next for a view, a light and a budget\n"
                  "  decode   rebuild the mesh from a container, or from what a budget buys\n"
                  "  draco    code a mesh as the srmesh Draco base-mesh profile with libdraco,\n"
                  "           decode it with the C99 decoder and with libdraco, compare\n"
@@ -97,6 +98,7 @@ int main(int argc, char **argv) {
         if (cmd == "encode") return cli::cmd_encode(args);
         if (cmd == "decode") return cli::cmd_decode(args);
         if (cmd == "info") return cli::cmd_info(args);
+        if (cmd == "select") return cli::cmd_select(args);
         std::fprintf(stderr, "srmesh: unknown command '%s'\n\n", cmd.c_str());
         usage(stderr);
         return 2;

@@ -23,20 +23,74 @@ Session::Session(const std::string &path, uint32_t level) : file_(srm::read_file
     check(srm_decoder_init(&dec_, ws_.data(), ws_.size(), file_.data(), file_.size(), level), path.c_str());
 }
 
-uint64_t Session::fetch(uint64_t budget, const float *weights) {
-    std::vector<uint8_t> ws(srm_select_workspace_size(info_.num_trees, info_.num_chunks));
-    std::vector<uint32_t> target(info_.num_trees);
-    uint64_t spent = 0;
+Session::Choice Session::choose(uint64_t budget, const srm_view &view) {
     srm_tables t;
     check(srm_decoder_tables(dec_, &t), "tables");
-    check(srm_select(&t, weights, nullptr, budget, ws.data(), ws.size(), target.data(), &spent), "select");
+    std::vector<float> w(info_.num_trees);
+    check(srm_weights(&t, &view, w.data()), "weights");
+    std::vector<uint8_t> ws(srm_select_workspace_size(info_.num_trees, info_.num_chunks));
+    Choice c;
+    c.target.resize(info_.num_trees);
+    check(srm_select(&t, w.data(), nullptr, budget, ws.data(), ws.size(), c.target.data(), &c.bytes), "select");
     uint32_t n = 0;
-    srm_select_ranges(&t, nullptr, target.data(), nullptr, 0, &n);
-    std::vector<srm_range> ranges(n);
-    check(srm_select_ranges(&t, nullptr, target.data(), ranges.data(), n, &n), "ranges");
-    ranges.resize(n);
+    srm_select_ranges(&t, nullptr, c.target.data(), nullptr, 0, &n);
+    c.ranges.resize(n);
+    check(srm_select_ranges(&t, nullptr, c.target.data(), c.ranges.data(), n, &n), "ranges");
+    c.ranges.resize(n);
+    return c;
+}
+
+void Session::feed(const std::vector<srm_range> &ranges) {
     for (const srm_range &r : ranges) check(srm_decoder_feed(dec_, r.offset, file_.data() + r.offset, r.size), "feed");
-    return spent;
+}
+
+void Session::feed_state(const std::vector<uint32_t> &held) {
+    for (uint32_t k = 0; k < info_.num_trees; ++k) {
+        srm_tree_info t;
+        check(srm_decoder_tree(dec_, k, &t), "tree");
+        if (held[k] > t.num_chunks)
+            throw srm::Error("the state holds " + std::to_string(held[k]) + " chunks of tree " + std::to_string(k) +
+                             ", which has " + std::to_string(t.num_chunks));
+        uint64_t bytes = 0;
+        for (uint32_t j = 0; j < held[k]; ++j) {
+            uint32_t size;
+            check(srm_decoder_chunk(dec_, k, j, &size, nullptr, nullptr), "chunk");
+            bytes += size;
+        }
+        if (bytes) check(srm_decoder_feed(dec_, t.offset, file_.data() + t.offset, bytes), "feed");
+    }
+}
+
+std::vector<uint32_t> Session::held() const {
+    std::vector<uint32_t> h(info_.num_trees);
+    for (uint32_t k = 0; k < info_.num_trees; ++k) {
+        srm_tree_info t;
+        srm_decoder_tree(dec_, k, &t);
+        h[k] = t.held;
+    }
+    return h;
+}
+
+uint64_t Session::held_bytes() const {
+    uint64_t b = 0;
+    for (uint32_t k = 0; k < info_.num_trees; ++k) {
+        srm_tree_info t;
+        srm_decoder_tree(dec_, k, &t);
+        for (uint32_t j = 0; j < t.held; ++j) {
+            uint32_t size;
+            srm_decoder_chunk(dec_, k, j, &size, nullptr, nullptr);
+            b += size;
+        }
+    }
+    return b;
+}
+
+uint64_t Session::fetch(uint64_t budget) {
+    srm_view v{};
+    v.mode = SRM_MODE_UNIFORM;
+    const Choice c = choose(budget, v);
+    feed(c.ranges);
+    return c.bytes;
 }
 
 void Session::fetch_all() {

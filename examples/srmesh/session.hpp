@@ -17,9 +17,20 @@ public:
     const srm_info &info() const { return info_; }
     srm_decoder *decoder() { return dec_; }
     const std::vector<uint8_t> &file() const { return file_; }
-    // Chooses chunks for `budget` more bytes (weights NULL: all 1) and feeds
-    // them; returns the bytes fed.
-    uint64_t fetch(uint64_t budget, const float *weights);
+    // What a choice of chunks for `budget` more bytes under `view` asks for.
+    struct Choice {
+        std::vector<uint32_t> target;  // chunks per tree after it
+        std::vector<srm_range> ranges;
+        uint64_t bytes = 0;
+    };
+    Choice choose(uint64_t budget, const srm_view &view);
+    void feed(const std::vector<srm_range> &ranges);
+    // Feeds each tree's first held[k] chunks (a state from elsewhere).
+    void feed_state(const std::vector<uint32_t> &held);
+    std::vector<uint32_t> held() const;
+    uint64_t held_bytes() const;
+    // choose() + feed() with uniform weights; returns the bytes fed.
+    uint64_t fetch(uint64_t budget);
     void fetch_all();
     srm_mesh reconstruct();
     static srm::Mesh to_mesh(const srm_mesh &m);

@@ -7,15 +7,24 @@
  * A max-heap holds every tree's next hull segment, keyed by its distortion
  * drop per byte; the best segment is taken while it fits. When the best no
  * longer fits, its tree's hull is rebuilt over the points that still fit.
- * O((trees + chunks) log trees) for a first choice.
+ * O((trees + chunks) log trees).
+ *
+ * Speed comes from memory: the heap is 4-ary and carries each segment's
+ * cost, so testing a segment touches no per-tree data; and a tree's next
+ * hull point is found by scanning its few remaining points rather than by
+ * building its whole hull, which most trees never walk far along.
  */
 #include <string.h>
 
 #include "arena.h"
 
+#define SCAN_POINTS 32 /* up to this many points left: scan, else build the hull */
+
 typedef struct heap_item {
-    float key; /* weighted distortion drop per byte of the next segment */
+    float key;       /* weighted distortion drop per byte of the next segment */
     uint32_t tree;
+    uint32_t cost;   /* bytes of the segment */
+    uint32_t first;  /* bytes of its first chunk */
 } heap_item;
 
 typedef struct hull_pt {
@@ -26,10 +35,12 @@ typedef struct hull_pt {
 
 typedef struct selector {
     const srm_tables *t;
-    hull_pt *pts;      /* all hulls, tree after tree */
-    uint32_t *at;      /* per tree: its hull's first point in pts */
-    uint32_t *len;     /* per tree: points in its hull */
+    const float *weights;
+    hull_pt *pts;      /* hull points, each tree in its own slice */
+    uint32_t *at;      /* per tree: its slice of pts */
+    uint32_t *len;     /* per tree: points in its (partial) hull */
     uint32_t *next;    /* per tree: index of the hull point reached next */
+    uint32_t *limit;   /* per tree: for a partial hull, the last point it may reach; 0: full hull */
     heap_item *heap;
     uint32_t heap_size;
 } selector;
@@ -37,9 +48,14 @@ typedef struct selector {
 size_t srm_select_workspace_size(uint32_t num_trees, uint32_t num_chunks)
 {
     size_t w = srm_ws_array((size_t)num_chunks + num_trees, sizeof(hull_pt));
-    w = srm_ws_add(w, srm_ws_array((size_t)num_trees * 3u, sizeof(uint32_t)));
+    w = srm_ws_add(w, srm_ws_array((size_t)num_trees * 4u, sizeof(uint32_t)));
     w = srm_ws_add(w, srm_ws_array(num_trees, sizeof(heap_item)));
     return srm_ws_add(w, SRM_ALIGN);
+}
+
+static float g_at(const srm_tables *t, uint32_t k, uint32_t r)
+{
+    return r ? t->chunk_g[t->tree_first[k] + r - 1] : t->tree_g0[k];
 }
 
 /* Lower hull (monotone chain) of the points from..to of tree k, keeping only
@@ -47,14 +63,14 @@ size_t srm_select_workspace_size(uint32_t num_trees, uint32_t num_chunks)
 static void build_hull(selector *s, uint32_t k, uint32_t from, uint32_t to)
 {
     hull_pt *h = s->pts + s->at[k];
-    uint32_t n = 0, r;
-    uint32_t bytes = 0;
+    const uint32_t *size = s->t->chunk_size + s->t->tree_first[k];
+    uint32_t n = 0, r, bytes = 0;
     for (r = from; r <= to; ++r) {
         hull_pt p;
-        if (r > from) bytes += s->t->chunk_size[s->t->tree_first[k] + r - 1];
+        if (r > from) bytes += size[r - 1];
         p.r = r;
         p.bytes = bytes;
-        p.g = r ? s->t->chunk_g[s->t->tree_first[k] + r - 1] : s->t->tree_g0[k];
+        p.g = g_at(s->t, k, r);
         if (n > 0 && !(p.g < h[n - 1].g)) continue; /* no gain over the last point */
         /* Drop the last point while it lies on or above the segment from the
          * one before it to p. */
@@ -68,43 +84,89 @@ static void build_hull(selector *s, uint32_t k, uint32_t from, uint32_t to)
     }
     s->len[k] = n;
     s->next[k] = 1;
+    s->limit[k] = 0;
 }
 
-static float segment_key(const selector *s, uint32_t k, const float *weights)
+/* Only the next hull point from `from`: the point of steepest drop per byte
+ * up to `to`, the farthest on ties, as the monotone chain would keep. */
+static void scan_next(selector *s, uint32_t k, uint32_t from, uint32_t to)
+{
+    hull_pt *h = s->pts + s->at[k];
+    const uint32_t *size = s->t->chunk_size + s->t->tree_first[k];
+    const float g0 = g_at(s->t, k, from);
+    uint32_t r, bytes = 0;
+    h[0].r = from;
+    h[0].bytes = 0;
+    h[0].g = g0;
+    h[1] = h[0];
+    for (r = from + 1; r <= to; ++r) {
+        const float gr = s->t->chunk_g[s->t->tree_first[k] + r - 1];
+        bytes += size[r - 1];
+        /* (gr - g0) / bytes <= (best - g0) / best_bytes, without dividing */
+        if (gr < g0 && (h[1].r == from || (gr - g0) * (float)h[1].bytes <= (h[1].g - g0) * (float)bytes)) {
+            h[1].r = r;
+            h[1].bytes = bytes;
+            h[1].g = gr;
+        }
+    }
+    s->len[k] = h[1].r == from ? 1u : 2u;
+    s->next[k] = 1;
+    s->limit[k] = to;
+}
+
+static void next_points(selector *s, uint32_t k, uint32_t from, uint32_t to)
+{
+    if (to - from <= SCAN_POINTS) scan_next(s, k, from, to);
+    else build_hull(s, k, from, to);
+}
+
+static heap_item segment(const selector *s, uint32_t k)
 {
     const hull_pt *h = s->pts + s->at[k];
     const uint32_t i = s->next[k];
     const float drop = (h[i - 1].g - h[i].g) / (float)(h[i].bytes - h[i - 1].bytes);
-    return weights ? weights[k] * drop : drop;
+    heap_item it;
+    it.key = s->weights ? s->weights[k] * drop : drop;
+    it.tree = k;
+    it.cost = h[i].bytes - h[i - 1].bytes;
+    it.first = s->t->chunk_size[s->t->tree_first[k] + h[i - 1].r];
+    return it;
 }
 
-static void heap_push(selector *s, uint32_t tree, float key)
+/* 4-ary max-heap: half the depth of a binary one, children in one line. */
+static void sift_down(selector *s, uint32_t i)
+{
+    const heap_item it = s->heap[i];
+    for (;;) {
+        const uint32_t c0 = 4 * i + 1;
+        uint32_t c, best;
+        if (c0 >= s->heap_size) break;
+        best = c0;
+        for (c = c0 + 1; c < c0 + 4 && c < s->heap_size; ++c)
+            if (s->heap[c].key > s->heap[best].key) best = c;
+        if (s->heap[best].key <= it.key) break;
+        s->heap[i] = s->heap[best];
+        i = best;
+    }
+    s->heap[i] = it;
+}
+
+static void heap_push(selector *s, heap_item it)
 {
     uint32_t i = s->heap_size++;
     while (i > 0) {
-        const uint32_t p = (i - 1) / 2;
-        if (s->heap[p].key >= key) break;
+        const uint32_t p = (i - 1) / 4;
+        if (s->heap[p].key >= it.key) break;
         s->heap[i] = s->heap[p];
         i = p;
     }
-    s->heap[i].key = key;
-    s->heap[i].tree = tree;
+    s->heap[i] = it;
 }
 
-static uint32_t heap_pop(selector *s)
+static void heap_pop(selector *s)
 {
-    const heap_item top = s->heap[0], last = s->heap[--s->heap_size];
-    uint32_t i = 0;
-    for (;;) {
-        uint32_t c = 2 * i + 1;
-        if (c >= s->heap_size) break;
-        if (c + 1 < s->heap_size && s->heap[c + 1].key > s->heap[c].key) ++c;
-        if (s->heap[c].key <= last.key) break;
-        s->heap[i] = s->heap[c];
-        i = c;
-    }
-    if (s->heap_size) s->heap[i] = last;
-    return top.tree;
+    s->heap[0] = s->heap[--s->heap_size];
+    if (s->heap_size) sift_down(s, 0);
 }
 
 /* The tables must be self-consistent before any index becomes a pointer. */
@@ -131,7 +193,7 @@ srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *
 {
     srm_arena ws;
     selector s;
-    uint32_t k, at = 0;
+    uint32_t k, at = 0, smallest = 0xFFFFFFFFu;
     uint64_t used = 0;
     srm_error e;
     if (!target) return SRM_E_INVALID_ARGUMENT;
@@ -140,12 +202,14 @@ srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *
     if ((e = srm_arena_init(&ws, workspace, workspace_size)) != SRM_OK) return e;
     memset(&s, 0, sizeof s);
     s.t = t;
+    s.weights = weights;
     s.pts = (hull_pt *)srm_arena_alloc(&ws, ((size_t)t->num_chunks + t->num_trees) * sizeof(hull_pt));
-    s.at = (uint32_t *)srm_arena_alloc(&ws, (size_t)t->num_trees * 3u * sizeof(uint32_t));
+    s.at = (uint32_t *)srm_arena_alloc(&ws, (size_t)t->num_trees * 4u * sizeof(uint32_t));
     s.heap = (heap_item *)srm_arena_alloc(&ws, (size_t)t->num_trees * sizeof(heap_item));
     if (!s.pts || !s.at || !s.heap) return SRM_E_WORKSPACE_TOO_SMALL;
     s.len = s.at + t->num_trees;
     s.next = s.len + t->num_trees;
+    s.limit = s.next + t->num_trees;
     for (k = 0; k < t->num_trees; ++k) {
         const uint32_t h = held_of(t, held, k);
         if (h > t->tree_chunks[k]) return SRM_E_INVALID_ARGUMENT;
@@ -154,28 +218,41 @@ srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *
         s.at[k] = at;
         at += t->tree_chunks[k] + 1; /* a hull has at most the tree's points */
     }
+    for (k = 0; k < t->num_chunks; ++k)
+        if (t->chunk_size[k] < smallest) smallest = t->chunk_size[k];
+    /* Every tree's first segment, then one heapify: O(trees + chunks). */
     for (k = 0; k < t->num_trees; ++k) {
         if (target[k] == t->tree_chunks[k] || (weights && weights[k] == 0.0f)) continue;
-        build_hull(&s, k, target[k], t->tree_chunks[k]);
-        if (s.len[k] >= 2) heap_push(&s, k, segment_key(&s, k, weights));
+        next_points(&s, k, target[k], t->tree_chunks[k]);
+        if (s.len[k] >= 2) s.heap[s.heap_size++] = segment(&s, k);
     }
-    while (s.heap_size) {
-        const uint32_t tr = heap_pop(&s), i = s.next[tr];
-        const hull_pt *h = s.pts + s.at[tr];
-        const uint64_t cost = h[i].bytes - h[i - 1].bytes;
-        if (cost <= budget - used) {
-            used += cost;
-            target[tr] = h[i].r;
-            if (++s.next[tr] < s.len[tr]) heap_push(&s, tr, segment_key(&s, tr, weights));
+    for (k = s.heap_size; k-- > 0;) sift_down(&s, k);
+    /* Stop as soon as not even the smallest chunk fits. */
+    while (s.heap_size && budget - used >= smallest) {
+        const heap_item it = s.heap[0];
+        const uint32_t tr = it.tree;
+        if (it.cost <= budget - used) {
+            used += it.cost;
+            target[tr] = s.pts[s.at[tr] + s.next[tr]].r;
+            if (s.limit[tr]) next_points(&s, tr, target[tr], s.limit[tr]); /* a partial hull */
+            else ++s.next[tr];
+            if (s.next[tr] < s.len[tr]) { /* the tree's next segment takes its place */
+                s.heap[0] = segment(&s, tr);
+                sift_down(&s, 0);
+            } else {
+                heap_pop(&s);
+            }
         } else {
-            /* Rebuild over the points still within the budget, if any. */
+            /* Too big: rebuild over the points that still fit, unless not
+             * even the tree's next chunk does. */
             const uint32_t *size = t->chunk_size + t->tree_first[tr];
             uint32_t last = target[tr];
             uint64_t bytes = 0;
+            heap_pop(&s);
+            if (it.first > budget - used) continue;
             while (last < t->tree_chunks[tr] && bytes + size[last] <= budget - used) bytes += size[last++];
-            if (last == target[tr]) continue;
-            build_hull(&s, tr, target[tr], last);
-            if (s.len[tr] >= 2) heap_push(&s, tr, segment_key(&s, tr, weights));
+            next_points(&s, tr, target[tr], last);
+            if (s.len[tr] >= 2) heap_push(&s, segment(&s, tr));
         }
     }
     if (spent) *spent = used;

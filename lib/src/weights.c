@@ -37,6 +37,23 @@ static int unit(const float v[3], double out[3])
     return 1;
 }
 
+/* x^e; exponents that are small whole numbers (Blinn-Phong's usual m) by
+ * squaring, which is several times faster than pow(). */
+static double power(double x, double e)
+{
+    if (e >= 0 && e <= 256 && e == floor(e)) {
+        unsigned n = (unsigned)e;
+        double r = 1.0;
+        while (n) {
+            if (n & 1u) r *= x;
+            x *= x;
+            n >>= 1;
+        }
+        return r;
+    }
+    return pow(x, e);
+}
+
 static void cross(const double a[3], const double b[3], double out[3])
 {
     out[0] = a[1] * b[2] - a[2] * b[1];
@@ -94,6 +111,14 @@ srm_error srm_weights(const srm_tables *t, const srm_view *view, float *weights)
     }
     if (t->num_trees && view->perspective && (!t->tree_center || !t->tree_radius)) return SRM_E_INVALID_ARGUMENT;
     c1 = (double)mat.id * mat.kd;
+    /* Tables a caller fills itself must make sense too. */
+    for (k = 0; k < t->num_trees; ++k) {
+        if (!finite3(t->tree_normal + 3 * (size_t)k) || !isfinite(t->tree_c[k]) || t->tree_c[k] < 0)
+            return SRM_E_INVALID_ARGUMENT;
+        if (view->perspective && (!finite3(t->tree_center + 3 * (size_t)k) || !isfinite(t->tree_radius[k]) ||
+                                  t->tree_radius[k] < 0))
+            return SRM_E_INVALID_ARGUMENT;
+    }
     for (k = 0; k < t->num_trees; ++k) {
         const float *nf = t->tree_normal + 3 * (size_t)k;
         const double N[3] = {nf[0], nf[1], nf[2]};
@@ -151,7 +176,7 @@ srm_error srm_weights(const srm_tables *t, const srm_view *view, float *weights)
                     H[2] = V[2];
                 }
                 nh = dot(N, H);
-                c2 = nh > 0 ? (double)mat.is * mat.ks * mat.m * pow(nh, (double)mat.m - 1.0) : 0.0;
+                c2 = nh > 0 ? (double)mat.is * mat.ks * mat.m * power(nh, (double)mat.m - 1.0) : 0.0;
                 s = c1 * nl + c2 * (nh > 0 ? nh : 0.0);
                 light = nv * t->tree_c[k] * s * s;
             }

@@ -1,0 +1,76 @@
+// cmd_select.cpp - "srmesh select": which byte ranges to fetch next.
+#include <cstdio>
+#include <cstdlib>
+
+#include "cli.hpp"
+#include "session.hpp"
+#include "view_args.hpp"
+
+namespace cli {
+
+static const char kHelp[] =
+    "usage: srmesh select FILE.srm --budget BYTES [view options] [--json] [--save FILE]\n"
+    "\n"
+    "Chooses the chunks that lower the perceived distortion most for a view and\n"
+    "a light within BYTES more bytes (head excluded), from the index alone,\n"
+    "starting from the chunks already held (--have). Prints the byte ranges to\n"
+    "fetch, adjacent ranges merged, and the state after.\n"
+    "\n"
+    "options:\n"
+    "  --budget BYTES       bytes of chunks to fetch now (required)\n"
+    "  --json               print JSON instead of text\n"
+    "  --save FILE          write the state after the fetch (chunks held per tree)\n"
+    "\n";
+
+int cmd_select(Args args) {
+    if (args.has("--help") || args.has("-h")) {
+        std::fputs(kHelp, stdout);
+        std::fputs(kViewHelp, stdout);
+        return 0;
+    }
+    const std::string budget_s = args.value("--budget", "");
+    const std::string have = args.value("--have", ""), save = args.value("--save", "");
+    const bool json = args.has("--json");
+    const srm_view view = parse_view(args);
+    std::vector<std::string> pos = args.positional();
+    if (pos.size() != 1) throw UsageError("give one container file");
+    if (budget_s.empty()) throw UsageError("give --budget BYTES");
+    char *end = nullptr;
+    const unsigned long long budget = std::strtoull(budget_s.c_str(), &end, 10);
+    if (*end || budget_s[0] == '-') throw UsageError("--budget takes a byte count, not '" + budget_s + "'");
+    Session s(pos[0], 0);  // level 0: selection needs the index, not the fine mesh
+    const srm_info &info = s.info();
+    if (!have.empty()) s.feed_state(read_state(have, info.num_trees));
+    const std::vector<uint32_t> before = s.held();
+    const Session::Choice c = s.choose(budget, view);
+    uint32_t trees = 0, chunks = 0, total = 0;
+    for (uint32_t k = 0; k < info.num_trees; ++k) {
+        trees += c.target[k] > before[k];
+        chunks += c.target[k] - before[k];
+        total += c.target[k];
+    }
+    static const char *modes[] = {"uniform", "view", "light"};
+    if (json) {
+        std::printf("{\"file\": \"%s\", \"mode\": \"%s\", \"budget\": %llu, \"bytes\": %llu, \"head\": %llu,\n",
+                    pos[0].c_str(), modes[view.mode], budget, (unsigned long long)c.bytes,
+                    (unsigned long long)info.head_size);
+        std::printf(" \"ranges\": [");
+        for (size_t i = 0; i < c.ranges.size(); ++i)
+            std::printf("%s[%llu, %llu]", i ? ", " : "", (unsigned long long)c.ranges[i].offset,
+                        (unsigned long long)c.ranges[i].size);
+        std::printf("],\n \"held\": [");
+        for (uint32_t k = 0; k < info.num_trees; ++k) std::printf("%s%u", k ? ", " : "", c.target[k]);
+        std::printf("]}\n");
+    } else {
+        std::printf("# mode %s, budget %llu bytes: %zu ranges, %llu bytes, %u chunks of %u trees\n", modes[view.mode],
+                    budget, c.ranges.size(), (unsigned long long)c.bytes, chunks, trees);
+        std::printf("# offset size\n");
+        for (const srm_range &r : c.ranges)
+            std::printf("%llu %llu\n", (unsigned long long)r.offset, (unsigned long long)r.size);
+        std::printf("# after: %u of %u chunks held\n", total, info.num_chunks);
+    }
+    if (!save.empty()) write_state(save, c.target);
+    return 0;
+}
+
+}  // namespace cli
