@@ -68,6 +68,19 @@ int cmd_select(Args args) {
         for (const srm_range &r : c.ranges)
             std::printf("%llu %llu\n", (unsigned long long)r.offset, (unsigned long long)r.size);
         std::printf("# after: %u of %u chunks held\n", total, info.num_chunks);
+        // The model distortion of the result under every model the options
+        // describe (a view-independent choice can be judged for a view too).
+        std::printf("# model distortion after (sum F_k G_k):");
+        for (int m = 0; m <= 2; ++m) {
+            srm_view vm = view;
+            vm.mode = srm_mode(m);
+            try {
+                std::printf(" %s %.4g", modes[m], s.model_distortion(c.target, vm));
+            } catch (const srm::Error &) {
+                break;  // no view or no light given for this model
+            }
+        }
+        std::printf("\n");
     }
     if (!save.empty()) write_state(save, c.target);
     return 0;

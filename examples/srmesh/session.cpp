@@ -61,6 +61,19 @@ void Session::feed_state(const std::vector<uint32_t> &held) {
     }
 }
 
+double Session::model_distortion(const std::vector<uint32_t> &target, const srm_view &view) {
+    srm_tables t;
+    check(srm_decoder_tables(dec_, &t), "tables");
+    std::vector<float> w(info_.num_trees);
+    check(srm_weights(&t, &view, w.data()), "weights");
+    double d = 0;
+    for (uint32_t k = 0; k < info_.num_trees; ++k) {
+        const uint32_t r = target[k];
+        d += double(w[k]) * (r ? t.chunk_g[t.tree_first[k] + r - 1] : t.tree_g0[k]);
+    }
+    return d;
+}
+
 std::vector<uint32_t> Session::held() const {
     std::vector<uint32_t> h(info_.num_trees);
     for (uint32_t k = 0; k < info_.num_trees; ++k) {

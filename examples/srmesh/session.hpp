@@ -28,6 +28,8 @@ public:
     // Feeds each tree's first held[k] chunks (a state from elsewhere).
     void feed_state(const std::vector<uint32_t> &held);
     std::vector<uint32_t> held() const;
+    // sum_k F_k G_k(target[k]) with the weights of `view` (its mode).
+    double model_distortion(const std::vector<uint32_t> &target, const srm_view &view);
     uint64_t held_bytes() const;
     // choose() + feed() with uniform weights; returns the bytes fed.
     uint64_t fetch(uint64_t budget);
