@@ -51,12 +51,12 @@ typedef enum srm_error {
     SRM_E_DRACO_MAGIC = 20,       /* does not start with "DRACO" */
     SRM_E_DRACO_VERSION = 21,     /* bitstream version other than 2.2 */
     SRM_E_DRACO_GEOMETRY = 22,    /* a point cloud, not a triangle mesh */
-    SRM_E_DRACO_METHOD = 23,      /* connectivity method not in the profile */
+    SRM_E_DRACO_METHOD = 23,      /* connectivity method or traversal not in the profile */
     SRM_E_DRACO_METADATA = 24,    /* stream carries metadata */
     SRM_E_DRACO_ATTRIBUTES = 25,  /* not exactly one attribute */
     SRM_E_DRACO_ATTRIBUTE_TYPE = 26,   /* attribute is not POSITION float32x3 */
     SRM_E_DRACO_ATTRIBUTE_CODING = 27, /* attribute not quantized */
-    SRM_E_DRACO_PREDICTION = 28,  /* prediction other than none/difference */
+    SRM_E_DRACO_PREDICTION = 28,  /* prediction scheme not in the profile */
     SRM_E_DRACO_TRANSFORM = 29,   /* prediction transform other than wrap */
     SRM_E_DRACO_QUANTIZATION = 30,/* quantization bits outside 8..20 */
 
@@ -113,19 +113,36 @@ enum {
 typedef struct srm_draco_info {
     uint8_t version_major;    /* 2 */
     uint8_t version_minor;    /* 2 */
-    uint8_t method;           /* 0 = sequential (1 = edgebreaker: rejected) */
-    uint8_t index_coding;     /* SRM_DRACO_CODING_* of the face indices */
+    uint8_t method;           /* 0 = sequential, 1 = edgebreaker */
+    uint8_t index_coding;     /* SRM_DRACO_CODING_* of the face indices;
+                                 edgebreaker: of the valence traversal's
+                                 symbols (NONE for the standard one) */
     uint8_t position_coding;  /* SRM_DRACO_CODING_* of the positions */
-    int8_t prediction;        /* -2 = none, 0 = difference (set by decode) */
+    int8_t prediction;        /* set by decode: -2 none, 0 difference,
+                                 1 parallelogram, 4 constrained
+                                 multi-parallelogram (edgebreaker only) */
     uint16_t flags;           /* header flags */
     uint32_t num_faces;
-    uint32_t num_points;
+    uint32_t num_points;      /* edgebreaker: the encoder's vertex count
+                                 after the probe, the decoded one after
+                                 decode (they differ only when the encoder
+                                 split or dropped vertices) */
+    /* Edgebreaker only (method 1), read by the probe: */
+    uint8_t traversal;        /* 0 standard, 2 valence */
+    uint8_t sequencer;        /* set by decode: order of the positions,
+                                 0 depth-first, 1 prediction degree */
+    uint32_t num_encoded_vertices;
+    uint32_t num_symbols;     /* edgebreaker symbols (faces less start faces) */
+    uint32_t num_split_symbols;
+    uint32_t num_topology_splits;
 } srm_draco_info;
 
 /* Reads the stream header and the mesh counts, enough to size a workspace.
  * Returns SRM_OK, or the error that decoding would return for these bytes
  * (an out-of-profile feature, truncation, an impossible count). Only the
- * first bytes are read; a stream that probes fine may still fail to decode. */
+ * first bytes are read (for edgebreaker at most 37: the header, the
+ * traversal byte and six varints); a stream that probes fine may still fail
+ * to decode. */
 srm_error srm_draco_probe(const void *src, size_t size, srm_draco_info *info);
 
 /* Workspace bytes srm_draco_decode() needs for the stream described by info
@@ -140,9 +157,11 @@ typedef struct srm_draco_mesh {
 } srm_draco_mesh;
 
 /* Decodes a complete Draco stream of exactly size bytes (bytes after the
- * stream are an error: SRM_E_TRAILING_BYTES). Faces and points keep the order
- * of the stream. Every index is < num_points and every coordinate lies in
- * [0, 2^bits - 1]. On error *out is left zeroed. */
+ * stream are an error: SRM_E_TRAILING_BYTES). Faces and points come in the
+ * order libdraco decodes them: the stream's order for the sequential method,
+ * the edgebreaker decoder's numbering otherwise. Every index is < num_points
+ * and every coordinate lies in [0, 2^bits - 1]. On error *out is left
+ * zeroed. */
 srm_error srm_draco_decode(const void *src, size_t size, void *workspace,
                            size_t workspace_size, srm_draco_mesh *out);
 
@@ -161,7 +180,7 @@ srm_error srm_draco_decode(const void *src, size_t size, void *workspace,
 
 typedef struct srm_info {
     uint32_t version;            /* container version: 1 */
-    uint32_t profile;            /* base-mesh profile version: 1 */
+    uint32_t profile;            /* base-mesh profile version: 1 or 2 */
     uint32_t flags;              /* SRM_FLAG_* */
     uint32_t levels;             /* subdivision levels L, 1..8 */
     uint32_t dir_bits;           /* direction bits per axis, at most */

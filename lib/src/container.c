@@ -7,6 +7,7 @@
 
 #include "arena.h"
 #include "container.h"
+#include "draco_internal.h"
 #include "reader.h"
 #include "spiht.h"
 #include "symbols.h"
@@ -70,7 +71,7 @@ srm_error srm_read_header(const void *src, size_t size, srm_info *info)
     if (srm_crc32(0, p, SRM_HEADER_SIZE - 4) != le32(p + 76)) return SRM_E_CRC;
     info->version = le16(p + 8);
     info->profile = le16(p + 10);
-    if (info->version != 1 || info->profile != 1) return SRM_E_VERSION;
+    if (info->version != 1 || (info->profile != 1 && info->profile != 2)) return SRM_E_VERSION;
     info->flags = le32(p + 12);
     info->levels = p[16];
     info->dir_bits = p[17];
@@ -113,13 +114,12 @@ uint64_t srm_level_faces(const srm_info *info, uint32_t level)
 
 static size_t index_scratch_size(const srm_info *info);
 
+/* Room for a base of either method: the profile field names the lowest
+ * profile that decodes the base, and a decoder of profile 2 decodes every
+ * base (container.md, section 2). */
 static size_t draco_size(const srm_info *info)
 {
-    srm_draco_info d;
-    memset(&d, 0, sizeof d);
-    d.num_faces = info->num_base_faces;
-    d.num_points = info->num_base_vertices;
-    return srm_draco_workspace_size(&d);
+    return srm_draco_workspace_bound(info->num_base_faces, info->num_base_vertices);
 }
 
 size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
@@ -163,10 +163,14 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
 static srm_error init_base(srm_decoder *d, const uint8_t *base, srm_arena *ws)
 {
     srm_draco_mesh m;
+    srm_draco_info probe;
     size_t mark = srm_arena_mark(ws), need = draco_size(&d->info);
     void *tmp = srm_arena_alloc(ws, need);
     srm_error e;
     if (!tmp) return SRM_E_WORKSPACE_TOO_SMALL;
+    if ((e = srm_draco_probe(base, d->info.base_size, &probe)) != SRM_OK) return e;
+    /* A base whose stream asks for more than its counts allow is damaged. */
+    if (srm_draco_workspace_size(&probe) > need) return SRM_E_CORRUPT;
     e = srm_draco_decode(base, d->info.base_size, tmp, need, &m);
     if (e != SRM_OK) return e;
     if (m.info.num_faces != d->info.num_base_faces || m.info.num_points != d->info.num_base_vertices ||

@@ -20,12 +20,12 @@ const char *srm_error_string(srm_error err)
     case SRM_E_DRACO_MAGIC: return T("not a Draco stream (no \"DRACO\" magic)");
     case SRM_E_DRACO_VERSION: return T("unsupported Draco bitstream version (the profile needs 2.2)");
     case SRM_E_DRACO_GEOMETRY: return T("unsupported Draco geometry: a point cloud, not a triangle mesh");
-    case SRM_E_DRACO_METHOD: return T("unsupported Draco connectivity method (edgebreaker is not in the profile)");
+    case SRM_E_DRACO_METHOD: return T("unsupported Draco connectivity method or edgebreaker traversal");
     case SRM_E_DRACO_METADATA: return T("unsupported Draco feature: metadata");
     case SRM_E_DRACO_ATTRIBUTES: return T("unsupported Draco attributes: the profile needs exactly one");
     case SRM_E_DRACO_ATTRIBUTE_TYPE: return T("unsupported Draco attribute: not POSITION float32 x 3");
     case SRM_E_DRACO_ATTRIBUTE_CODING: return T("unsupported Draco attribute coding: positions not quantized");
-    case SRM_E_DRACO_PREDICTION: return T("unsupported Draco prediction scheme (the profile has none and difference)");
+    case SRM_E_DRACO_PREDICTION: return T("unsupported Draco prediction scheme for this connectivity method");
     case SRM_E_DRACO_TRANSFORM: return T("unsupported Draco prediction transform (the profile needs wrap)");
     case SRM_E_DRACO_QUANTIZATION: return T("unsupported Draco quantization: bits outside 8..20");
     case SRM_E_MAGIC: return T("not an srmesh container (bad magic)");
