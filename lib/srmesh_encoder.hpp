@@ -69,14 +69,24 @@ Mesh simplify(const Mesh &mesh, size_t target_faces);
 // Every libdraco option that shapes the stream, set explicitly so the result
 // stays inside the profile whatever libdraco's defaults are.
 struct DracoOptions {
+    enum class Method { sequential, edgebreaker };
+    enum class Traversal { standard, valence };  // edgebreaker symbol coding
+    enum class Prediction { none, difference, parallelogram, multi_parallelogram };
+    Method method = Method::edgebreaker;
+    Traversal traversal = Traversal::standard;
+    // parallelogram and multi_parallelogram (libdraco's constrained
+    // multi-parallelogram) need the edgebreaker method.
+    Prediction prediction = Prediction::parallelogram;
     int quantization_bits = 14;       // 8..20 in the profile
-    bool compress_connectivity = true;  // entropy-coded index differences
-    bool predict_positions = true;    // difference prediction (else none)
+    bool compress_connectivity = true;  // sequential: entropy-coded index differences
     bool entropy_code_positions = true; // rANS-coded values (else plain)
-    int speed = 5;                    // libdraco speed 0..10 (affects rANS precision)
+    // libdraco speed 1..10: rANS precision and, for edgebreaker, the order of
+    // the positions (below 1 libdraco orders them by prediction degree).
+    int speed = 5;
 };
 
-// Encodes with MESH_SEQUENTIAL_ENCODING: faces and vertices keep their order.
+// Encodes the mesh. The sequential method keeps faces and vertices in their
+// order; edgebreaker renumbers both (decode the stream to learn the order).
 std::vector<uint8_t> encode_draco(const Mesh &mesh, const DracoOptions &opts);
 
 // Decoded by libdraco (for comparison with the C99 decoder): faces, integer
@@ -98,6 +108,7 @@ struct EncodeOptions {
     bool scaled = true;          // scale wavelets by sqrt(W_l) (paper Eq. 6)
     int min_chunk_bytes = 16;    // merge passes until a chunk has this many
     bool keep_mesh = false;      // return the fitted mesh in EncodeReport::grid_positions
+    int relax_iterations = 0;    // tangential smoothing passes of the fitted mesh
     // Called with a line of progress now and then (nullptr: silent).
     void (*progress)(void *ctx, const char *line) = nullptr;
     void *progress_ctx = nullptr;
@@ -115,6 +126,11 @@ struct EncodeReport {
     double fit_rms = 0, fit_hausdorff = 0;         // surface distance to the input
     double fit_psnr = 0, fit_psnr_hausdorff = 0;   // as PSNR over the bbox diagonal (dB)
     double bbox_diagonal = 0;
+    size_t flipped_faces = 0;      // semi-regular faces facing against the input surface
+    size_t flipped_base = 0;       // ... against their base face
+    size_t degenerate_faces = 0;   // ... of (almost) no area
+    size_t fit_mapped = 0, fit_unmapped = 0;  // placed through the surface map, or not
+    size_t map_clamped = 0;  // input vertices the map clamped into a triangle
     double seconds = 0;
     std::vector<int32_t> grid_positions;           // level-L vertices (keep_mesh only)
 };

@@ -51,7 +51,7 @@ void bench(const std::string &name, const srm::Mesh &mesh, const srm::DracoOptio
         draco::Decoder dec;
         libdraco_ok = dec.DecodeMeshFromBuffer(&buf).ok();
     });
-    std::printf("%-34s %-22s %7zu %8zu %9.3f %9.3f %7.2f %8.1f %7.1f\n", name.c_str(), label, mesh.num_faces(),
+    std::printf("%-34s %-26s %7zu %8zu %9.3f %9.3f %7.2f %8.1f %7.1f\n", name.c_str(), label, mesh.num_faces(),
                 stream.size(), ours * 1e3, libdraco_ok ? theirs * 1e3 : 0.0, libdraco_ok ? theirs / ours : 0.0,
                 mesh.num_vertices() / ours / 1e6, static_cast<double>(ws.size()) / mesh.num_vertices());
 }
@@ -68,19 +68,30 @@ int main(int argc, char **argv) {
             }
     std::printf("Draco base-mesh decode, median of 15 runs; libdraco measured in the same run.\n");
     std::printf("ratio = libdraco time / srmesh time (above 1: srmesh is faster).\n\n");
-    std::printf("%-34s %-22s %7s %8s %9s %9s %7s %8s %7s\n", "mesh", "coding", "faces", "bytes", "srm ms", "draco ms",
+    std::printf("%-34s %-26s %7s %8s %9s %9s %7s %8s %7s\n", "mesh", "coding", "faces", "bytes", "srm ms", "draco ms",
                 "ratio", "Mvert/s", "ws B/v");
     try {
         std::vector<std::pair<std::string, srm::Mesh>> meshes;
         for (const std::string &f : files) meshes.emplace_back(f, srm::load_mesh(f));
         if (meshes.empty()) meshes.emplace_back("generated icosphere(6)", srm::make_icosphere(6));
         for (const auto &nm : meshes) {
-            srm::DracoOptions o;
+            using O = srm::DracoOptions;
+            O o;
+            bench(nm.first, nm.second, o, "eb, parallelogram");
+            o.traversal = O::Traversal::valence;
+            bench(nm.first, nm.second, o, "eb valence, parallelogram");
+            o.prediction = O::Prediction::multi_parallelogram;
+            o.speed = 1;
+            bench(nm.first, nm.second, o, "eb valence, multi");
+            o = O();
+            o.method = O::Method::sequential;
+            o.prediction = O::Prediction::difference;
             bench(nm.first, nm.second, o, "rANS, difference");
             o.compress_connectivity = false;
             o.entropy_code_positions = false;
             bench(nm.first, nm.second, o, "plain");
-            o = srm::DracoOptions();
+            o.compress_connectivity = true;
+            o.entropy_code_positions = true;
             o.quantization_bits = 20;
             bench(nm.first, nm.second, o, "rANS, 20 bits");
         }

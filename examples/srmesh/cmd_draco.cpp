@@ -22,16 +22,21 @@ static const char *coding_name(int c) {
 static const char kHelp[] =
     "usage: srmesh draco (MESH | --generate torus|icosphere|random) [options]\n"
     "\n"
-    "Codes the mesh as the srmesh base-mesh profile (Draco 2.2, sequential,\n"
-    "quantized positions) with libdraco, decodes the stream with the C99\n"
-    "decoder and with libdraco, and checks that both give the same faces and\n"
-    "the same integer and float positions.\n"
+    "Codes the mesh as the srmesh base-mesh profile (Draco 2.2, edgebreaker or\n"
+    "sequential, quantized positions) with libdraco, decodes the stream with\n"
+    "the C99 decoder and with libdraco, and checks that both give the same\n"
+    "faces and the same integer and float positions.\n"
     "\n"
     "options:\n"
     "  --faces N          simplify to at most N faces first (meshoptimizer)\n"
     "  --bits B           quantization bits, 8..20 (default 14)\n"
-    "  --raw-indices      store face indices as plain integers\n"
-    "  --no-prediction    no difference prediction of positions\n"
+    "  --method M         edgebreaker (default) or sequential\n"
+    "  --traversal T      edgebreaker symbols: standard (default) or valence\n"
+    "  --prediction P     parallelogram (edgebreaker default), multi\n"
+    "                     (constrained multi-parallelogram), difference\n"
+    "                     (sequential default) or none\n"
+    "  --raw-indices      sequential: store face indices as plain integers\n"
+    "  --no-prediction    same as --prediction none\n"
     "  --plain-positions  store positions as plain integers, not rANS\n"
     "  --speed S          libdraco speed 0..10 (default 5)\n"
     "  -o FILE            also write the Draco stream to FILE\n";
@@ -45,7 +50,19 @@ int cmd_draco(Args args) {
     const long faces = args.integer("--faces", 0, 1, 100000000);
     o.quantization_bits = static_cast<int>(args.integer("--bits", 14, 8, 20));
     o.compress_connectivity = !args.has("--raw-indices");
-    o.predict_positions = !args.has("--no-prediction");
+    const std::string method = args.value("--method", "edgebreaker");
+    if (method == "sequential") o.method = srm::DracoOptions::Method::sequential;
+    else if (method != "edgebreaker") throw srm::Error("--method: edgebreaker or sequential");
+    const std::string traversal = args.value("--traversal", "standard");
+    if (traversal == "valence") o.traversal = srm::DracoOptions::Traversal::valence;
+    else if (traversal != "standard") throw srm::Error("--traversal: standard or valence");
+    const std::string pred = args.value("--prediction", args.has("--no-prediction") ? "none"
+                                                        : method == "sequential" ? "difference" : "parallelogram");
+    if (pred == "none") o.prediction = srm::DracoOptions::Prediction::none;
+    else if (pred == "difference") o.prediction = srm::DracoOptions::Prediction::difference;
+    else if (pred == "parallelogram") o.prediction = srm::DracoOptions::Prediction::parallelogram;
+    else if (pred == "multi") o.prediction = srm::DracoOptions::Prediction::multi_parallelogram;
+    else throw srm::Error("--prediction: parallelogram, multi, difference or none");
     o.entropy_code_positions = !args.has("--plain-positions");
     o.speed = static_cast<int>(args.integer("--speed", 5, 0, 10));
     const std::string out = args.value("-o", "");
@@ -72,10 +89,15 @@ int cmd_draco(Args args) {
     e = srm_draco_decode(stream.data(), stream.size(), ws.data(), ws.size(), &dm);
     const double t1 = seconds_now();
     if (e != SRM_OK) throw srm::Error(std::string("C99 decoder: ") + srm_error_string(e));
-    std::printf("decoded    %u faces, %u points, Draco %u.%u sequential\n", dm.info.num_faces, dm.info.num_points,
-                dm.info.version_major, dm.info.version_minor);
-    std::printf("coding     indices: %s; positions: %s, prediction %s\n", coding_name(dm.info.index_coding),
-                coding_name(dm.info.position_coding), dm.info.prediction == 0 ? "difference (wrap)" : "none");
+    const bool eb = dm.info.method == 1;
+    std::printf("decoded    %u faces, %u points, Draco %u.%u %s\n", dm.info.num_faces, dm.info.num_points,
+                dm.info.version_major, dm.info.version_minor,
+                !eb ? "sequential" : dm.info.traversal == 2 ? "edgebreaker, valence traversal" : "edgebreaker, standard traversal");
+    const int p = dm.info.prediction;
+    std::printf("coding     indices: %s; positions: %s, prediction %s%s\n", eb ? "edgebreaker" : coding_name(dm.info.index_coding),
+                coding_name(dm.info.position_coding),
+                p == 0 ? "difference (wrap)" : p == 1 ? "parallelogram (wrap)" : p == 4 ? "constrained multi-parallelogram (wrap)" : "none",
+                eb ? (dm.info.sequencer == 1 ? ", prediction-degree order" : ", depth-first order") : "");
     std::printf("grid       %u bits, origin (%g, %g, %g), range %g\n", dm.grid.bits, dm.grid.origin[0],
                 dm.grid.origin[1], dm.grid.origin[2], dm.grid.range);
     std::printf("workspace  %zu bytes (%.1f per vertex)\n", ws.size(),
@@ -104,6 +126,7 @@ int cmd_draco(Args args) {
         double worst = 0;
         for (size_t i = 0; i < f.size(); ++i)
             worst = std::max(worst, std::abs(static_cast<double>(f[i]) - mesh.positions[i]));
+        if (eb) return 1;  // (only the sequential method keeps the input's order)
         const bool same_faces = mesh.indices.size() == 3 * static_cast<size_t>(dm.info.num_faces) &&
                                 std::memcmp(mesh.indices.data(), dm.indices, mesh.indices.size() * 4) == 0;
         std::printf("input      faces %s, largest position error %.3f grid steps (0.5 at most expected)\n",

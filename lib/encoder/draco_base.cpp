@@ -8,8 +8,13 @@
 namespace srm {
 
 std::vector<uint8_t> encode_draco(const Mesh &mesh, const DracoOptions &o) {
+    using P = DracoOptions::Prediction;
+    const bool eb = o.method == DracoOptions::Method::edgebreaker;
     if (o.quantization_bits < 8 || o.quantization_bits > 20)
         throw Error("quantization bits must be 8..20 (got " + std::to_string(o.quantization_bits) + ")");
+    if (o.speed < 0 || o.speed > 10) throw Error("libdraco speed must be 0..10");
+    if (!eb && (o.prediction == P::parallelogram || o.prediction == P::multi_parallelogram))
+        throw Error("parallelogram predictions need the edgebreaker method");
     draco::Mesh dm;
     const uint32_t n = static_cast<uint32_t>(mesh.num_vertices());
     dm.set_num_points(n);
@@ -24,13 +29,25 @@ std::vector<uint8_t> encode_draco(const Mesh &mesh, const DracoOptions &o) {
         dm.AddFace(face);
     }
     draco::Encoder enc;
-    enc.SetEncodingMethod(draco::MESH_SEQUENTIAL_ENCODING);
+    enc.SetEncodingMethod(eb ? draco::MESH_EDGEBREAKER_ENCODING : draco::MESH_SEQUENTIAL_ENCODING);
     enc.SetSpeedOptions(o.speed, o.speed);
     enc.SetAttributeQuantization(draco::GeometryAttribute::POSITION, o.quantization_bits);
-    const draco::Status ps = enc.SetAttributePredictionScheme(
-        draco::GeometryAttribute::POSITION, o.predict_positions ? draco::PREDICTION_DIFFERENCE : draco::PREDICTION_NONE);
+    const draco::PredictionSchemeMethod pm = o.prediction == P::none           ? draco::PREDICTION_NONE
+                                             : o.prediction == P::difference    ? draco::PREDICTION_DIFFERENCE
+                                             : o.prediction == P::parallelogram ? draco::MESH_PREDICTION_PARALLELOGRAM
+                                                                                : draco::MESH_PREDICTION_CONSTRAINED_MULTI_PARALLELOGRAM;
+    const draco::Status ps = enc.SetAttributePredictionScheme(draco::GeometryAttribute::POSITION, pm);
     if (!ps.ok()) throw Error("libdraco refused the prediction scheme: " + ps.error_msg_string());
-    enc.options().SetGlobalBool("compress_connectivity", o.compress_connectivity);
+    if (eb) {
+        // libdraco 1.5.5 ignores the encoding submethod; it picks the
+        // traversal from this global option, and without it from the speed
+        // (valence below 5, standard for fewer than 1000 faces).
+        enc.options().SetGlobalInt("edgebreaker_method", o.traversal == DracoOptions::Traversal::valence
+                                                            ? draco::MESH_EDGEBREAKER_VALENCE_ENCODING
+                                                            : draco::MESH_EDGEBREAKER_STANDARD_ENCODING);
+    } else {
+        enc.options().SetGlobalBool("compress_connectivity", o.compress_connectivity);
+    }
     // libdraco reads this one as a global option, not per attribute.
     enc.options().SetGlobalBool("use_built_in_attribute_compression", o.entropy_code_positions);
     draco::EncoderBuffer buf;
