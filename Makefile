@@ -7,7 +7,8 @@
 #   make fuzz             libFuzzer harnesses (clang)
 #   make fuzz-smoke       each harness for FUZZ_SECONDS on its seed corpus
 #   make bench            decode speed against libdraco, code size
-#   make vectors          regenerate spec/vectors from libdraco (maintainers)
+#   make vectors          regenerate spec/vectors/draco from libdraco (maintainers)
+#   make vectors-container  regenerate spec/vectors/container (maintainers)
 #   make install PREFIX=/usr/local
 #   make deps             install the Debian packages (apt-get, as root)
 #
@@ -43,7 +44,7 @@ endif
 DEC_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror -fPIC $(OPT)
 CXXFLAGS_ALL := -std=c++17 -Wall -Wextra $(OPT) -Ilib
 TEST_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror $(OPT) -Ilib
-ENC_LIBS := -ldraco -lmeshoptimizer -lpthread -lm
+ENC_LIBS := -ldraco -lmeshoptimizer -lpng -lpthread -lm
 
 DEC_SRC := $(wildcard lib/src/*.c)
 DEC_OBJ := $(DEC_SRC:%.c=$(BUILD)/%.o)
@@ -63,7 +64,7 @@ CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp
 REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container $(BUILD)/fuzz/replay_select
 FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container build/fuzz/fuzz_select
 
-.PHONY: all test demo fuzz fuzz-smoke bench size report vectors install deps clean check-c99
+.PHONY: all test demo fuzz fuzz-smoke bench size report vectors vectors-container install deps clean check-c99
 
 all: $(LIB_A) $(LIB_SO) $(ENC_A) $(CLI) $(EXAMPLES)
 
@@ -202,10 +203,16 @@ report: $(BUILD)/tests/codec_report
 $(BUILD)/tests/make_vectors: $(BUILD)/tests/make_vectors.o $(ENC_A) $(LIB_A)
 	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -o $@
 
+# The container vectors are frozen on their own: "make vectors" rewrites the
+# Draco ones only, "make vectors-container" the container ones.
 vectors: $(BUILD)/tests/make_vectors
-	@mkdir -p spec/vectors/draco spec/vectors/container fuzz/corpus/draco fuzz/corpus/container
-	$(BUILD)/tests/make_vectors spec/vectors/draco spec/vectors/container
+	@mkdir -p spec/vectors/draco fuzz/corpus/draco
+	$(BUILD)/tests/make_vectors spec/vectors/draco
 	cp spec/vectors/draco/*.drc fuzz/corpus/draco/
+
+vectors-container: $(BUILD)/tests/make_vectors
+	@mkdir -p spec/vectors/container fuzz/corpus/container build/vectors-draco
+	$(BUILD)/tests/make_vectors build/vectors-draco spec/vectors/container
 	cp spec/vectors/container/*.srm fuzz/corpus/container/
 
 # ---- install ------------------------------------------------------------------

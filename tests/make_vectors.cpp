@@ -131,13 +131,22 @@ void write_containers(const std::string &dir) {
     std::fclose(list);
 }
 
+// Two meshes as one, the second's vertices after the first's.
+srm::Mesh concat(const srm::Mesh &a, const srm::Mesh &b) {
+    srm::Mesh m = a;
+    const uint32_t base = static_cast<uint32_t>(a.num_vertices());
+    m.positions.insert(m.positions.end(), b.positions.begin(), b.positions.end());
+    for (uint32_t i : b.indices) m.indices.push_back(i + base);
+    return m;
+}
+
 int main(int argc, char **argv) {
-    if (argc != 3) {
-        std::fprintf(stderr, "usage: %s DRACO_DIR CONTAINER_DIR\n", argv[0]);
+    if (argc != 2 && argc != 3) {
+        std::fprintf(stderr, "usage: %s DRACO_DIR [CONTAINER_DIR]\n", argv[0]);
         return 2;
     }
     try {
-        write_containers(argv[2]);
+        if (argc == 3) write_containers(argv[2]);
         Writer w{argv[1], std::fopen((std::string(argv[1]) + "/VECTORS").c_str(), "w")};
         if (!w.list) throw srm::Error("cannot write VECTORS");
         std::fprintf(w.list,
@@ -148,18 +157,23 @@ int main(int argc, char **argv) {
                      "# arrays as little-endian 32-bit words: face indices, grid integers, floats.\n");
         const srm::Mesh ico = srm::make_icosphere(2), torus = srm::make_torus(12, 8, 1.0f, 0.4f);
         const srm::Mesh rnd = srm::make_random_mesh(300, 500, 7);
-        srm::DracoOptions o;
+        using O = srm::DracoOptions;
+        // The sequential vectors, as profile 1 froze them.
+        O seq;
+        seq.method = O::Method::sequential;
+        seq.prediction = O::Prediction::difference;
+        O o = seq;
         o.quantization_bits = 11;
         w.add("ico-rans.drc", srm::encode_draco(ico, o), "icosphere, compressed indices, difference");
-        o.predict_positions = false;
+        o.prediction = O::Prediction::none;
         w.add("ico-nopred.drc", srm::encode_draco(ico, o), "icosphere, prediction none");
-        o = srm::DracoOptions();
+        o = seq;
         o.quantization_bits = 8;
         o.compress_connectivity = false;
-        o.predict_positions = false;
+        o.prediction = O::Prediction::none;
         o.entropy_code_positions = false;
         w.add("torus-plain.drc", srm::encode_draco(torus, o), "8-bit indices, plain 1-byte positions");
-        o = srm::DracoOptions();
+        o = seq;
         o.quantization_bits = 20;
         o.compress_connectivity = false;
         o.entropy_code_positions = false;
@@ -167,18 +181,54 @@ int main(int argc, char **argv) {
         o.compress_connectivity = true;
         o.entropy_code_positions = true;
         w.add("random-tagged.drc", srm::encode_draco(rnd, o), "tagged indices and positions");
-        o = srm::DracoOptions();
+        o = seq;
         o.quantization_bits = 18;
         w.add("torus-raw-indices.drc", srm::encode_draco(srm::make_torus(16, 10, 1.0f, 0.4f), o),
               "raw-rANS indices");
-        o = srm::DracoOptions();
+        o = seq;
         o.quantization_bits = 20;
         o.speed = 10;
         o.quantization_bits = 16;
         w.add("random-speed10.drc", srm::encode_draco(rnd, o), "speed 10");
 
+        // Edgebreaker (profile 2): both traversals, every prediction, a
+        // boundary, handles (topology splits), several pieces.
+        const srm::Mesh field = srm::make_height_field(8), ring = srm::make_torus(10, 6, 1.0f, 0.4f);
+        const srm::Mesh pieces = concat(concat(srm::make_icosphere(1), ring), field);
+        o = O();
+        o.quantization_bits = 11;
+        w.add("eb-ico-standard.drc", srm::encode_draco(ico, o), "edgebreaker, standard, parallelogram");
+        o.traversal = O::Traversal::valence;
+        w.add("eb-torus-valence.drc", srm::encode_draco(ring, o), "valence, parallelogram, genus 1");
+        o.prediction = O::Prediction::multi_parallelogram;
+        o.quantization_bits = 14;
+        w.add("eb-field-multi.drc", srm::encode_draco(field, o), "valence, constrained multi-parallelogram, boundary");
+        o = O();
+        o.prediction = O::Prediction::difference;
+        o.quantization_bits = 16;
+        w.add("eb-pieces-difference.drc", srm::encode_draco(pieces, o), "three pieces, difference");
+        o = O();
+        o.speed = 0;
+        o.prediction = O::Prediction::multi_parallelogram;
+        o.traversal = O::Traversal::valence;
+        o.quantization_bits = 20;
+        w.add("eb-pieces-degree.drc", srm::encode_draco(pieces, o), "prediction-degree order, multi-parallelogram");
+        o = O();
+        o.prediction = O::Prediction::none;
+        o.entropy_code_positions = false;
+        o.quantization_bits = 8;
+        w.add("eb-ring-plain.drc", srm::encode_draco(ring, o), "no prediction, plain positions");
+        // libdraco's own choices at speed 5 (this was x-edgebreaker.drc in profile 1).
+        w.add("eb-ico-libdraco.drc", fixtures::libdraco_encode(*fixtures::to_draco_mesh(ico, false), draco::MESH_EDGEBREAKER_ENCODING, 11), "libdraco defaults");
+
         // Valid Draco, outside the profile.
-        w.add("x-edgebreaker.drc", fixtures::libdraco_encode(*fixtures::to_draco_mesh(ico, false), draco::MESH_EDGEBREAKER_ENCODING, 11), "edgebreaker");
+        {
+            // The deprecated predictive traversal: a valid stream with its
+            // traversal byte changed, enough for the profile's check.
+            std::vector<uint8_t> s = srm::encode_draco(ring, O());
+            s[11] = 1;
+            w.add("x-eb-predictive.drc", s, "predictive edgebreaker traversal");
+        }
         w.add("x-point-cloud.drc", fixtures::libdraco_encode(*fixtures::to_draco_mesh(ico, false), draco::MESH_SEQUENTIAL_ENCODING, 11, true), "point cloud");
         w.add("x-normals.drc", fixtures::libdraco_encode(*fixtures::to_draco_mesh(ico, true), draco::MESH_SEQUENTIAL_ENCODING, 11), "POSITION and NORMAL");
         w.add("x-generic.drc", fixtures::libdraco_encode(*fixtures::to_draco_mesh(ico, false, draco::GeometryAttribute::GENERIC), draco::MESH_SEQUENTIAL_ENCODING, 11), "GENERIC attribute only");
@@ -192,7 +242,7 @@ int main(int argc, char **argv) {
             w.add("x-metadata.drc", fixtures::libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, 11), "geometry metadata");
         }
         {
-            std::vector<uint8_t> s = srm::encode_draco(ico, srm::DracoOptions());
+            std::vector<uint8_t> s = srm::encode_draco(ico, seq);
             s[6] = 1;  // minor version 2.1
             w.add("x-version-2-1.drc", s, "header says 2.1");
         }

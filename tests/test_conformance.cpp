@@ -61,7 +61,7 @@ Decoded decode_ours(const std::vector<uint8_t> &stream) {
 }
 
 struct Tally {
-    int cases = 0, identical = 0, libdraco_rejects = 0;
+    int cases = 0, identical = 0, libdraco_rejects = 0, edgebreaker = 0, difference_fallbacks = 0;
     std::set<std::string> codings;
     size_t largest_faces = 0;
     std::string largest;
@@ -76,53 +76,94 @@ const char *coding_word(int c) {
     }
 }
 
+using O = srm::DracoOptions;
+
+int prediction_id(O::Prediction p) {
+    switch (p) {
+    case O::Prediction::none: return -2;
+    case O::Prediction::difference: return 0;
+    case O::Prediction::parallelogram: return 1;
+    default: return 4;
+    }
+}
+
+std::string describe(const O &o) {
+    static const char *pred[] = {"none", "difference", "parallelogram", "multi"};
+    std::string s = std::to_string(o.quantization_bits) + "b ";
+    if (o.method == O::Method::sequential) return s + "sequential " + pred[static_cast<int>(o.prediction)];
+    return s + (o.traversal == O::Traversal::valence ? "valence " : "standard ") + pred[static_cast<int>(o.prediction)] +
+           " speed " + std::to_string(o.speed);
+}
+
 // One mesh, one option set: code, decode twice, compare.
-void check_case(const std::string &name, const srm::Mesh &mesh, const srm::DracoOptions &o) {
+void check_case(const std::string &name, const srm::Mesh &mesh, const O &o) {
     const std::vector<uint8_t> stream = srm::encode_draco(mesh, o);
     const Decoded d = decode_ours(stream);
-    if (d.error != SRM_OK)
-        fail_msg("%s, %d bits: C99 decoder fails: %s", name.c_str(), o.quantization_bits, srm_error_string(d.error));
+    const std::string what = name + " " + describe(o);
+    if (d.error != SRM_OK) fail_msg("%s: C99 decoder fails: %s", what.c_str(), srm_error_string(d.error));
     const srm_draco_mesh &m = d.mesh;
+    const bool eb = o.method == O::Method::edgebreaker;
     ++g_tally.cases;
-    g_tally.codings.insert(std::string("indices:") + coding_word(m.info.index_coding));
-    g_tally.codings.insert(std::string("positions:") + coding_word(m.info.position_coding));
     if (mesh.num_faces() > g_tally.largest_faces) {
         g_tally.largest_faces = mesh.num_faces();
         g_tally.largest = name;
     }
-
-    // The sequential method keeps the input's order: compare with it too.
-    assert_int_equal(m.info.num_faces, mesh.num_faces());
-    assert_int_equal(m.info.num_points, mesh.num_vertices());
+    assert_int_equal(m.info.method, eb ? 1 : 0);
     assert_int_equal(m.grid.bits, o.quantization_bits);
-    assert_memory_equal(m.indices, mesh.indices.data(), mesh.indices.size() * 4);
-    assert_int_equal(m.info.index_coding == SRM_DRACO_CODING_PLAIN, !o.compress_connectivity);
     assert_int_equal(m.info.position_coding == SRM_DRACO_CODING_PLAIN, !o.entropy_code_positions);
-    assert_int_equal(m.info.prediction, o.predict_positions ? 0 : -2);
-    const double step = static_cast<double>(m.grid.range) / ((1u << m.grid.bits) - 1u);
-    for (size_t i = 0; i < d.floats.size(); ++i) {
-        const double err = std::abs(static_cast<double>(d.floats[i]) - mesh.positions[i]);
-        // Half a step, plus a few float ulps of the extent for libdraco's
-        // single-precision quantizer.
-        if (err > 0.5 * step + 1e-6 * (m.grid.range + std::abs(m.grid.origin[i % 3])))
-            fail_msg("%s: position %zu is %g grid steps from the input", name.c_str(), i / 3, err / step);
+    if (eb) {
+        ++g_tally.edgebreaker;
+        assert_int_equal(m.info.traversal, o.traversal == O::Traversal::valence ? 2 : 0);
+        assert_int_equal(m.info.sequencer, o.speed == 0 ? 1 : 0);
+        // libdraco falls back to difference where it cannot build a mesh
+        // prediction; count those.
+        if (m.info.prediction != prediction_id(o.prediction)) {
+            assert_int_equal(m.info.prediction, 0);
+            ++g_tally.difference_fallbacks;
+        }
+        g_tally.codings.insert(std::string("eb:") + (m.info.traversal == 2 ? "valence" : "standard"));
+        g_tally.codings.insert("eb-prediction:" + std::to_string(m.info.prediction));
+        g_tally.codings.insert(std::string("eb-order:") + (m.info.sequencer ? "degree" : "depth-first"));
+        g_tally.codings.insert(std::string("eb-positions:") + coding_word(m.info.position_coding));
+        if (m.info.num_topology_splits) g_tally.codings.insert("eb:topology-splits");
+        // Edgebreaker renumbers; the counts stay for these clean inputs.
+        assert_int_equal(m.info.num_faces, mesh.num_faces());
+    } else {
+        g_tally.codings.insert(std::string("indices:") + coding_word(m.info.index_coding));
+        g_tally.codings.insert(std::string("positions:") + coding_word(m.info.position_coding));
+        // The sequential method keeps the input's order: compare with it too.
+        assert_int_equal(m.info.num_faces, mesh.num_faces());
+        assert_int_equal(m.info.num_points, mesh.num_vertices());
+        assert_memory_equal(m.indices, mesh.indices.data(), mesh.indices.size() * 4);
+        assert_int_equal(m.info.index_coding == SRM_DRACO_CODING_PLAIN, !o.compress_connectivity);
+        assert_int_equal(m.info.prediction, prediction_id(o.prediction));
+        const double step = static_cast<double>(m.grid.range) / ((1u << m.grid.bits) - 1u);
+        for (size_t i = 0; i < d.floats.size(); ++i) {
+            const double err = std::abs(static_cast<double>(d.floats[i]) - mesh.positions[i]);
+            // Half a step, plus a few float ulps of the extent for libdraco's
+            // single-precision quantizer.
+            if (err > 0.5 * step + 1e-6 * (m.grid.range + std::abs(m.grid.origin[i % 3])))
+                fail_msg("%s: position %zu is %g grid steps from the input", what.c_str(), i / 3, err / step);
+        }
     }
 
     srm::DracoReference ref;
     try {
         ref = srm::decode_draco_reference(stream);
     } catch (const srm::Error &) {
-        // libdraco 1.5.5 rejects some streams of its own encoder: it demands
-        // 3 bytes per face after the counts (too much for well-compressed
-        // indices) and at most 3 points per face. Make sure one of those is
-        // the reason; the checks against the input above still hold.
+        // libdraco 1.5.5 rejects some sequential streams of its own encoder:
+        // it demands 3 bytes per face after the counts (too much for
+        // well-compressed indices) and at most 3 points per face. Make sure
+        // one of those is the reason; the checks against the input above
+        // still hold.
+        if (eb) fail_msg("%s: libdraco rejects its own edgebreaker stream", what.c_str());
         ++g_tally.libdraco_rejects;
         auto varint_len = [](size_t v) { size_t n = 1; while (v >= 0x80) { v >>= 7; ++n; } return n; };
         const size_t left = stream.size() - 11 - varint_len(mesh.num_faces()) - varint_len(mesh.num_vertices());
         assert_true(mesh.num_faces() > left / 3 || mesh.num_vertices() > 3 * mesh.num_faces());
         return;
     }
-    assert_int_equal(ref.indices.size(), mesh.indices.size());
+    assert_int_equal(ref.indices.size(), 3 * static_cast<size_t>(m.info.num_faces));
     assert_memory_equal(ref.indices.data(), m.indices, ref.indices.size() * 4);
     assert_int_equal(ref.grid.size(), d.floats.size());
     assert_memory_equal(ref.grid.data(), m.positions, ref.grid.size() * 4);
@@ -132,19 +173,51 @@ void check_case(const std::string &name, const srm::Mesh &mesh, const srm::Draco
 }
 
 // The option sets: every coding path of the profile, at several depths.
+// Sequential: the four codings; edgebreaker: both traversals with both
+// parallelogram predictions at every depth, and the rest in rotation.
 void check_mesh(const std::string &name, const srm::Mesh &mesh, bool thorough) {
     static const int kBits[] = {8, 11, 14, 17, 20};
-    for (int bits : kBits)
+    int turn = 0;
+    for (int bits : kBits) {
         for (int combo = 0; combo < 4; ++combo) {
             if (!thorough && combo % 2 == 1) continue;
-            srm::DracoOptions o;
+            O o;
+            o.method = O::Method::sequential;
             o.quantization_bits = bits;
             o.compress_connectivity = combo != 1;
-            o.predict_positions = combo != 2;
+            o.prediction = combo != 2 ? O::Prediction::difference : O::Prediction::none;
             o.entropy_code_positions = combo != 3;
             o.speed = (bits + combo) % 3 == 0 ? 10 : (bits + combo) % 3 == 1 ? 5 : 0;
-            check_case(name + " " + std::to_string(bits) + "b/" + std::to_string(combo), mesh, o);
+            check_case(name, mesh, o);
         }
+        for (int combo = 0; combo < (thorough ? 4 : 2); ++combo, ++turn) {
+            O o;
+            o.quantization_bits = bits;
+            o.traversal = combo % 2 ? O::Traversal::valence : O::Traversal::standard;
+            o.prediction = combo < 2 ? O::Prediction::parallelogram : O::Prediction::multi_parallelogram;
+            if (!thorough && combo == 1) o.prediction = O::Prediction::multi_parallelogram;
+            o.speed = turn % 4 == 0 ? 0 : turn % 4 == 1 ? 5 : turn % 4 == 2 ? 1 : 8;
+            check_case(name, mesh, o);
+        }
+        if (thorough) {
+            O o;
+            o.quantization_bits = bits;
+            o.prediction = bits % 2 ? O::Prediction::difference : O::Prediction::none;
+            o.entropy_code_positions = bits != 14;
+            o.traversal = bits > 14 ? O::Traversal::valence : O::Traversal::standard;
+            o.speed = bits == 20 ? 10 : 3;
+            check_case(name, mesh, o);
+        }
+    }
+}
+
+// Two meshes as one, the second's vertices after the first's.
+srm::Mesh concat(const srm::Mesh &a, const srm::Mesh &b) {
+    srm::Mesh m = a;
+    const uint32_t base = static_cast<uint32_t>(a.num_vertices());
+    m.positions.insert(m.positions.end(), b.positions.begin(), b.positions.end());
+    for (uint32_t i : b.indices) m.indices.push_back(i + base);
+    return m;
 }
 
 std::vector<std::string> shared_meshes() {
@@ -186,8 +259,15 @@ void test_generated_meshes(void **) {
     check_mesh("icosphere", srm::make_icosphere(4), true);
     check_mesh("torus", srm::make_torus(64, 32, 1.0f, 0.3f), true);
     check_mesh("random", srm::make_random_mesh(5000, 10000, 3), true);
+    // Several pieces: closed, genus 1, open; and a tiny one of each kind.
+    check_mesh("pieces", concat(concat(srm::make_icosphere(3), srm::make_torus(24, 12, 1.0f, 0.4f)),
+                                srm::make_height_field(20)), true);
+    check_mesh("tiny pieces", concat(concat(srm::make_icosphere(0), srm::make_torus(3, 3, 1.0f, 0.4f)),
+                                     srm::make_height_field(1)), true);
     // 65536 points or more switch plain indices to varints.
-    srm::DracoOptions o;
+    O o;
+    o.method = O::Method::sequential;
+    o.prediction = O::Prediction::difference;
     o.quantization_bits = 8;
     o.compress_connectivity = false;
     check_case("random 70000 points", srm::make_random_mesh(70000, 25000, 4), o);
@@ -195,10 +275,14 @@ void test_generated_meshes(void **) {
 
 void test_every_coding_was_exercised(void **) {
     for (const char *c : {"indices:tagged", "indices:raw", "indices:plain", "positions:tagged", "positions:raw",
-                          "positions:plain"})
+                          "positions:plain", "eb:standard", "eb:valence", "eb:topology-splits", "eb-prediction:-2",
+                          "eb-prediction:0", "eb-prediction:1", "eb-prediction:4", "eb-order:depth-first",
+                          "eb-order:degree", "eb-positions:tagged", "eb-positions:raw", "eb-positions:plain"})
         if (!g_tally.codings.count(c)) fail_msg("no case exercised %s", c);
-    std::printf("  %d cases, %d identical to libdraco, %d rejected by libdraco itself (checked against the input)\n",
-                g_tally.cases, g_tally.identical, g_tally.libdraco_rejects);
+    std::printf("  %d cases (%d edgebreaker), %d identical to libdraco, %d rejected by libdraco itself (checked "
+                "against the input); libdraco chose difference over a requested mesh prediction %d times\n",
+                g_tally.cases, g_tally.edgebreaker, g_tally.identical, g_tally.libdraco_rejects,
+                g_tally.difference_fallbacks);
     std::printf("  largest case: %s, %zu faces\n", g_tally.largest.c_str(), g_tally.largest_faces);
 }
 
@@ -247,7 +331,17 @@ void test_out_of_profile_streams(void **) {
     const std::vector<srm::Mesh> meshes = {srm::make_icosphere(2), srm::make_torus(20, 10, 1.0f, 0.3f)};
     for (const srm::Mesh &m : meshes) {
         auto dm = fixtures::to_draco_mesh(m, false);
-        assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_EDGEBREAKER_ENCODING, 11)).error, SRM_E_DRACO_METHOD);
+        assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_EDGEBREAKER_ENCODING, 11)).error, SRM_OK);
+        // Edgebreaker streams outside the profile keep their errors.
+        {
+            std::vector<uint8_t> s = fixtures::libdraco_encode(*dm, draco::MESH_EDGEBREAKER_ENCODING, 11);
+            s[11] = 1;  // the deprecated predictive traversal
+            assert_int_equal(decode_ours(s).error, SRM_E_DRACO_METHOD);
+        }
+        assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_EDGEBREAKER_ENCODING, 0)).error, SRM_E_DRACO_ATTRIBUTE_CODING);
+        assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_EDGEBREAKER_ENCODING, 7)).error, SRM_E_DRACO_QUANTIZATION);
+        assert_int_equal(decode_ours(fixtures::libdraco_encode(*fixtures::to_draco_mesh(m, true), draco::MESH_EDGEBREAKER_ENCODING, 11)).error,
+                         SRM_E_DRACO_ATTRIBUTES);
         assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, 11, true)).error, SRM_E_DRACO_GEOMETRY);
         assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, 0)).error, SRM_E_DRACO_ATTRIBUTE_CODING);
         // (Above 21 bits libdraco's encoder needs gigabytes for its tables.)
@@ -259,8 +353,9 @@ void test_out_of_profile_streams(void **) {
         md->AddEntryInt("answer", 42);
         dm->AddMetadata(std::move(md));
         assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_SEQUENTIAL_ENCODING, 11)).error, SRM_E_DRACO_METADATA);
+        assert_int_equal(decode_ours(fixtures::libdraco_encode(*dm, draco::MESH_EDGEBREAKER_ENCODING, 11)).error, SRM_E_DRACO_METADATA);
         // Older and newer versions, patched into a valid stream.
-        std::vector<uint8_t> s = srm::encode_draco(m, srm::DracoOptions());
+        std::vector<uint8_t> s = srm::encode_draco(m, O());
         for (auto v : {std::make_pair(1, 3), std::make_pair(2, 0), std::make_pair(2, 1), std::make_pair(2, 3), std::make_pair(3, 0)}) {
             s[5] = static_cast<uint8_t>(v.first);
             s[6] = static_cast<uint8_t>(v.second);
