@@ -34,6 +34,7 @@ int cmd_encode(Args args);
 int cmd_decode(Args args);
 int cmd_info(Args args);
 int cmd_select(Args args);
+int cmd_render(Args args);
 
 }  // namespace cli
 

@@ -99,6 +99,7 @@ int main(int argc, char **argv) {
         if (cmd == "decode") return cli::cmd_decode(args);
         if (cmd == "info") return cli::cmd_info(args);
         if (cmd == "select") return cli::cmd_select(args);
+        if (cmd == "render") return cli::cmd_render(args);
         std::fprintf(stderr, "srmesh: unknown command '%s'\n\n", cmd.c_str());
         usage(stderr);
         return 2;
