@@ -182,7 +182,8 @@ size_t srm_sequence_workspace_size(uint32_t num_faces, uint32_t num_vertices, in
     if (method == SRM_SEQ_DEPTH_FIRST)
         return srm_ws_add(n, srm_ws_array((size_t)num_faces + 1u, sizeof(uint32_t)));
     n = srm_ws_add(n, srm_ws_array(num_vertices, sizeof(uint32_t)));        /* degrees */
-    return srm_ws_add(n, srm_ws_array(((size_t)num_faces * 3u + 1u) * NUM_PRIORITIES, sizeof(uint32_t)));
+    /* A walk pushes its start and at most two corners a face it enters. */
+    return srm_ws_add(n, srm_ws_array(((size_t)num_faces * 2u + 1u) * NUM_PRIORITIES, sizeof(uint32_t)));
 }
 
 srm_error srm_sequence_build(const srm_corners *ct, int method, srm_sequence *seq, srm_arena *ws)
@@ -212,7 +213,7 @@ srm_error srm_sequence_build(const srm_corners *ct, int method, srm_sequence *se
         if (!stack) return SRM_E_WORKSPACE_TOO_SMALL;
     } else {
         uint32_t i;
-        g.capacity = num_faces * 3u + 1u;
+        g.capacity = num_faces * 2u + 1u;
         g.degree = (uint32_t *)srm_arena_alloc(ws, (size_t)nv * sizeof(uint32_t));
         g.stack[0] = (uint32_t *)srm_arena_alloc(ws, (size_t)g.capacity * NUM_PRIORITIES * sizeof(uint32_t));
         if (!g.degree || !g.stack[0]) return SRM_E_WORKSPACE_TOO_SMALL;
