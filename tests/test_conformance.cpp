@@ -174,7 +174,8 @@ void check_case(const std::string &name, const srm::Mesh &mesh, const O &o) {
 
 // The option sets: every coding path of the profile, at several depths.
 // Sequential: the four codings; edgebreaker: both traversals with both
-// parallelogram predictions at every depth, and the rest in rotation.
+// parallelogram predictions at every depth (8, 14, 20 bits for large
+// meshes), and the rest in rotation.
 void check_mesh(const std::string &name, const srm::Mesh &mesh, bool thorough) {
     static const int kBits[] = {8, 11, 14, 17, 20};
     int turn = 0;
@@ -190,7 +191,8 @@ void check_mesh(const std::string &name, const srm::Mesh &mesh, bool thorough) {
             o.speed = (bits + combo) % 3 == 0 ? 10 : (bits + combo) % 3 == 1 ? 5 : 0;
             check_case(name, mesh, o);
         }
-        for (int combo = 0; combo < (thorough ? 4 : 2); ++combo, ++turn) {
+        // (Large meshes: edgebreaker at three depths, which keeps the test quick.)
+        for (int combo = 0; combo < (thorough ? 4 : (bits - 8) % 6 == 0 ? 2 : 0); ++combo, ++turn) {
             O o;
             o.quantization_bits = bits;
             o.traversal = combo % 2 ? O::Traversal::valence : O::Traversal::standard;

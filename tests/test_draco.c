@@ -321,6 +321,75 @@ static void test_hand_made_corruptions(void **state)
     assert_int_equal(decode_copy(s, n, &m, NULL), SRM_E_CORRUPT);
 }
 
+static const vector *find_vector(const char *file)
+{
+    int i;
+    for (i = 0; i < g_count; ++i)
+        if (strcmp(g_vectors[i].file, file) == 0) return &g_vectors[i];
+    fail_msg("no vector %s", file);
+    return NULL;
+}
+
+/* The probe of an edgebreaker stream reads its counts; the workspace it
+ * sizes is enough at any alignment and one byte less is refused. */
+static void test_edgebreaker_probe_and_workspace(void **state)
+{
+    const vector *v = find_vector("eb-torus-valence.drc");
+    srm_draco_info info;
+    srm_draco_mesh m;
+    uint8_t *ws;
+    size_t n;
+    (void)state;
+    assert_int_equal(srm_draco_probe(v->data, v->size, &info), SRM_OK);
+    assert_int_equal(info.method, 1);
+    assert_int_equal(info.traversal, 2);
+    assert_int_equal(info.num_faces, 120);
+    assert_int_equal(info.num_encoded_vertices, 60);
+    assert_int_equal(info.num_symbols, 119);
+    assert_true(info.num_topology_splits > 0); /* a torus needs them */
+    n = srm_draco_workspace_size(&info);
+    ws = (uint8_t *)malloc(n + 8);
+    assert_int_equal(srm_draco_decode(v->data, v->size, ws, n - 1, &m), SRM_E_WORKSPACE_TOO_SMALL);
+    assert_int_equal(srm_draco_decode(v->data, v->size, ws + 3, n, &m), SRM_OK);
+    assert_int_equal(m.info.num_points, v->points);
+    assert_int_equal(m.info.sequencer, 0);
+    assert_int_equal(crc32_words(m.indices, 3 * (size_t)m.info.num_faces), v->crc_indices);
+    free(ws);
+}
+
+/* Edgebreaker counts that no encoder writes, patched into a valid stream
+ * (header 11 bytes, then traversal, vertices, faces, attribute data,
+ * symbols, split symbols, topology splits: one byte each here). */
+static void test_edgebreaker_hand_made_corruptions(void **state)
+{
+    const vector *v = find_vector("eb-torus-valence.drc");
+    uint8_t *s = (uint8_t *)malloc(v->size);
+    srm_draco_mesh m;
+    static const struct {
+        size_t at;
+        uint8_t value;
+        srm_error e;
+    } cases[] = {
+        {11, 1, SRM_E_DRACO_METHOD},     /* predictive traversal */
+        {11, 3, SRM_E_CORRUPT},          /* no such traversal */
+        {14, 1, SRM_E_DRACO_ATTRIBUTES}, /* seams of a second attribute */
+        {15, 0x79, SRM_E_CORRUPT},       /* more symbols than faces */
+        {15, 0x10, SRM_E_CORRUPT},       /* too few symbols for the faces */
+        {16, 0x78, SRM_E_CORRUPT},       /* more split symbols than symbols */
+        {17, 0x79, SRM_E_CORRUPT},       /* more split events than faces */
+        {12, 0x00, SRM_E_CORRUPT},       /* fewer vertices than the symbols make */
+    };
+    size_t i;
+    (void)state;
+    for (i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        memcpy(s, v->data, v->size);
+        s[cases[i].at] = cases[i].value;
+        if (decode_copy(s, v->size, &m, NULL) != cases[i].e)
+            fail_msg("byte %zu = 0x%02x: expected error %d", cases[i].at, cases[i].value, cases[i].e);
+    }
+    free(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -332,6 +401,8 @@ int main(void)
         cmocka_unit_test(test_workspace_size_is_exact_enough),
         cmocka_unit_test(test_bad_arguments),
         cmocka_unit_test(test_hand_made_corruptions),
+        cmocka_unit_test(test_edgebreaker_probe_and_workspace),
+        cmocka_unit_test(test_edgebreaker_hand_made_corruptions),
     };
     return cmocka_run_group_tests(tests, load_vectors, free_vectors);
 }
