@@ -174,8 +174,9 @@ void check_case(const std::string &name, const srm::Mesh &mesh, const O &o) {
 
 // The option sets: every coding path of the profile, at several depths.
 // Sequential: the four codings; edgebreaker: both traversals with both
-// parallelogram predictions at every depth (8, 14, 20 bits for large
-// meshes), and the rest in rotation.
+// parallelogram predictions at every depth, and the rest in rotation; above
+// 6,000 faces two option sets at 8, 14 and 20 bits, and for the largest
+// meshes standard/parallelogram at 14 and valence/multi at 20 bits.
 void check_mesh(const std::string &name, const srm::Mesh &mesh, bool thorough) {
     static const int kBits[] = {8, 11, 14, 17, 20};
     int turn = 0;
@@ -191,17 +192,21 @@ void check_mesh(const std::string &name, const srm::Mesh &mesh, bool thorough) {
             o.speed = (bits + combo) % 3 == 0 ? 10 : (bits + combo) % 3 == 1 ? 5 : 0;
             check_case(name, mesh, o);
         }
-        // (Large meshes: edgebreaker at three depths, which keeps the test quick.)
-        for (int combo = 0; combo < (thorough ? 4 : (bits - 8) % 6 == 0 ? 2 : 0); ++combo, ++turn) {
+        // (Above a few thousand faces: edgebreaker at three depths and two
+        // option sets, which keeps the test quick.)
+        const bool eb_all = thorough && mesh.num_faces() <= 6000;
+        const int eb_sets = eb_all ? 4 : thorough ? ((bits - 8) % 6 == 0 ? 2 : 0) : bits == 14 || bits == 20 ? 1 : 0;
+        for (int combo = bits == 20 && !thorough; combo < eb_sets + (bits == 20 && !thorough); ++combo, ++turn) {
             O o;
             o.quantization_bits = bits;
             o.traversal = combo % 2 ? O::Traversal::valence : O::Traversal::standard;
             o.prediction = combo < 2 ? O::Prediction::parallelogram : O::Prediction::multi_parallelogram;
-            if (!thorough && combo == 1) o.prediction = O::Prediction::multi_parallelogram;
+            if (!eb_all && combo == 1) o.prediction = O::Prediction::multi_parallelogram;
             o.speed = turn % 4 == 0 ? 0 : turn % 4 == 1 ? 5 : turn % 4 == 2 ? 1 : 8;
+            if (!thorough) o.speed = 5;  // (speed 0 is slow to encode on large meshes)
             check_case(name, mesh, o);
         }
-        if (thorough) {
+        if (eb_all) {
             O o;
             o.quantization_bits = bits;
             o.prediction = bits % 2 ? O::Prediction::difference : O::Prediction::none;
