@@ -140,9 +140,9 @@ typedef struct srm_draco_info {
 /* Reads the stream header and the mesh counts, enough to size a workspace.
  * Returns SRM_OK, or the error that decoding would return for these bytes
  * (an out-of-profile feature, truncation, an impossible count). Only the
- * first bytes are read (for edgebreaker at most 37: the header, the
- * traversal byte and six varints); a stream that probes fine may still fail
- * to decode. */
+ * first bytes are read (for edgebreaker at most 38: the 11-byte header, the
+ * traversal and attribute-data bytes and five varints); a stream that probes
+ * fine may still fail to decode. */
 srm_error srm_draco_probe(const void *src, size_t size, srm_draco_info *info);
 
 /* Workspace bytes srm_draco_decode() needs for the stream described by info
