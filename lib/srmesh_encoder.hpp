@@ -108,7 +108,7 @@ struct EncodeOptions {
     bool scaled = true;          // scale wavelets by sqrt(W_l) (paper Eq. 6)
     int min_chunk_bytes = 16;    // merge passes until a chunk has this many
     bool keep_mesh = false;      // return the fitted mesh in EncodeReport::grid_positions
-    int relax_iterations = 0;    // tangential smoothing passes of the fitted mesh
+    int relax_iterations = 10;   // relaxation passes of the fitted mesh in the parameter domain
     // Called with a line of progress now and then (nullptr: silent).
     void (*progress)(void *ctx, const char *line) = nullptr;
     void *progress_ctx = nullptr;
@@ -129,6 +129,9 @@ struct EncodeReport {
     size_t flipped_faces = 0;      // semi-regular faces facing against the input surface
     size_t flipped_base = 0;       // ... against their base face
     size_t degenerate_faces = 0;   // ... of (almost) no area
+    // The fitted semi-regular mesh before coding (the above are the full-rate decode).
+    double remesh_psnr = 0, remesh_psnr_hausdorff = 0;
+    size_t remesh_flipped = 0, remesh_degenerate = 0;
     size_t fit_mapped = 0, fit_unmapped = 0;  // placed through the surface map, or not
     size_t map_clamped = 0;  // input vertices the map clamped into a triangle
     double seconds = 0;

@@ -21,6 +21,7 @@ static const char kHelp[] =
     "  --dir-bits B       direction bits per axis at most, 1..12 (default 12)\n"
     "  --no-scaling       do not scale wavelets by sqrt(W_l) (the paper's ref. [9] baseline)\n"
     "  --chunk-bytes N    smallest chunk, merging passes below it (default 16)\n"
+    "  --relax N          relaxation passes of the fitted mesh (default 10)\n"
     "  --quiet            no progress\n";
 
 static void print_progress(void *, const char *line) { std::fprintf(stderr, "encode %s\n", line); }
@@ -38,6 +39,7 @@ int cmd_encode(Args args) {
     o.dir_bits = static_cast<int>(args.integer("--dir-bits", 12, 1, 12));
     o.scaled = !args.has("--no-scaling");
     o.min_chunk_bytes = static_cast<int>(args.integer("--chunk-bytes", 16, 1, 65535));
+    o.relax_iterations = static_cast<int>(args.integer("--relax", 10, 0, 100));
     if (!args.has("--quiet")) o.progress = print_progress;
     std::string label;
     const srm::Mesh mesh = input_mesh(args, &label);
@@ -52,6 +54,10 @@ int cmd_encode(Args args) {
     std::printf("semi-regular %zu levels: %zu vertices, %zu faces\n", r.levels, r.vertices, r.faces);
     std::printf("fit          RMS %.4g (%.1f dB), Hausdorff %.4g (%.1f dB) over diagonal %.4g\n", r.fit_rms,
                 r.fit_psnr, r.fit_hausdorff, r.fit_psnr_hausdorff, r.bbox_diagonal);
+    std::printf("faces        %zu flipped against the input, %zu against their base face, %zu degenerate\n",
+                r.flipped_faces, r.flipped_base, r.degenerate_faces);
+    std::printf("placement    %zu through the surface map, %zu outside it (%zu input vertices clamped)\n",
+                r.fit_mapped, r.fit_unmapped, r.map_clamped);
     for (size_t l = 0; l < r.wavelet_energy.size(); ++l)
         std::printf("level %zu      %zu non-zero wavelets, energy %.4g (grid units^2)\n", l + 1,
                     r.wavelets_nonzero[l], r.wavelet_energy[l]);

@@ -17,6 +17,8 @@
 #include "draco/compression/entropy/symbol_encoding.h"
 #include "draco/core/encoder_buffer.h"
 #include "geometry.hpp"
+#include "parameterize.hpp"
+#include "remesh.hpp"
 #include "tree_writer.hpp"
 
 namespace srm {
@@ -122,6 +124,56 @@ void put_symbols(std::vector<uint8_t> &out, const std::vector<uint32_t> &values,
     out.insert(out.end(), buf.data(), buf.data() + buf.size());
 }
 
+// Base mesh in floats (positions and faces), as a decoder has it.
+Mesh basef_of(const srm_grid &grid, const srm_draco_mesh &dm) {
+    Mesh b;
+    b.positions.resize(3 * size_t(dm.info.num_points));
+    srm_grid_to_float(&grid, dm.positions, dm.info.num_points, b.positions.data());
+    b.indices.assign(dm.indices, dm.indices + 3 * size_t(dm.info.num_faces));
+    return b;
+}
+
+struct Fidelity {
+    size_t flipped_input = 0, flipped_base = 0, degenerate = 0;
+};
+
+// Faces of the semi-regular mesh whose normal opposes that of the input
+// face they stand for (the one at their centre in the parameter domain, or
+// failing that the one nearest their centre), or their base face's; and
+// faces of (almost) no area. Face f of the semi-regular mesh lies in base
+// face f / per_base.
+Fidelity measure_fidelity(const Mesh &sr, const std::vector<uint32_t> &stands_for, const SurfaceIndex &surface,
+                          const Mesh &input, size_t per_base, const Mesh &base) {
+    Fidelity r;
+    using V = std::array<double, 3>;
+    auto at = [](const Mesh &m, uint32_t v) {
+        return V{m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
+    };
+    auto normal = [&](const Mesh &m, size_t f) {
+        const V a = at(m, m.indices[3 * f]), b = at(m, m.indices[3 * f + 1]), c = at(m, m.indices[3 * f + 2]);
+        const V u = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        return V{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    };
+    auto dot = [](const V &a, const V &b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+    const double diag = bbox_diagonal(input);
+    for (size_t f = 0; f < sr.num_faces(); ++f) {
+        const V n = normal(sr, f);
+        if (0.5 * std::sqrt(dot(n, n)) <= 1e-12 * diag * diag) {
+            ++r.degenerate;
+            continue;
+        }
+        if (dot(n, normal(base, f / per_base)) < 0) ++r.flipped_base;
+        uint32_t face = f < stands_for.size() ? stands_for[f] : UINT32_MAX;
+        if (face == UINT32_MAX) {
+            const V a = at(sr, sr.indices[3 * f]), b = at(sr, sr.indices[3 * f + 1]), c = at(sr, sr.indices[3 * f + 2]);
+            const double centre[3] = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
+            face = surface.closest(centre).face;
+        }
+        if (dot(n, normal(input, face)) < 0) ++r.flipped_input;
+    }
+    return r;
+}
+
 int auto_levels(size_t input_faces, size_t base_faces) {
     int l = 1;
     while (l < 6 && base_faces * (size_t(1) << (2 * l)) < input_faces) ++l;
@@ -161,33 +213,28 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     // many levels as it takes to reach the input's face count.
     const size_t want_base = o.base_faces > 0 ? size_t(o.base_faces)
                                               : std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
-    // Simplification can pinch the surface (an edge or vertex shared by too
-    // many faces) or change its topology at some targets; try nearby ones,
-    // larger first, and take the first that keeps a manifold of the input's
-    // genus and boundary loops (or, failing that, any manifold).
+    // The simplification keeps the topology by construction (link
+    // condition) and maps the input onto the base (parameterize.hpp).
     const Topology tin = topology(mesh);
-    Mesh base;
-    Topology tbase;
-    bool found = false, same = false;
-    for (int attempt = 0; attempt < 12 && !same; ++attempt) {
-        const double f = attempt % 2 ? std::pow(1.2, (attempt + 1) / 2) : std::pow(1.2, -(attempt / 2));
-        const size_t target = std::max<size_t>(4, size_t(double(want_base) * (attempt == 0 ? 1.0 : f)));
-        Mesh b = simplify(mesh, std::min(target, mesh.num_faces()));
-        const Topology t = topology(srm::weld(b));
-        if (t.nonmanifold_edges || t.nonmanifold_vertices || !t.oriented) continue;
-        const bool keeps = t.genus == tin.genus && t.boundary_loops == tin.boundary_loops;
-        if (!found || keeps) {
-            base = std::move(b);
-            tbase = t;
-            found = true;
-            same = keeps;
+    MapOptions mo;
+    mo.target_faces = want_base;
+    struct MapProgress {
+        const Progress *p;
+        static void say(void *ctx, size_t faces, size_t target) {
+            static_cast<MapProgress *>(ctx)->p->say("simplifying: %zu faces, target %zu", faces, target);
         }
-    }
-    if (!found) throw Error("simplification gives no manifold base mesh near " + std::to_string(want_base) +
-                            " faces; try another --base-faces");
-    if (!same)
-        progress.say("warning: the base mesh has genus %ld and %zu boundary loops, the input %ld and %zu",
-                     tbase.genus, tbase.boundary_loops, tin.genus, tin.boundary_loops);
+    } mp{&progress};
+    mo.progress = MapProgress::say;
+    mo.progress_ctx = &mp;
+    const SurfaceMap map = simplify_with_map(mesh, mo);
+    const Mesh &base = map.base;
+    const Topology tbase = topology(base);
+    if (tbase.genus != tin.genus || tbase.boundary_loops != tin.boundary_loops || tbase.components != tin.components)
+        throw Error("internal: simplification changed the topology");
+    if (base.num_faces() > want_base + want_base / 2)
+        progress.say("note: the topology and shape limits stop simplification at %zu faces (target %zu)",
+                     base.num_faces(), want_base);
+    rep.map_clamped = map.clamped;
     const uint32_t L = uint32_t(o.levels > 0 ? o.levels : auto_levels(mesh.num_faces(), base.num_faces()));
     progress.say("base mesh: %zu vertices, %zu faces; %u levels", base.num_vertices(), base.num_faces(), L);
 
@@ -209,14 +256,46 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     const srm_grid grid = dm.grid;
     const double step = double(grid.range) / double((1u << grid.bits) - 1);
 
-    // 4. Levels.
+    // 4. Fit the semi-regular mesh (remesh.cpp), then code it level by level
+    // in closed loop: each wavelet is the fitted position minus the
+    // prediction from the positions a decoder will have rebuilt.
     const uint32_t n = 1u << L;
     const uint32_t V = srm_lattice_vertex_count(&topo, n);
     if (V == 0) throw Error("the semi-regular mesh would have more than 2^31 vertices; use fewer levels");
+    const SurfaceIndex surface(mesh);
+    FitOptions fo;
+    fo.relax_iterations = o.relax_iterations;
+    struct LevelProgress {
+        const Progress *p;
+        static void say(void *ctx, uint32_t l, uint32_t L) {
+            static_cast<LevelProgress *>(ctx)->p->say("fitting: relaxation pass %u of %u", l, L);
+        }
+    } lp{&progress};
+    fo.progress = LevelProgress::say;
+    fo.progress_ctx = &lp;
+    const FitResult fit = fit_semiregular(topo, L, dm.positions, grid, mesh, surface, map, fo);
+    rep.fit_mapped = fit.stats.mapped;
+    rep.fit_unmapped = fit.stats.unmapped;
+    progress.say("fitted: %zu vertices through the map, %zu outside it; relaxed %d times", fit.stats.mapped,
+                 fit.stats.unmapped, o.relax_iterations);
+    {
+        // The fitted mesh itself, before coding.
+        Mesh fm;
+        fm.positions.assign(fit.targets.begin(), fit.targets.end());
+        fm.indices.resize(3 * size_t(topo.num_faces) * n * n);
+        srm_lattice_triangles(&topo, n, fm.indices.data());
+        const Fidelity fid = measure_fidelity(fm, fit.input_face, surface, mesh, n * n, basef_of(grid, dm));
+        const SurfaceDistance d = surface_distance(mesh, fm, 200000, 1);
+        rep.remesh_flipped = fid.flipped_input;
+        rep.remesh_degenerate = fid.degenerate;
+        rep.remesh_psnr = d.psnr_rms;
+        rep.remesh_psnr_hausdorff = d.psnr_hausdorff;
+        progress.say("fitted mesh: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate", d.psnr_rms,
+                     d.psnr_hausdorff, fid.flipped_input, fid.degenerate);
+    }
     std::vector<int32_t> pos(3 * size_t(V), 0);
     std::copy(dm.positions, dm.positions + 3 * size_t(V0), pos.begin());
     std::vector<Coef> coef(V);
-    const SurfaceIndex surface(mesh);
     rep.wavelet_energy.assign(L, 0.0);
     rep.wavelets_nonzero.assign(L, 0);
     for (uint32_t l = 1; l <= L; ++l) {
@@ -226,11 +305,8 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         for (const EdgeList::Item &it : edges.items) {
             int32_t pred[3], w[3];
             srm_predict(&topo, n, pos.data(), &it.p, &it.q, pred);
-            double x[3];
-            for (int c = 0; c < 3; ++c) x[c] = grid.origin[c] + double(pred[c]) * step;
-            const SurfaceIndex::Hit hit = surface.closest(x);
             for (int c = 0; c < 3; ++c) {
-                const double target = std::floor((hit.point[c] - grid.origin[c]) / step + 0.5);
+                const double target = std::floor((fit.targets[3 * size_t(it.vid) + c] - grid.origin[c]) / step + 0.5);
                 const double d = std::max(-double(kPositionLimit), std::min(double(kPositionLimit), target)) - pred[c];
                 w[c] = int32_t(d);
             }
@@ -361,6 +437,10 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         sr.positions.assign(out.positions, out.positions + 3 * size_t(out.num_vertices));
         sr.indices.assign(out.indices, out.indices + 3 * size_t(out.num_faces));
         progress.say("measuring the fit to the input");
+        const Fidelity fid = measure_fidelity(sr, fit.input_face, surface, mesh, n * n, basef_of(grid, dm));
+        rep.flipped_faces = fid.flipped_input;
+        rep.flipped_base = fid.flipped_base;
+        rep.degenerate_faces = fid.degenerate;
         const SurfaceDistance fit = surface_distance(mesh, sr, 200000, 1);
         rep.fit_rms = fit.rms;
         rep.fit_hausdorff = fit.hausdorff;

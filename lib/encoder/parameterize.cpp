@@ -1,0 +1,779 @@
+// parameterize.cpp - MAPS-style simplification with a surface map.
+//
+// A half-edge collapse v -> u removes v and re-triangulates its star as a
+// fan from u. The star is first flattened by the z^a map of MAPS (angles at
+// v scaled to sum to 2 pi, or pi on the boundary; distances raised to the
+// same power a), in which the fan must be a valid triangulation of the
+// star's polygon; every input vertex that lay in the star, v included, keeps
+// its flattened position and takes the barycentric weights of the fan
+// triangle around it. Collapses go in order of quadric error (planes of the
+// input faces, and planes across boundary edges so that the boundary keeps
+// its shape) plus a term in the fourth power of the edge length that makes
+// flat regions simplify evenly; a collapse is refused when it would change
+// the topology (link condition), fold the flattened fan, turn a face by
+// more than a limit or make a sliver. When nothing is left below the limits
+// they are eased in stages.
+#include "parameterize.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <queue>
+
+namespace srm {
+namespace {
+
+using V3 = std::array<double, 3>;
+
+V3 sub(const V3 &a, const V3 &b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const V3 &a, const V3 &b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+V3 cross(const V3 &a, const V3 &b) {
+    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double norm(const V3 &a) { return std::sqrt(dot(a, a)); }
+
+double orient(const V2 &a, const V2 &b, const V2 &c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); }
+
+// Barycentric weights of p in the positively oriented triangle abc.
+bool bary2(const V2 &a, const V2 &b, const V2 &c, const V2 &p, double l[3]) {
+    const double d = orient(a, b, c);
+    if (!(d > 0)) return false;
+    l[0] = orient(p, b, c) / d;
+    l[1] = orient(a, p, c) / d;
+    l[2] = 1 - l[0] - l[1];
+    return true;
+}
+
+double quality(const V3 &a, const V3 &b, const V3 &c) {
+    const double l = dot(sub(b, a), sub(b, a)) + dot(sub(c, b), sub(c, b)) + dot(sub(a, c), sub(a, c));
+    return l > 0 ? 2 * std::sqrt(3.0) * norm(cross(sub(b, a), sub(c, a))) / l : 0;
+}
+
+// The star of v from the faces around it: ring vertices counter-clockwise
+// and the faces between them, face i = (v, ring[i], ring[i + 1]); an open
+// star (v on the boundary) has one more ring vertex than faces. False if the
+// faces are not one fan.
+template <class Corners>
+bool star(uint32_t v, const std::vector<uint32_t> &around, Corners corners, std::vector<uint32_t> &ring,
+          std::vector<uint32_t> &faces, bool &closed) {
+    const size_t k = around.size();
+    ring.clear();
+    faces.clear();
+    if (!k) return false;
+    std::vector<std::array<uint32_t, 3>> edge(k);  // a -> b across face
+    for (size_t i = 0; i < k; ++i) {
+        const std::array<uint32_t, 3> c = corners(around[i]);
+        int at = c[0] == v ? 0 : c[1] == v ? 1 : c[2] == v ? 2 : -1;
+        if (at < 0) return false;
+        edge[i] = {c[(at + 1) % 3], c[(at + 2) % 3], around[i]};
+    }
+    // Start at a vertex no face leads to (the boundary), else anywhere.
+    size_t start = 0;
+    for (size_t i = 0; i < k; ++i) {
+        bool led = false;
+        for (size_t j = 0; j < k && !led; ++j) led = edge[j][1] == edge[i][0];
+        if (!led) {
+            start = i;
+            break;
+        }
+    }
+    uint32_t a = edge[start][0];
+    const uint32_t first = a;
+    for (size_t step = 0; step < k; ++step) {
+        size_t e = k;
+        for (size_t j = 0; j < k; ++j)
+            if (edge[j][0] == a) {
+                if (e != k) return false;  // two faces from a: not a fan
+                e = j;
+            }
+        if (e == k) return false;
+        ring.push_back(a);
+        faces.push_back(edge[e][2]);
+        a = edge[e][1];
+    }
+    closed = a == first;
+    if (!closed) ring.push_back(a);
+    for (size_t i = 0; i < ring.size(); ++i)
+        for (size_t j = i + 1; j < ring.size(); ++j)
+            if (ring[i] == ring[j]) return false;
+    return true;
+}
+
+// The z^a flattening of the star of a vertex at c with ring positions r.
+bool flatten(const V3 &c, const std::vector<V3> &r, bool closed, std::vector<V2> &out) {
+    const size_t nr = r.size(), nf = closed ? nr : nr - 1;
+    std::vector<double> angle(nf);
+    double total = 0, mean = 0;
+    for (size_t i = 0; i < nr; ++i) mean += norm(sub(r[i], c));
+    mean /= double(nr);
+    if (!(mean > 0)) return false;
+    for (size_t i = 0; i < nf; ++i) {
+        const V3 e0 = sub(r[i], c), e1 = sub(r[(i + 1) % nr], c);
+        angle[i] = std::atan2(norm(cross(e0, e1)), dot(e0, e1));
+        total += angle[i];
+    }
+    if (!(total > 1e-9)) return false;
+    const double a = (closed ? 2 * M_PI : M_PI) / total;
+    out.resize(nr);
+    double phi = 0;
+    for (size_t i = 0; i < nr; ++i) {
+        const double rho = norm(sub(r[i], c)) / mean;
+        out[i] = {rho * std::cos(phi), rho * std::sin(phi)};
+        if (i < nf) phi += angle[i] * a;
+    }
+    return true;
+}
+
+struct Quadric {
+    double a[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};  // xx xy xz yy yz zz x y z 1
+    void plane(const V3 &n, double d, double w) {
+        a[0] += w * n[0] * n[0], a[1] += w * n[0] * n[1], a[2] += w * n[0] * n[2];
+        a[3] += w * n[1] * n[1], a[4] += w * n[1] * n[2], a[5] += w * n[2] * n[2];
+        a[6] += w * n[0] * d, a[7] += w * n[1] * d, a[8] += w * n[2] * d, a[9] += w * d * d;
+    }
+    void add(const Quadric &o) {
+        for (int i = 0; i < 10; ++i) a[i] += o.a[i];
+    }
+    double eval(const V3 &p) const {
+        const double x = p[0], y = p[1], z = p[2];
+        return a[0] * x * x + 2 * a[1] * x * y + 2 * a[2] * x * z + a[3] * y * y + 2 * a[4] * y * z + a[5] * z * z +
+               2 * (a[6] * x + a[7] * y + a[8] * z) + a[9];
+    }
+};
+
+struct Point {
+    uint32_t id;
+    double b[3];
+};
+
+struct Limits {
+    double min_dot, min_quality;
+};
+const Limits kStages[] = {{0.5, 0.3}, {0.2, 0.15}, {0.0, 0.05}, {-0.5, 0.0}};
+
+struct Simplifier {
+    std::vector<V3> p;
+    std::vector<std::array<uint32_t, 3>> f;
+    std::vector<uint8_t> face_alive, alive, boundary;
+    std::vector<std::vector<uint32_t>> around;
+    std::vector<Quadric> q;
+    std::vector<std::vector<Point>> points;
+    std::vector<uint32_t> version;
+    size_t live_faces = 0, clamped = 0;
+    double length_weight = 0;
+    Limits lim{};
+
+    struct Star {
+        std::vector<uint32_t> ring, faces;
+        bool closed = false;
+        std::vector<V2> flat;
+    };
+    struct Candidate {
+        double cost;
+        uint32_t v, u, ver;
+        bool operator<(const Candidate &o) const { return cost > o.cost; }  // min-heap
+    };
+    std::priority_queue<Candidate> heap;
+
+    explicit Simplifier(const Mesh &m) {
+        const size_t nv = m.num_vertices(), nf = m.num_faces();
+        p.resize(nv);
+        for (size_t v = 0; v < nv; ++v) p[v] = {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
+        f.resize(nf);
+        around.resize(nv);
+        for (size_t i = 0; i < nf; ++i) {
+            for (int j = 0; j < 3; ++j) {
+                f[i][j] = m.indices[3 * i + j];
+                around[f[i][j]].push_back(uint32_t(i));
+            }
+        }
+        face_alive.assign(nf, 1);
+        alive.assign(nv, 1);
+        boundary.assign(nv, 0);
+        live_faces = nf;
+        points.resize(nf);
+        version.assign(nv, 0);
+        q.resize(nv);
+        std::map<std::pair<uint32_t, uint32_t>, uint32_t> half;
+        for (size_t i = 0; i < nf; ++i)
+            for (int j = 0; j < 3; ++j) half[{f[i][j], f[i][(j + 1) % 3]}] = uint32_t(i);
+        for (size_t i = 0; i < nf; ++i) {
+            const V3 n = cross(sub(p[f[i][1]], p[f[i][0]]), sub(p[f[i][2]], p[f[i][0]]));
+            const double len = norm(n);
+            if (!(len > 0)) continue;
+            const V3 u = {n[0] / len, n[1] / len, n[2] / len};
+            for (int j = 0; j < 3; ++j) q[f[i][j]].plane(u, -dot(u, p[f[i][0]]), len / 2);
+            for (int j = 0; j < 3; ++j) {
+                const uint32_t a = f[i][j], b = f[i][(j + 1) % 3];
+                if (half.count({b, a})) continue;
+                boundary[a] = boundary[b] = 1;
+                // A plane through the boundary edge, across the face.
+                const V3 e = sub(p[b], p[a]);
+                V3 bn = cross(e, u);
+                const double bl = norm(bn);
+                if (!(bl > 0)) continue;
+                bn = {bn[0] / bl, bn[1] / bl, bn[2] / bl};
+                const double w = 10 * dot(e, e);
+                q[a].plane(bn, -dot(bn, p[a]), w);
+                q[b].plane(bn, -dot(bn, p[a]), w);
+            }
+        }
+        // The length term l^4 / 100 equals the quadric error (area times
+        // squared distance) of a bend by a tenth of the edge length.
+        length_weight = 0.01;
+    }
+
+    std::array<uint32_t, 3> corners(uint32_t i) const { return f[i]; }
+
+    bool star_of(uint32_t v, Star &s) const {
+        if (!star(v, around[v], [&](uint32_t i) { return f[i]; }, s.ring, s.faces, s.closed)) return false;
+        if (s.closed == bool(boundary[v])) return false;
+        std::vector<V3> r(s.ring.size());
+        for (size_t i = 0; i < r.size(); ++i) r[i] = p[s.ring[i]];
+        return flatten(p[v], r, s.closed, s.flat);
+    }
+
+    bool adjacent(uint32_t a, uint32_t b) const {
+        for (uint32_t i : around[a])
+            if (f[i][0] == b || f[i][1] == b || f[i][2] == b) return true;
+        return false;
+    }
+
+    // Cost of collapsing v into ring vertex j of its star, or < 0 if refused.
+    struct Moving {
+        V2 q;      // flattened position in the star
+        uint32_t id;
+    };
+    // Every input vertex the star carries (v first), flattened.
+    void gather(uint32_t v, const Star &s, std::vector<Moving> &out) const {
+        out.clear();
+        out.push_back({V2{0, 0}, v});
+        for (uint32_t g : s.faces) {
+            V2 c[3];
+            for (int k = 0; k < 3; ++k) c[k] = flat_in(v, s, f[g][k]);
+            for (const Point &pt : points[g])
+                out.push_back({V2{pt.b[0] * c[0].x + pt.b[1] * c[1].x + pt.b[2] * c[2].x,
+                                  pt.b[0] * c[0].y + pt.b[1] * c[1].y + pt.b[2] * c[2].y},
+                               pt.id});
+        }
+    }
+    static V2 flat_in(uint32_t v, const Star &s, uint32_t w) {
+        if (w == v) return V2{0, 0};
+        for (size_t i = 0; i < s.ring.size(); ++i)
+            if (s.ring[i] == w) return s.flat[i];
+        return V2{0, 0};
+    }
+
+    double evaluate(uint32_t v, const Star &s, size_t j, const std::vector<Moving> &moving) const {
+        const size_t nr = s.ring.size(), nf = s.faces.size();
+        const uint32_t u = s.ring[j];
+        if (!s.closed && j != 0 && j != nr - 1) return -1;  // boundary vertices move along the boundary
+        // Link condition: u and v share exactly the vertices of the faces
+        // that vanish.
+        size_t common = 0;
+        for (size_t i = 0; i < nr; ++i)
+            if (i != j && adjacent(u, s.ring[i])) {
+                const bool beside = (s.closed && (i == (j + 1) % nr || (i + 1) % nr == j)) ||
+                                    (!s.closed && (i == j + 1 || i + 1 == j));
+                if (!beside) return -1;
+                ++common;
+                const uint32_t w = s.ring[i];
+                if (around[w].size() < (boundary[w] ? 2u : 4u)) return -1;
+            }
+        if (common != (s.closed ? 2u : 1u)) return -1;
+        if (boundary[u] && !boundary[v] && nf <= 3) return -1;
+        double worst_old = 1;
+        for (size_t i = 0; i < nf; ++i)
+            worst_old = std::min(worst_old, quality(p[v], p[s.ring[i]], p[s.ring[(i + 1) % nr]]));
+        for (size_t i = 0; i < nf; ++i) {
+            const size_t i1 = (i + 1) % nr;
+            if (i == j || i1 == j) continue;
+            const uint32_t a = s.ring[i], b = s.ring[i1];
+            if (!(orient(s.flat[j], s.flat[i], s.flat[i1]) > 1e-12)) return -1;
+            const V3 n_new = cross(sub(p[a], p[u]), sub(p[b], p[u]));
+            const V3 n_old = cross(sub(p[a], p[v]), sub(p[b], p[v]));
+            const double ln = norm(n_new), lo = norm(n_old);
+            if (!(ln > 0)) return -1;
+            if (lo > 0 && dot(n_new, n_old) < lim.min_dot * ln * lo) return -1;
+            const double qn = quality(p[u], p[a], p[b]);
+            if (qn < lim.min_quality && qn < worst_old) return -1;
+            for (uint32_t g : around[u]) {  // a face (u, b, a) already there would close a pocket
+                const auto &c = f[g];
+                if ((c[0] == a || c[1] == a || c[2] == a) && (c[0] == b || c[1] == b || c[2] == b)) return -1;
+            }
+        }
+        // The largest distance from a carried vertex to its place on the
+        // new flat triangles: how far the base would be from the input.
+        double worst = 0;
+        for (const Moving &m : moving) {
+            double best_min = -1e300, bl[3] = {1, 0, 0};
+            size_t bi = 0;
+            for (size_t i = 0; i < nf; ++i) {
+                const size_t i1 = (i + 1) % nr;
+                if (i == j || i1 == j) continue;
+                double l[3];
+                if (!bary2(s.flat[j], s.flat[i], s.flat[i1], m.q, l)) continue;
+                const double mn = std::min(l[0], std::min(l[1], l[2]));
+                if (mn > best_min) {
+                    best_min = mn;
+                    bi = i;
+                    std::copy(l, l + 3, bl);
+                }
+            }
+            const V3 &A = p[u], &B = p[s.ring[bi]], &C = p[s.ring[(bi + 1) % nr]];
+            const V3 img = {bl[0] * A[0] + bl[1] * B[0] + bl[2] * C[0], bl[0] * A[1] + bl[1] * B[1] + bl[2] * C[1],
+                            bl[0] * A[2] + bl[1] * B[2] + bl[2] * C[2]};
+            const V3 d = sub(p[m.id], img);
+            worst = std::max(worst, dot(d, d));
+        }
+        const V3 e = sub(p[u], p[v]);
+        return worst + length_weight * dot(e, e);
+    }
+
+    bool best(uint32_t v, Candidate &c) const {
+        Star s;
+        if (!alive[v] || !star_of(v, s)) return false;
+        c.cost = -1;
+        std::vector<Moving> moving;
+        gather(v, s, moving);
+        for (size_t j = 0; j < s.ring.size(); ++j) {
+            const double cost = evaluate(v, s, j, moving);
+            if (cost >= 0 && (c.cost < 0 || cost < c.cost)) {
+                c.cost = cost;
+                c.u = s.ring[j];
+            }
+        }
+        c.v = v;
+        c.ver = version[v];
+        return c.cost >= 0;
+    }
+
+    void update(uint32_t v) {
+        ++version[v];
+        Candidate c;
+        if (best(v, c)) heap.push(c);
+    }
+
+    void collapse(uint32_t v, uint32_t u) {
+        Star s;
+        star_of(v, s);
+        const size_t nr = s.ring.size();
+        size_t j = 0;
+        while (s.ring[j] != u) ++j;
+        // Flattened positions of everything in the star.
+        auto flat_of = [&](uint32_t w) {
+            if (w == v) return V2{0, 0};
+            for (size_t i = 0; i < nr; ++i)
+                if (s.ring[i] == w) return s.flat[i];
+            return V2{0, 0};
+        };
+        std::vector<std::pair<Point, V2>> moving;
+        moving.push_back({Point{v, {1, 0, 0}}, V2{0, 0}});
+        for (uint32_t g : s.faces) {
+            const V2 c0 = flat_of(f[g][0]), c1 = flat_of(f[g][1]), c2 = flat_of(f[g][2]);
+            for (const Point &pt : points[g])
+                moving.push_back({pt, V2{pt.b[0] * c0.x + pt.b[1] * c1.x + pt.b[2] * c2.x,
+                                         pt.b[0] * c0.y + pt.b[1] * c1.y + pt.b[2] * c2.y}});
+            points[g].clear();
+        }
+        // New connectivity.
+        std::vector<uint32_t> fan;
+        auto drop = [&](uint32_t w, uint32_t g) {
+            auto &l = around[w];
+            l.erase(std::remove(l.begin(), l.end(), g), l.end());
+        };
+        for (size_t i = 0; i < s.faces.size(); ++i) {
+            const uint32_t g = s.faces[i];
+            const size_t i1 = (i + 1) % nr;
+            if (i == j || i1 == j) {
+                face_alive[g] = 0;
+                --live_faces;
+                for (uint32_t w : f[g])
+                    if (w != v) drop(w, g);
+            } else {
+                for (uint32_t &w : f[g])
+                    if (w == v) w = u;
+                around[u].push_back(g);
+                fan.push_back(g);
+            }
+        }
+        around[v].clear();
+        alive[v] = 0;
+        q[u].add(q[v]);
+        // Every point into the fan triangle around it.
+        for (auto &m : moving) {
+            uint32_t best_g = fan.empty() ? 0 : fan[0];
+            double best_min = -1e300, best_l[3] = {1, 0, 0};
+            for (uint32_t g : fan) {
+                double l[3];
+                if (!bary2(flat_of(f[g][0]), flat_of(f[g][1]), flat_of(f[g][2]), m.second, l)) continue;
+                const double mn = std::min(l[0], std::min(l[1], l[2]));
+                if (mn > best_min) {
+                    best_min = mn;
+                    best_g = g;
+                    std::copy(l, l + 3, best_l);
+                }
+            }
+            if (fan.empty()) continue;
+            if (best_min < -1e-9) ++clamped;
+            double sum = 0;
+            for (double &x : best_l) sum += (x = std::max(0.0, x));
+            if (!(sum > 0)) best_l[0] = sum = 1;
+            Point pt = m.first;
+            for (int k = 0; k < 3; ++k) pt.b[k] = best_l[k] / sum;
+            points[best_g].push_back(pt);
+        }
+        version[v]++;
+        update(u);
+        Star su;
+        if (star_of(u, su))
+            for (uint32_t w : su.ring) update(w);
+    }
+
+    void run(size_t target, const MapOptions &o, int *stage) {
+        size_t next_report = live_faces;
+        for (int st = 0; st < int(sizeof kStages / sizeof kStages[0]) && live_faces > target; ++st) {
+            lim = kStages[st];
+            *stage = st;
+            heap = {};
+            for (uint32_t v = 0; v < alive.size(); ++v)
+                if (alive[v]) update(v);
+            while (live_faces > target && !heap.empty()) {
+                const Candidate top = heap.top();
+                heap.pop();
+                if (!alive[top.v] || top.ver != version[top.v]) continue;
+                // The neighbourhood of u may have changed since: look again.
+                Candidate now;
+                if (!best(top.v, now)) continue;
+                if (now.cost > top.cost * (1 + 1e-9) + 1e-300 || now.u != top.u) {
+                    ++version[top.v];
+                    now.ver = version[top.v];
+                    heap.push(now);
+                    continue;
+                }
+                collapse(top.v, top.u);
+                if (o.progress && live_faces <= next_report) {
+                    o.progress(o.progress_ctx, live_faces, target);
+                    next_report = live_faces - std::max<size_t>(1, live_faces / 10);
+                }
+            }
+        }
+    }
+};
+
+}  // namespace
+
+SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o) {
+    Simplifier s(input);
+    SurfaceMap m;
+    s.run(o.target_faces, o, &m.stage);
+    m.clamped = s.clamped;
+    const size_t nv = input.num_vertices();
+    m.base_vertex.assign(nv, -1);
+    m.face.assign(nv, 0);
+    m.bary.assign(nv, {1, 0, 0});
+    for (uint32_t v = 0; v < nv; ++v)
+        if (s.alive[v] && !s.around[v].empty()) {
+            m.base_vertex[v] = int32_t(m.base_input.size());
+            m.base_input.push_back(v);
+            for (int c = 0; c < 3; ++c) m.base.positions.push_back(input.positions[3 * v + c]);
+        }
+    std::vector<uint32_t> face_id(s.f.size(), 0);
+    for (uint32_t g = 0; g < s.f.size(); ++g)
+        if (s.face_alive[g]) {
+            face_id[g] = uint32_t(m.base.indices.size() / 3);
+            for (int c = 0; c < 3; ++c) m.base.indices.push_back(uint32_t(m.base_vertex[s.f[g][c]]));
+            for (const Point &pt : s.points[g]) {
+                m.face[pt.id] = face_id[g];
+                m.bary[pt.id] = {pt.b[0], pt.b[1], pt.b[2]};
+            }
+        }
+    // Base vertices: the first face around them, at its corner.
+    for (uint32_t v = 0; v < nv; ++v)
+        if (m.base_vertex[v] >= 0) {
+            const uint32_t g = s.around[v][0];
+            m.face[v] = face_id[g];
+            for (int c = 0; c < 3; ++c) m.bary[v][c] = s.f[g][c] == v ? 1 : 0;
+        }
+    return m;
+}
+
+MapLocator::MapLocator(const SurfaceMap &map, const Mesh &input) : map_(map), input_(input) {
+    const size_t nf = map.base.num_faces(), nv = map.base.num_vertices();
+    vfaces_.resize(nv);
+    across_.assign(3 * nf, -1);
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> half;
+    for (uint32_t g = 0; g < nf; ++g)
+        for (int j = 0; j < 3; ++j) {
+            vfaces_[map.base.indices[3 * g + j]].push_back(g);
+            half[{map.base.indices[3 * g + j], map.base.indices[3 * g + (j + 1) % 3]}] = 3 * g + uint32_t(j);
+        }
+    for (const auto &h : half) {
+        auto t = half.find({h.first.second, h.first.first});
+        if (t != half.end()) across_[h.second] = int32_t(t->second / 3);
+    }
+    touching_.resize(nf);
+    for (uint32_t t = 0; t < input.num_faces(); ++t) {
+        std::vector<uint32_t> in;
+        for (int c = 0; c < 3; ++c) {
+            const uint32_t x = input.indices[3 * size_t(t) + c];
+            if (map.base_vertex[x] >= 0)
+                for (uint32_t g : vfaces_[uint32_t(map.base_vertex[x])]) in.push_back(g);
+            else
+                in.push_back(map.face[x]);
+        }
+        std::sort(in.begin(), in.end());
+        in.erase(std::unique(in.begin(), in.end()), in.end());
+        for (uint32_t g : in) touching_[g].push_back(t);
+    }
+    face_charts_.resize(nf);
+    vertex_charts_.resize(nv);
+}
+
+namespace {
+
+V3 base_pos(const SurfaceMap &m, uint32_t v) {
+    return {m.base.positions[3 * v], m.base.positions[3 * v + 1], m.base.positions[3 * v + 2]};
+}
+
+V2 combine(const std::array<double, 3> &b, const std::array<V2, 3> &k) {
+    return {b[0] * k[0].x + b[1] * k[1].x + b[2] * k[2].x, b[0] * k[0].y + b[1] * k[1].y + b[2] * k[2].y};
+}
+
+}  // namespace
+
+bool MapLocator::vertex_to_chart(const Chart &c, uint32_t v, V2 &out) const {
+    for (size_t i = 0; i < c.faces.size(); ++i) {
+        const uint32_t *gc = &map_.base.indices[3 * size_t(c.faces[i])];
+        for (int k = 0; k < 3; ++k)
+            if (gc[k] == v) {
+                out = c.corners[i][k];
+                return true;
+            }
+    }
+    return false;
+}
+
+bool MapLocator::to_chart(const Chart &c, const MapPoint &p, V2 &out) const {
+    for (size_t i = 0; i < c.faces.size(); ++i)
+        if (c.faces[i] == p.face) {
+            out = combine(p.b, c.corners[i]);
+            return true;
+        }
+    return false;
+}
+
+bool MapLocator::from_chart(const Chart &c, const V2 &q, MapPoint &out) const {
+    double best = -1e300;
+    for (size_t i = 0; i < c.faces.size(); ++i) {
+        double l[3];
+        if (!bary2(c.corners[i][0], c.corners[i][1], c.corners[i][2], q, l)) continue;
+        const double mn = std::min(l[0], std::min(l[1], l[2]));
+        if (mn > best) {
+            best = mn;
+            out.face = c.faces[i];
+            out.b = {l[0], l[1], l[2]};
+        }
+    }
+    if (best < -1e-9) return false;
+    double sum = 0;
+    for (double &x : out.b) sum += (x = std::max(0.0, x));
+    for (double &x : out.b) x /= sum;
+    return true;
+}
+
+void MapLocator::fill(Chart &ch) const {
+    std::vector<uint32_t> cand;
+    for (uint32_t g : ch.faces) cand.insert(cand.end(), touching_[g].begin(), touching_[g].end());
+    std::sort(cand.begin(), cand.end());
+    cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+    for (uint32_t t : cand) {
+        std::array<V2, 3> p2;
+        bool ok = true;
+        for (int c = 0; c < 3 && ok; ++c) {
+            const uint32_t x = input_.indices[3 * size_t(t) + c];
+            const int32_t bv = map_.base_vertex[x];
+            MapPoint mp;
+            mp.face = map_.face[x];
+            mp.b = map_.bary[x];
+            ok = bv >= 0 ? vertex_to_chart(ch, uint32_t(bv), p2[c]) : to_chart(ch, mp, p2[c]);
+        }
+        if (!ok || !(orient(p2[0], p2[1], p2[2]) > 0)) continue;
+        ch.tri.push_back(p2);
+        ch.tri_face.push_back(t);
+    }
+    // Bins of about one triangle each over the chart's bounding box.
+    double hi[2] = {-1e300, -1e300};
+    ch.lo[0] = ch.lo[1] = 1e300;
+    for (const auto &k : ch.corners)
+        for (const V2 &p : k) {
+            ch.lo[0] = std::min(ch.lo[0], p.x), ch.lo[1] = std::min(ch.lo[1], p.y);
+            hi[0] = std::max(hi[0], p.x), hi[1] = std::max(hi[1], p.y);
+        }
+    for (const auto &k : ch.tri)
+        for (const V2 &p : k) {
+            ch.lo[0] = std::min(ch.lo[0], p.x), ch.lo[1] = std::min(ch.lo[1], p.y);
+            hi[0] = std::max(hi[0], p.x), hi[1] = std::max(hi[1], p.y);
+        }
+    ch.bins = std::max(1, std::min(256, int(std::sqrt(double(ch.tri.size())))));
+    const double span = std::max(hi[0] - ch.lo[0], hi[1] - ch.lo[1]);
+    ch.cell = span > 0 ? span / ch.bins * (1 + 1e-9) : 1;
+    const size_t nb = size_t(ch.bins) * size_t(ch.bins);
+    std::vector<std::vector<uint32_t>> bin(nb);
+    auto cell_of = [&](double v, double lo) { return std::max(0, std::min(ch.bins - 1, int((v - lo) / ch.cell))); };
+    for (uint32_t t = 0; t < ch.tri.size(); ++t) {
+        const auto &k = ch.tri[t];
+        const int x0 = cell_of(std::min({k[0].x, k[1].x, k[2].x}), ch.lo[0]), x1 = cell_of(std::max({k[0].x, k[1].x, k[2].x}), ch.lo[0]);
+        const int y0 = cell_of(std::min({k[0].y, k[1].y, k[2].y}), ch.lo[1]), y1 = cell_of(std::max({k[0].y, k[1].y, k[2].y}), ch.lo[1]);
+        for (int y = y0; y <= y1; ++y)
+            for (int x = x0; x <= x1; ++x) bin[size_t(y) * size_t(ch.bins) + size_t(x)].push_back(t);
+    }
+    ch.bin_start.assign(nb + 1, 0);
+    for (size_t i = 0; i < nb; ++i) ch.bin_start[i + 1] = ch.bin_start[i] + uint32_t(bin[i].size());
+    ch.bin_tri.clear();
+    for (auto &b : bin) ch.bin_tri.insert(ch.bin_tri.end(), b.begin(), b.end());
+}
+
+const Chart &MapLocator::face_chart(uint32_t f) const {
+    if (face_charts_[f]) return *face_charts_[f];
+    face_charts_[f].reset(new Chart);
+    Chart &ch = *face_charts_[f];
+    const uint32_t *fc = &map_.base.indices[3 * size_t(f)];
+    const V3 A = base_pos(map_, fc[0]), B = base_pos(map_, fc[1]), C = base_pos(map_, fc[2]);
+    const double ab = norm(sub(B, A)), ac = norm(sub(C, A)), bc = norm(sub(C, B));
+    std::array<V2, 3> k;
+    k[0] = {0, 0};
+    k[1] = {ab, 0};
+    const double x = ab > 0 ? (ac * ac - bc * bc + ab * ab) / (2 * ab) : 0;
+    k[2] = {x, std::sqrt(std::max(0.0, ac * ac - x * x))};
+    ch.faces.push_back(f);
+    ch.corners.push_back(k);
+    for (int j = 0; j < 3; ++j) {
+        const int32_t g = across_[3 * size_t(f) + size_t(j)];
+        if (g < 0) continue;
+        const uint32_t a = fc[j], b = fc[(j + 1) % 3];
+        const uint32_t *gc = &map_.base.indices[3 * size_t(g)];
+        uint32_t d = gc[0];
+        for (int c = 0; c < 3; ++c)
+            if (gc[c] != a && gc[c] != b) d = gc[c];
+        const V3 D = base_pos(map_, d);
+        const double e = norm(sub(base_pos(map_, b), base_pos(map_, a)));
+        const double d0 = norm(sub(D, base_pos(map_, a))), d1 = norm(sub(D, base_pos(map_, b)));
+        const double along = e > 0 ? (d0 * d0 - d1 * d1 + e * e) / (2 * e) : 0;
+        const double h = std::sqrt(std::max(0.0, d0 * d0 - along * along));
+        const V2 pa = k[size_t(j)], pb = k[size_t(j + 1) % 3];
+        const double el = std::hypot(pb.x - pa.x, pb.y - pa.y);
+        const V2 t = el > 0 ? V2{(pb.x - pa.x) / el, (pb.y - pa.y) / el} : V2{1, 0};
+        const V2 pd = {pa.x + along * t.x + h * t.y, pa.y + along * t.y - h * t.x};  // right of a -> b
+        std::array<V2, 3> kg;
+        for (int c = 0; c < 3; ++c) kg[size_t(c)] = gc[c] == a ? pa : gc[c] == b ? pb : pd;
+        ch.faces.push_back(uint32_t(g));
+        ch.corners.push_back(kg);
+    }
+    fill(ch);
+    return ch;
+}
+
+const Chart &MapLocator::vertex_chart(uint32_t v) const {
+    if (vertex_charts_[v]) return *vertex_charts_[v];
+    vertex_charts_[v].reset(new Chart);
+    Chart &ch = *vertex_charts_[v];
+    std::vector<uint32_t> ring, faces;
+    bool closed = false;
+    auto corners = [&](uint32_t g) {
+        const uint32_t *c = &map_.base.indices[3 * size_t(g)];
+        return std::array<uint32_t, 3>{c[0], c[1], c[2]};
+    };
+    std::vector<V2> flat;
+    if (star(v, vfaces_[v], corners, ring, faces, closed)) {
+        std::vector<V3> r(ring.size());
+        for (size_t i = 0; i < r.size(); ++i) r[i] = base_pos(map_, ring[i]);
+        if (flatten(base_pos(map_, v), r, closed, flat))
+            for (size_t i = 0; i < faces.size(); ++i) {
+                const std::array<uint32_t, 3> c = corners(faces[i]);
+                std::array<V2, 3> k;
+                for (int m = 0; m < 3; ++m)
+                    k[size_t(m)] = c[size_t(m)] == v ? V2{0, 0} : c[size_t(m)] == ring[i] ? flat[i] : flat[(i + 1) % ring.size()];
+                ch.faces.push_back(faces[i]);
+                ch.corners.push_back(k);
+            }
+    }
+    fill(ch);
+    return ch;
+}
+
+bool MapLocator::surface(const Chart &ch, const V2 &q, double out[3], double jac[6], uint32_t *face) const {
+    if (!ch.bins) return false;
+    const int x = int(std::floor((q.x - ch.lo[0]) / ch.cell)), y = int(std::floor((q.y - ch.lo[1]) / ch.cell));
+    if (x < 0 || y < 0 || x >= ch.bins || y >= ch.bins) return false;
+    const size_t b = size_t(y) * size_t(ch.bins) + size_t(x);
+    double best_min = -1e-7, best_l[3] = {0, 0, 0};
+    size_t best_t = ch.tri.size();
+    for (uint32_t i = ch.bin_start[b]; i < ch.bin_start[b + 1]; ++i) {
+        const uint32_t t = ch.bin_tri[i];
+        double l[3];
+        if (!bary2(ch.tri[t][0], ch.tri[t][1], ch.tri[t][2], q, l)) continue;
+        const double mn = std::min(l[0], std::min(l[1], l[2]));
+        if (mn > best_min) {
+            best_min = mn;
+            best_t = t;
+            std::copy(l, l + 3, best_l);
+            if (mn >= 0) break;
+        }
+    }
+    if (best_t == ch.tri.size()) return false;
+    double sum = 0;
+    for (double &w : best_l) sum += (w = std::max(0.0, w));
+    const uint32_t *ti = &input_.indices[3 * size_t(ch.tri_face[best_t])];
+    if (face) *face = ch.tri_face[best_t];
+    V3 P[3];
+    for (int c = 0; c < 3; ++c)
+        P[c] = {input_.positions[3 * size_t(ti[c])], input_.positions[3 * size_t(ti[c]) + 1],
+                input_.positions[3 * size_t(ti[c]) + 2]};
+    for (int a = 0; a < 3; ++a) out[a] = (best_l[0] * P[0][a] + best_l[1] * P[1][a] + best_l[2] * P[2][a]) / sum;
+    if (jac) {
+        // X(u) = P0 + [P1 - P0, P2 - P0] M^-1 (u - u0), M = [u1 - u0, u2 - u0].
+        const auto &k = ch.tri[best_t];
+        const double m00 = k[1].x - k[0].x, m01 = k[2].x - k[0].x, m10 = k[1].y - k[0].y, m11 = k[2].y - k[0].y;
+        const double det = m00 * m11 - m01 * m10;
+        const double i00 = m11 / det, i01 = -m01 / det, i10 = -m10 / det, i11 = m00 / det;
+        for (int a = 0; a < 3; ++a) {
+            const double e1 = P[1][a] - P[0][a], e2 = P[2][a] - P[0][a];
+            jac[a] = e1 * i00 + e2 * i10;
+            jac[3 + a] = e1 * i01 + e2 * i11;
+        }
+    }
+    return true;
+}
+
+void MapLocator::locate(uint32_t f, const std::vector<std::array<double, 3>> &bary, std::vector<double> &out,
+                        std::vector<uint8_t> &found) const {
+    const uint32_t *fc = &map_.base.indices[3 * size_t(f)];
+    out.assign(3 * bary.size(), 0.0);
+    found.assign(bary.size(), 0);
+    for (size_t i = 0; i < bary.size(); ++i) {
+        const auto &b = bary[i];
+        // Near a corner the corner's star holds the triangles around it;
+        // elsewhere the face with its neighbours does.
+        int first = 0;
+        for (int k = 0; k < 3; ++k)
+            if (b[size_t(k)] >= 0.6) first = 1 + k;
+        int order[4] = {first, 0, 1, 2};
+        int count = 1;
+        for (int c = 0; c < 4; ++c)
+            if (c != first) order[count++] = c;
+        MapPoint p;
+        p.face = f;
+        p.b = b;
+        for (int oi = 0; oi < 4 && !found[i]; ++oi) {
+            const Chart &ch = order[oi] == 0 ? face_chart(f) : vertex_chart(fc[order[oi] - 1]);
+            V2 q;
+            if (to_chart(ch, p, q) && surface(ch, q, &out[3 * i], nullptr)) found[i] = 1;
+        }
+        if (!found[i])
+            for (int a = 0; a < 3; ++a)
+                for (int c = 0; c < 3; ++c) out[3 * i + size_t(a)] += b[size_t(c)] * double(map_.base.positions[3 * size_t(fc[c]) + a]);
+    }
+}
+
+}  // namespace srm

@@ -1,0 +1,111 @@
+// parameterize.hpp - a base mesh and a map of the input surface onto it
+// (MAPS, Lee et al. 1998, with half-edge collapses).
+//
+// The base mesh comes from simplifying the input by collapses that keep one
+// endpoint, so its vertices are input vertices. Each collapse flattens the
+// removed vertex's neighbourhood conformally and carries every input vertex
+// mapped into that neighbourhood to its place in the new triangles. At the
+// end every input vertex has a base face and barycentric coordinates: a
+// bijection between the input surface and the base mesh. A semi-regular
+// vertex, a point of a base face, then goes where the map sends it, on the
+// sheet of the surface it stands for, instead of the nearest surface point,
+// which jumps across thin parts and folds in concave ones.
+#ifndef SRMESH_PARAMETERIZE_HPP
+#define SRMESH_PARAMETERIZE_HPP
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "../srmesh_encoder.hpp"
+
+namespace srm {
+
+struct SurfaceMap {
+    Mesh base;                             // positions copied from the input vertices
+    std::vector<uint32_t> base_input;      // per base vertex: its input vertex
+    // Per input vertex: the base vertex it is (or -1), else the base face it
+    // lies in and its barycentric weights on that face's corners.
+    std::vector<int32_t> base_vertex;
+    std::vector<uint32_t> face;
+    std::vector<std::array<double, 3>> bary;
+    size_t clamped = 0;   // vertices that fell outside every new triangle by rounding
+    int stage = 0;        // how far the shape limits had to be eased (0: not at all)
+};
+
+struct MapOptions {
+    size_t target_faces = 0;
+    void (*progress)(void *ctx, size_t faces, size_t target) = nullptr;
+    void *progress_ctx = nullptr;
+};
+
+// Simplifies a clean mesh (geometry.hpp) to at most target_faces faces where
+// its topology allows (genus, boundary loops and components stay), keeping
+// the map. Throws srm::Error when the mesh is not an oriented manifold.
+SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o);
+
+// A point of the base mesh: a face and barycentric weights on its corners.
+struct MapPoint {
+    uint32_t face = 0;
+    std::array<double, 3> b = {{1, 0, 0}};
+};
+
+struct V2 {
+    double x = 0, y = 0;
+};
+
+// Base faces laid out in one plane (a face with the faces across its edges,
+// unfolded; or a vertex star, flattened), with the input triangles whose
+// three vertices the map puts on them, binned for point location.
+struct Chart {
+    std::vector<uint32_t> faces;
+    std::vector<std::array<V2, 3>> corners;
+    std::vector<std::array<V2, 3>> tri;
+    std::vector<uint32_t> tri_face;  // input face of each entry of tri
+    double lo[2] = {0, 0}, cell = 1;
+    int bins = 0;
+    std::vector<uint32_t> bin_start, bin_tri;
+};
+
+// Point location through the map: from a point of the base mesh to the
+// input surface.
+class MapLocator {
+public:
+    MapLocator(const SurfaceMap &map, const Mesh &input);
+
+    // For each weight triple of `bary` in base face f, the surface point in
+    // out (3 per query); found[i] is 0 where the map has no triangle there
+    // (out is then the point of the flat base face).
+    void locate(uint32_t f, const std::vector<std::array<double, 3>> &bary, std::vector<double> &out,
+                std::vector<uint8_t> &found) const;
+
+    // Charts, built on first use and kept.
+    const Chart &face_chart(uint32_t f) const;
+    const Chart &vertex_chart(uint32_t v) const;  // v: a base vertex
+
+    // A base point (or base vertex) in a chart's plane; false if the chart
+    // does not hold it.
+    bool to_chart(const Chart &c, const MapPoint &p, V2 &out) const;
+    bool vertex_to_chart(const Chart &c, uint32_t v, V2 &out) const;
+    // The base point at q, which must lie on a face of the chart.
+    bool from_chart(const Chart &c, const V2 &q, MapPoint &out) const;
+    // The surface point at q, the derivative of the map there (3 x 2,
+    // column-major: d/dx then d/dy; may be null) and the input face (may be
+    // null); false if no input triangle covers q.
+    bool surface(const Chart &c, const V2 &q, double out[3], double jacobian[6], uint32_t *face = nullptr) const;
+
+private:
+    void fill(Chart &c) const;
+    const SurfaceMap &map_;
+    const Mesh &input_;
+    std::vector<std::vector<uint32_t>> touching_;  // per base face: input faces with a vertex in it
+    std::vector<std::vector<uint32_t>> vfaces_;    // per base vertex: base faces around it
+    std::vector<int32_t> across_;                  // per base half-edge 3f+j: the face across, or -1
+    mutable std::vector<std::unique_ptr<Chart>> face_charts_, vertex_charts_;
+};
+
+}  // namespace srm
+
+#endif

@@ -1,0 +1,44 @@
+// remesh.hpp - fitting the semi-regular mesh to the input surface.
+#ifndef SRMESH_REMESH_HPP
+#define SRMESH_REMESH_HPP
+
+#include <array>
+#include <vector>
+
+#include "codec_internal.hpp"
+#include "geometry.hpp"
+
+namespace srm {
+
+struct SurfaceMap;
+
+struct FitOptions {
+    int relax_iterations = 10;  // relaxation passes in the parameter domain
+    void (*progress)(void *ctx, uint32_t pass, uint32_t passes) = nullptr;
+    void *progress_ctx = nullptr;
+};
+
+struct FitStats {
+    size_t mapped = 0;    // placed through the surface map
+    size_t unmapped = 0;  // the map had no triangle there: closest point of the flat base face
+    size_t moved = 0;     // relaxation steps taken, over all passes
+};
+
+struct FitResult {
+    std::vector<double> targets;  // 3 per vertex of the level-L mesh, base vertices included
+    // Per face of the level-L mesh (srm_lattice_triangles order): the input
+    // face at its centre in the parameter domain, or UINT32_MAX if unknown.
+    std::vector<uint32_t> input_face;
+    FitStats stats;
+};
+
+// Target positions for every vertex of the level-`levels` lattice over the
+// decoded base mesh (topo, base_grid on `grid`), which is `map`'s base mesh
+// coded and decoded, on the surface of `input`.
+FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *base_grid, const srm_grid &grid,
+                          const Mesh &input, const SurfaceIndex &surface, const SurfaceMap &map,
+                          const FitOptions &o);
+
+}  // namespace srm
+
+#endif
