@@ -108,7 +108,7 @@ struct EncodeOptions {
     bool scaled = true;          // scale wavelets by sqrt(W_l) (paper Eq. 6)
     int min_chunk_bytes = 16;    // merge passes until a chunk has this many
     bool keep_mesh = false;      // return the fitted mesh in EncodeReport::grid_positions
-    int relax_iterations = 10;   // relaxation passes of the fitted mesh in the parameter domain
+    int repair_passes = 20;      // most passes that move vertices of flipped faces (0: none)
     // Called with a line of progress now and then (nullptr: silent).
     void (*progress)(void *ctx, const char *line) = nullptr;
     void *progress_ctx = nullptr;

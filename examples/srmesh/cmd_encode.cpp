@@ -21,7 +21,7 @@ static const char kHelp[] =
     "  --dir-bits B       direction bits per axis at most, 1..12 (default 12)\n"
     "  --no-scaling       do not scale wavelets by sqrt(W_l) (the paper's ref. [9] baseline)\n"
     "  --chunk-bytes N    smallest chunk, merging passes below it (default 16)\n"
-    "  --relax N          relaxation passes of the fitted mesh (default 10)\n"
+    "  --repair N         at most N passes moving vertices of flipped faces (default 20)\n"
     "  --quiet            no progress\n";
 
 static void print_progress(void *, const char *line) { std::fprintf(stderr, "encode %s\n", line); }
@@ -39,7 +39,7 @@ int cmd_encode(Args args) {
     o.dir_bits = static_cast<int>(args.integer("--dir-bits", 12, 1, 12));
     o.scaled = !args.has("--no-scaling");
     o.min_chunk_bytes = static_cast<int>(args.integer("--chunk-bytes", 16, 1, 65535));
-    o.relax_iterations = static_cast<int>(args.integer("--relax", 10, 0, 100));
+    o.repair_passes = static_cast<int>(args.integer("--repair", 20, 0, 1000));
     if (!args.has("--quiet")) o.progress = print_progress;
     std::string label;
     const srm::Mesh mesh = input_mesh(args, &label);

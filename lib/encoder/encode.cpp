@@ -137,12 +137,12 @@ struct Fidelity {
     size_t flipped_input = 0, flipped_base = 0, degenerate = 0;
 };
 
-// Faces of the semi-regular mesh whose normal opposes that of the input
-// face they stand for (the one at their centre in the parameter domain, or
-// failing that the one nearest their centre), or their base face's; and
+// Faces of the semi-regular mesh whose normal opposes the mean normal of
+// the part of the surface they stand for (fit_semiregular; failing that,
+// the input face nearest their centre), or their base face's; and
 // faces of (almost) no area. Face f of the semi-regular mesh lies in base
 // face f / per_base.
-Fidelity measure_fidelity(const Mesh &sr, const std::vector<uint32_t> &stands_for, const SurfaceIndex &surface,
+Fidelity measure_fidelity(const Mesh &sr, const std::vector<double> &stands_for, const SurfaceIndex &surface,
                           const Mesh &input, size_t per_base, const Mesh &base) {
     Fidelity r;
     using V = std::array<double, 3>;
@@ -163,13 +163,14 @@ Fidelity measure_fidelity(const Mesh &sr, const std::vector<uint32_t> &stands_fo
             continue;
         }
         if (dot(n, normal(base, f / per_base)) < 0) ++r.flipped_base;
-        uint32_t face = f < stands_for.size() ? stands_for[f] : UINT32_MAX;
-        if (face == UINT32_MAX) {
+        V s = {0, 0, 0};
+        if (3 * f + 2 < stands_for.size()) s = {stands_for[3 * f], stands_for[3 * f + 1], stands_for[3 * f + 2]};
+        if (s[0] == 0 && s[1] == 0 && s[2] == 0) {
             const V a = at(sr, sr.indices[3 * f]), b = at(sr, sr.indices[3 * f + 1]), c = at(sr, sr.indices[3 * f + 2]);
             const double centre[3] = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
-            face = surface.closest(centre).face;
+            s = normal(input, surface.closest(centre).face);
         }
-        if (dot(n, normal(input, face)) < 0) ++r.flipped_input;
+        if (dot(n, s) <= 0) ++r.flipped_input;
     }
     return r;
 }
@@ -264,11 +265,11 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     if (V == 0) throw Error("the semi-regular mesh would have more than 2^31 vertices; use fewer levels");
     const SurfaceIndex surface(mesh);
     FitOptions fo;
-    fo.relax_iterations = o.relax_iterations;
+    fo.repair_passes = o.repair_passes;
     struct LevelProgress {
         const Progress *p;
         static void say(void *ctx, uint32_t l, uint32_t L) {
-            static_cast<LevelProgress *>(ctx)->p->say("fitting: relaxation pass %u of %u", l, L);
+            static_cast<LevelProgress *>(ctx)->p->say("fitting: repair pass %u (at most %u)", l, L);
         }
     } lp{&progress};
     fo.progress = LevelProgress::say;
@@ -276,15 +277,15 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     const FitResult fit = fit_semiregular(topo, L, dm.positions, grid, mesh, surface, map, fo);
     rep.fit_mapped = fit.stats.mapped;
     rep.fit_unmapped = fit.stats.unmapped;
-    progress.say("fitted: %zu vertices through the map, %zu outside it; relaxed %d times", fit.stats.mapped,
-                 fit.stats.unmapped, o.relax_iterations);
+    progress.say("fitted: %zu vertices through the map, %zu outside it; %zu repair moves", fit.stats.mapped,
+                 fit.stats.unmapped, fit.stats.moved);
     {
         // The fitted mesh itself, before coding.
         Mesh fm;
         fm.positions.assign(fit.targets.begin(), fit.targets.end());
         fm.indices.resize(3 * size_t(topo.num_faces) * n * n);
         srm_lattice_triangles(&topo, n, fm.indices.data());
-        const Fidelity fid = measure_fidelity(fm, fit.input_face, surface, mesh, n * n, basef_of(grid, dm));
+        const Fidelity fid = measure_fidelity(fm, fit.surface_normal, surface, mesh, n * n, basef_of(grid, dm));
         const SurfaceDistance d = surface_distance(mesh, fm, 200000, 1);
         rep.remesh_flipped = fid.flipped_input;
         rep.remesh_degenerate = fid.degenerate;
@@ -437,7 +438,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         sr.positions.assign(out.positions, out.positions + 3 * size_t(out.num_vertices));
         sr.indices.assign(out.indices, out.indices + 3 * size_t(out.num_faces));
         progress.say("measuring the fit to the input");
-        const Fidelity fid = measure_fidelity(sr, fit.input_face, surface, mesh, n * n, basef_of(grid, dm));
+        const Fidelity fid = measure_fidelity(sr, fit.surface_normal, surface, mesh, n * n, basef_of(grid, dm));
         rep.flipped_faces = fid.flipped_input;
         rep.flipped_base = fid.flipped_base;
         rep.degenerate_faces = fid.degenerate;

@@ -165,42 +165,61 @@ struct Fitter {
         return i == 0 ? locator.face_chart(p.face) : locator.vertex_chart(map.base.indices[3 * size_t(p.face) + size_t(i - 1)]);
     }
 
-    // Per lattice triangle, the input face at its centroid in the
-    // parameter domain: the part of the surface it stands for.
-    std::vector<uint32_t> stands_for() const {
-        std::vector<uint32_t> r(tri.size() / 3, UINT32_MAX);
-        for (size_t t = 0; t < r.size(); ++t) {
+    // The mean normal of the part of the surface that a lattice triangle
+    // with chart corners k stands for, sampled at its centroid and halfway
+    // from there to each corner (unit normals summed); false if the map
+    // misses a sample.
+    bool patch_normal(const Chart &ch, const std::array<V2, 3> &k, V3 &out) const {
+        const V2 c = {(k[0].x + k[1].x + k[2].x) / 3, (k[0].y + k[1].y + k[2].y) / 3};
+        const V2 at[4] = {c, {(c.x + k[0].x) / 2, (c.y + k[0].y) / 2}, {(c.x + k[1].x) / 2, (c.y + k[1].y) / 2},
+                          {(c.x + k[2].x) / 2, (c.y + k[2].y) / 2}};
+        out = {0, 0, 0};
+        for (const V2 &q : at) {
+            double X[3];
+            uint32_t face;
+            if (!locator.surface(ch, q, X, nullptr, &face)) return false;
+            for (int a = 0; a < 3; ++a) out[a] += input_normal[3 * size_t(face) + a];
+        }
+        return true;
+    }
+
+    // Per lattice triangle, the mean normal of the surface it stands for
+    // (3 per triangle; zero if unknown).
+    std::vector<double> stands_for() const {
+        std::vector<double> r(tri.size(), 0.0);
+        for (size_t t = 0; t < tri.size() / 3; ++t) {
             const uint32_t *k = &tri[3 * t];
             const uint32_t v = std::max(k[0], std::max(k[1], k[2]));  // not a base vertex
             if (v < V0) continue;
-            for (int ci = 0; ci < 4 && r[t] == UINT32_MAX; ++ci) {
+            for (int ci = 0; ci < 4; ++ci) {
                 const Chart &ch = chart(v, ci);
-                V2 p[3];
+                std::array<V2, 3> p;
+                V3 n;
                 if (!in_chart(ch, k[0], p[0]) || !in_chart(ch, k[1], p[1]) || !in_chart(ch, k[2], p[2])) continue;
-                const V2 c = {(p[0].x + p[1].x + p[2].x) / 3, (p[0].y + p[1].y + p[2].y) / 3};
-                double X[3];
-                uint32_t face;
-                if (locator.surface(ch, c, X, nullptr, &face)) r[t] = face;
+                if (!patch_normal(ch, p, n)) continue;
+                std::copy(n.begin(), n.end(), &r[3 * t]);
+                break;
             }
         }
         return r;
     }
 
-    // One relaxation step of vertex v; false if it stays.
-    bool relax_vertex(uint32_t v) {
+    // Vertex v's triangles laid out in one chart.
+    struct Neighbourhood {
+        const Chart *chart = nullptr;
+        V2 u;
+        std::vector<uint32_t> tris;
+        std::vector<std::array<V2, 3>> flat;
+        std::vector<int> self;  // v's corner in each
+    };
+    bool neighbourhood(uint32_t v, Neighbourhood &nb) const {
         for (int ci = 0; ci < 4; ++ci) {
             const Chart &ch = chart(v, ci);
-            V2 u;
-            if (!in_chart(ch, v, u)) continue;
-            // The centroid of the neighbours on the surface.
-            V3 c = {0, 0, 0};
-            for (uint32_t i = adj_start[v]; i < adj_start[v + 1]; ++i)
-                for (int a = 0; a < 3; ++a) c[a] += x[3 * size_t(adj[i]) + a];
-            const double k = double(adj_start[v + 1] - adj_start[v]);
-            for (double &e : c) e /= k;
-            // Neighbour triangles in this chart.
-            std::vector<std::array<V2, 3>> around;
-            std::vector<int> self;
+            if (!in_chart(ch, v, nb.u)) continue;
+            nb.chart = &ch;
+            nb.tris.clear();
+            nb.flat.clear();
+            nb.self.clear();
             bool ok = true;
             for (uint32_t i = tri_start[v]; i < tri_start[v + 1] && ok; ++i) {
                 const uint32_t t = tri_of[i];
@@ -210,39 +229,115 @@ struct Fitter {
                     if (tri[3 * t + j] == v) at = j;
                     ok = in_chart(ch, tri[3 * t + j], k2[size_t(j)]);
                 }
-                around.push_back(k2);
-                self.push_back(at);
+                nb.tris.push_back(t);
+                nb.flat.push_back(k2);
+                nb.self.push_back(at);
             }
-            if (!ok) continue;
-            double X[3], J[6];
-            if (!locator.surface(ch, u, X, J)) continue;
-            // du minimizing |X + J du - c|.
-            const double a00 = J[0] * J[0] + J[1] * J[1] + J[2] * J[2], a01 = J[0] * J[3] + J[1] * J[4] + J[2] * J[5],
-                         a11 = J[3] * J[3] + J[4] * J[4] + J[5] * J[5];
-            const double r[3] = {c[0] - X[0], c[1] - X[1], c[2] - X[2]};
-            const double b0 = J[0] * r[0] + J[1] * r[1] + J[2] * r[2], b1 = J[3] * r[0] + J[4] * r[1] + J[5] * r[2];
-            const double det = a00 * a11 - a01 * a01;
-            if (!(det > 0)) return false;
-            V2 du = {(a11 * b0 - a01 * b1) / det, (a00 * b1 - a01 * b0) / det};
-            for (int tries = 0; tries < 4; ++tries, du.x *= 0.5, du.y *= 0.5) {
-                const V2 w = {u.x + du.x, u.y + du.y};
-                bool flips = false;
-                for (size_t i = 0; i < around.size() && !flips; ++i) {
-                    std::array<V2, 3> k2 = around[i];
-                    k2[size_t(self[i])] = w;
-                    flips = !(orient(k2[0], k2[1], k2[2]) > 0);
-                }
-                if (flips) continue;
-                MapPoint np;
-                double nx[3];
-                if (!locator.from_chart(ch, w, np) || !locator.surface(ch, w, nx, nullptr)) continue;
-                param[v] = np;
-                std::copy(nx, nx + 3, &x[3 * size_t(v)]);
-                return true;
-            }
-            return false;
+            if (ok) return true;
         }
         return false;
+    }
+
+    // How badly the triangles around v face against the surface they stand
+    // for with v at chart point w and surface point X: the sum over them of
+    // max(0, 0.25 - cos) of the angle between their normal and the input
+    // face's; flips counts those at 90 degrees or more. Negative if w folds
+    // the lattice in the parameter plane or lies off the map.
+    double badness_at(uint32_t v, const Neighbourhood &nb, const V2 &w, const double X[3], int *flips) const {
+        double bad = 0;
+        *flips = 0;
+        for (size_t i = 0; i < nb.tris.size(); ++i) {
+            std::array<V2, 3> k2 = nb.flat[i];
+            k2[size_t(nb.self[i])] = w;
+            if (!(orient(k2[0], k2[1], k2[2]) > 0)) return -1;
+            V3 pn;
+            if (!patch_normal(*nb.chart, k2, pn)) return -1;
+            V3 P[3];
+            for (int j = 0; j < 3; ++j) {
+                const uint32_t q = tri[3 * size_t(nb.tris[i]) + size_t(j)];
+                const double *src = q == v ? X : &x[3 * size_t(q)];
+                P[j] = {src[0], src[1], src[2]};
+            }
+            const V3 e1 = {P[1][0] - P[0][0], P[1][1] - P[0][1], P[1][2] - P[0][2]};
+            const V3 e2 = {P[2][0] - P[0][0], P[2][1] - P[0][1], P[2][2] - P[0][2]};
+            const V3 nrm = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+            const double l = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+            const double pl = std::sqrt(pn[0] * pn[0] + pn[1] * pn[1] + pn[2] * pn[2]);
+            const double cosine = l > 0 && pl > 0 ? (nrm[0] * pn[0] + nrm[1] * pn[1] + nrm[2] * pn[2]) / (l * pl) : -1;
+            if (cosine <= 0) ++*flips;
+            bad += std::max(0.0, 0.25 - cosine);
+        }
+        return bad;
+    }
+
+    // Moves v in the parameter domain (towards the centroid of its
+    // neighbours there, towards one of them, or to a point of a grid over
+    // them) where its triangles face the surface better, and no more of
+    // them against it. True if it moved.
+    bool unflip_vertex(uint32_t v) {
+        Neighbourhood nb;
+        if (!neighbourhood(v, nb)) return false;
+        int now_flips;
+        const double now = badness_at(v, nb, nb.u, &x[3 * size_t(v)], &now_flips);
+        if (now <= 0) return false;
+        std::vector<V2> ring;
+        V2 c = {0, 0};
+        for (uint32_t i = adj_start[v]; i < adj_start[v + 1]; ++i) {
+            V2 w;
+            if (!in_chart(*nb.chart, adj[i], w)) return false;
+            ring.push_back(w);
+            c.x += w.x, c.y += w.y;
+        }
+        c.x /= double(ring.size()), c.y /= double(ring.size());
+        std::vector<V2> tries;
+        for (double s : {1.0, 0.5, 0.25}) tries.push_back({nb.u.x + s * (c.x - nb.u.x), nb.u.y + s * (c.y - nb.u.y)});
+        for (const V2 &w : ring)
+            for (double s : {0.5, 0.25}) tries.push_back({nb.u.x + s * (w.x - nb.u.x), nb.u.y + s * (w.y - nb.u.y)});
+        // And a grid over the ring's bounding box, for what no straight
+        // move reaches.
+        double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+        for (const V2 &w : ring) {
+            lo[0] = std::min(lo[0], w.x), lo[1] = std::min(lo[1], w.y);
+            hi[0] = std::max(hi[0], w.x), hi[1] = std::max(hi[1], w.y);
+        }
+        const int G = 12;
+        for (int i = 1; i < G; ++i)
+            for (int j = 1; j < G; ++j)
+                tries.push_back({lo[0] + (hi[0] - lo[0]) * i / G, lo[1] + (hi[1] - lo[1]) * j / G});
+        double best = now;
+        V2 best_w;
+        double best_x[3];
+        for (const V2 &w : tries) {
+            double X[3];
+            int flips;
+            if (!locator.surface(*nb.chart, w, X, nullptr)) continue;
+            const double b = badness_at(v, nb, w, X, &flips);
+            if (b >= 0 && b < best - 1e-9 && flips <= now_flips) {
+                best = b;
+                best_w = w;
+                std::copy(X, X + 3, best_x);
+            }
+        }
+        MapPoint np;
+        if (best == now || !locator.from_chart(*nb.chart, best_w, np)) return false;
+        param[v] = np;
+        std::copy(best_x, best_x + 3, &x[3 * size_t(v)]);
+        return true;
+    }
+
+    std::vector<double> input_normal;  // per input face, unit
+    void normals_of(const Mesh &in) {
+        input_normal.assign(3 * in.num_faces(), 0.0);
+        for (size_t f = 0; f < in.num_faces(); ++f) {
+            V3 P[3];
+            for (int j = 0; j < 3; ++j)
+                for (int a = 0; a < 3; ++a) P[j][a] = in.positions[3 * size_t(in.indices[3 * f + j]) + a];
+            const V3 e1 = {P[1][0] - P[0][0], P[1][1] - P[0][1], P[1][2] - P[0][2]};
+            const V3 e2 = {P[2][0] - P[0][0], P[2][1] - P[0][1], P[2][2] - P[0][2]};
+            const V3 n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+            const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            for (int a = 0; a < 3; ++a) input_normal[3 * f + size_t(a)] = l > 0 ? n[a] / l : 0;
+        }
     }
 };
 
@@ -264,18 +359,35 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
     for (uint32_t v = 0; v < f.V0; ++v)
         for (int c = 0; c < 3; ++c) f.x[3 * v + c] = map.base.positions[3 * f.to_map[v] + c];
     f.place();
-    if (o.progress) o.progress(o.progress_ctx, 0, uint32_t(o.relax_iterations));
-    if (o.relax_iterations > 0) {
-        f.build_adjacency();
-        for (int it = 0; it < o.relax_iterations; ++it) {
-            for (uint32_t v = f.V0; v < f.V; ++v)
-                if (!f.on_boundary[v] && f.relax_vertex(v)) ++f.stats.moved;
-            if (o.progress) o.progress(o.progress_ctx, uint32_t(it + 1), uint32_t(o.relax_iterations));
+    // Untangle: vertices of triangles that face against the surface move
+    // until none does or no move helps.
+    f.build_adjacency();
+    f.normals_of(input);
+    for (int pass = 0; pass < o.repair_passes; ++pass) {
+        const std::vector<double> sf = f.stands_for();
+        std::vector<uint32_t> bad;
+        for (size_t t = 0; t < sf.size() / 3; ++t) {
+            V3 P[3];
+            for (int j = 0; j < 3; ++j)
+                for (int a = 0; a < 3; ++a) P[j][a] = f.x[3 * size_t(f.tri[3 * t + j]) + a];
+            const V3 e1 = {P[1][0] - P[0][0], P[1][1] - P[0][1], P[1][2] - P[0][2]};
+            const V3 e2 = {P[2][0] - P[0][0], P[2][1] - P[0][1], P[2][2] - P[0][2]};
+            const V3 nrm = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+            const double *in = &sf[3 * t];
+            if ((in[0] != 0 || in[1] != 0 || in[2] != 0) && nrm[0] * in[0] + nrm[1] * in[1] + nrm[2] * in[2] <= 0)
+                for (int j = 0; j < 3; ++j) bad.push_back(f.tri[3 * t + j]);
         }
+        std::sort(bad.begin(), bad.end());
+        bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
+        size_t moved = 0;
+        for (uint32_t v : bad)
+            if (v >= f.V0 && !f.on_boundary[v] && f.unflip_vertex(v)) ++moved;
+        f.stats.moved += moved;
+        if (o.progress) o.progress(o.progress_ctx, uint32_t(pass + 1), uint32_t(o.repair_passes));
+        if (!moved) break;
     }
-    if (f.tri.empty()) f.build_adjacency();
     FitResult r;
-    r.input_face = f.stands_for();
+    r.surface_normal = f.stands_for();
     r.targets = std::move(f.x);
     r.stats = f.stats;
     return r;

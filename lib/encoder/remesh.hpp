@@ -13,7 +13,7 @@ namespace srm {
 struct SurfaceMap;
 
 struct FitOptions {
-    int relax_iterations = 10;  // relaxation passes in the parameter domain
+    int repair_passes = 20;  // most passes that move vertices of flipped faces
     void (*progress)(void *ctx, uint32_t pass, uint32_t passes) = nullptr;
     void *progress_ctx = nullptr;
 };
@@ -21,14 +21,15 @@ struct FitOptions {
 struct FitStats {
     size_t mapped = 0;    // placed through the surface map
     size_t unmapped = 0;  // the map had no triangle there: closest point of the flat base face
-    size_t moved = 0;     // relaxation steps taken, over all passes
+    size_t moved = 0;     // repair moves, over all passes
 };
 
 struct FitResult {
     std::vector<double> targets;  // 3 per vertex of the level-L mesh, base vertices included
-    // Per face of the level-L mesh (srm_lattice_triangles order): the input
-    // face at its centre in the parameter domain, or UINT32_MAX if unknown.
-    std::vector<uint32_t> input_face;
+    // Per face of the level-L mesh (srm_lattice_triangles order), 3 each:
+    // the mean normal of the part of the input surface it stands for (its
+    // region in the parameter domain), or zero if unknown.
+    std::vector<double> surface_normal;
     FitStats stats;
 };
 
