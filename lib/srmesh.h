@@ -176,6 +176,7 @@ srm_error srm_draco_decode(const void *src, size_t size, void *workspace,
 /* ------------------------------------------------------------------------ */
 
 #define SRM_HEADER_SIZE 80
+#define SRM_MAX_LEVELS 8   /* most subdivision levels a container has */
 #define SRM_FLAG_SCALED 1u  /* wavelets scaled by sqrt(W_l) (paper Eq. 6) */
 
 typedef struct srm_info {
@@ -243,6 +244,10 @@ typedef struct srm_mesh {
     const int32_t *grid_positions; /* 3 per vertex, on the integer grid */
     const float *positions;        /* 3 per vertex (srm_grid_to_float) */
     const uint32_t *indices;       /* 3 per face */
+    /* Per level 1..level (index level - 1): the sum over the level's new
+     * vertices of the squared components of their decoded wavelets, in grid
+     * units (after inverse scaling): how much detail each level adds. */
+    double wavelet_energy[SRM_MAX_LEVELS];
 } srm_mesh;
 
 /* Rebuilds the mesh at the decoder's level from the chunks it holds. The

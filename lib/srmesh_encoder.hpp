@@ -109,6 +109,7 @@ struct EncodeOptions {
     int min_chunk_bytes = 16;    // merge passes until a chunk has this many
     bool keep_mesh = false;      // return the fitted mesh in EncodeReport::grid_positions
     int repair_passes = 20;      // most passes that move vertices of flipped faces (0: none)
+    double fit_target_db = 70;   // automatic levels: add levels until the fitted mesh reaches this PSNR
     // Called with a line of progress now and then (nullptr: silent).
     void (*progress)(void *ctx, const char *line) = nullptr;
     void *progress_ctx = nullptr;
@@ -146,6 +147,19 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &opts, Encode
 // The mesh a container decodes to at full rate and level L, as floats: the
 // reference the encoder fitted (for tests and measurements).
 Mesh decode_full(const std::vector<uint8_t> &container, uint32_t level);
+
+// How faithfully `mesh` follows `reference` (cleaned first): sampled
+// symmetric surface distance (RMS and Hausdorff, also as PSNR over the
+// reference's bounding-box diagonal), faces of `mesh` facing against the
+// reference face nearest their centre, faces of no area, and the topology
+// of both.
+struct SurfaceComparison {
+    double rms = 0, hausdorff = 0, diagonal = 0, psnr_rms = 0, psnr_hausdorff = 0;
+    size_t flipped = 0, degenerate = 0;
+    long genus = 0, reference_genus = 0;  // -1: not a manifold
+    size_t boundary_loops = 0, components = 0, reference_boundary_loops = 0, reference_components = 0;
+};
+SurfaceComparison compare_surfaces(const Mesh &mesh, const Mesh &reference);
 
 // ---- bytes ------------------------------------------------------------------
 

@@ -18,6 +18,7 @@ struct Args {
     bool has(const std::string &flag);                 // removes it if present
     std::string value(const std::string &opt, const std::string &fallback);
     long integer(const std::string &opt, long fallback, long lo, long hi);
+    double number(const std::string &opt, double fallback, double lo, double hi);
     std::vector<std::string> positional();             // what is left; errors on unknown options
 };
 

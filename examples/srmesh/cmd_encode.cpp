@@ -22,6 +22,8 @@ static const char kHelp[] =
     "  --no-scaling       do not scale wavelets by sqrt(W_l) (the paper's ref. [9] baseline)\n"
     "  --chunk-bytes N    smallest chunk, merging passes below it (default 16)\n"
     "  --repair N         at most N passes moving vertices of flipped faces (default 20)\n"
+    "  --fit-target DB    automatic levels: add levels until the fitted mesh is within DB dB\n"
+    "                     PSNR of the input, while a level gains 1.5 dB (default 70)\n"
     "  --quiet            no progress\n";
 
 static void print_progress(void *, const char *line) { std::fprintf(stderr, "encode %s\n", line); }
@@ -40,6 +42,7 @@ int cmd_encode(Args args) {
     o.scaled = !args.has("--no-scaling");
     o.min_chunk_bytes = static_cast<int>(args.integer("--chunk-bytes", 16, 1, 65535));
     o.repair_passes = static_cast<int>(args.integer("--repair", 20, 0, 1000));
+    o.fit_target_db = args.number("--fit-target", 70, 0, 400);
     if (!args.has("--quiet")) o.progress = print_progress;
     std::string label;
     const srm::Mesh mesh = input_mesh(args, &label);
@@ -52,12 +55,14 @@ int cmd_encode(Args args) {
     std::printf("cleaning     %s\n", r.cleaning.c_str());
     std::printf("base mesh    %zu vertices, %zu faces, %zu bytes\n", r.base_vertices, r.base_faces, r.base_bytes);
     std::printf("semi-regular %zu levels: %zu vertices, %zu faces\n", r.levels, r.vertices, r.faces);
-    std::printf("fit          RMS %.4g (%.1f dB), Hausdorff %.4g (%.1f dB) over diagonal %.4g\n", r.fit_rms,
+    std::printf("fitted mesh  %.1f dB RMS, %.1f dB Hausdorff to the input; %zu faces flipped, %zu degenerate\n",
+                r.remesh_psnr, r.remesh_psnr_hausdorff, r.remesh_flipped, r.remesh_degenerate);
+    std::printf("placement    %zu vertices through the surface map, %zu outside it (%zu input vertices clamped)\n",
+                r.fit_mapped, r.fit_unmapped, r.map_clamped);
+    std::printf("full rate    RMS %.4g (%.1f dB), Hausdorff %.4g (%.1f dB) over diagonal %.4g\n", r.fit_rms,
                 r.fit_psnr, r.fit_hausdorff, r.fit_psnr_hausdorff, r.bbox_diagonal);
     std::printf("faces        %zu flipped against the input, %zu against their base face, %zu degenerate\n",
                 r.flipped_faces, r.flipped_base, r.degenerate_faces);
-    std::printf("placement    %zu through the surface map, %zu outside it (%zu input vertices clamped)\n",
-                r.fit_mapped, r.fit_unmapped, r.map_clamped);
     for (size_t l = 0; l < r.wavelet_energy.size(); ++l)
         std::printf("level %zu      %zu non-zero wavelets, energy %.4g (grid units^2)\n", l + 1,
                     r.wavelets_nonzero[l], r.wavelet_energy[l]);

@@ -8,10 +8,13 @@
 namespace cli {
 
 static const char kHelp[] =
-    "usage: srmesh info FILE.srm [--trees]\n"
+    "usage: srmesh info FILE.srm [--trees] [--input MESH]\n"
     "\n"
     "Prints the header, the base mesh, the share of head and streams in the\n"
-    "file, per-level sizes and chunk statistics. --trees lists every tree.\n";
+    "file, per-level sizes, wavelet energy and chunk statistics. --trees lists\n"
+    "every tree. --input compares the full-rate mesh with the mesh it was made\n"
+    "from: surface distance, faces facing against it, degenerate faces and\n"
+    "topology.\n";
 
 int cmd_info(Args args) {
     if (args.has("--help") || args.has("-h")) {
@@ -19,9 +22,10 @@ int cmd_info(Args args) {
         return 0;
     }
     const bool trees = args.has("--trees");
+    const std::string input = args.value("--input", "");
     std::vector<std::string> pos = args.positional();
     if (pos.size() != 1) throw UsageError("give one container file");
-    Session s(pos[0], 0);
+    Session s(pos[0], 0xFFFFFFFFu);
     const srm_info &i = s.info();
     const double f = double(i.file_size);
     std::printf("container  version %u, base-mesh profile %u, %s wavelets, direction bits <= %u\n", i.version,
@@ -60,6 +64,24 @@ int cmd_info(Args args) {
         std::printf("chunk size min %u, median %u, max %u bytes\n", sizes.front(), sizes[sizes.size() / 2],
                     sizes.back());
     std::printf("distortion G0 summed over trees %.6g (grid units^2, weighted by W_l)\n", g0);
+    s.fetch_all();
+    const srm_mesh full = s.reconstruct();
+    for (uint32_t l = 1; l <= full.level; ++l)
+        std::printf("level %u    wavelet energy %.6g (grid units^2, full rate)\n", l, full.wavelet_energy[l - 1]);
+    if (!input.empty()) {
+        const srm::SurfaceComparison c = srm::compare_surfaces(Session::to_mesh(full), srm::load_mesh(input));
+        std::printf("fit        RMS %.4g (%.1f dB), Hausdorff %.4g (%.1f dB) over diagonal %.4g\n", c.rms, c.psnr_rms,
+                    c.hausdorff, c.psnr_hausdorff, c.diagonal);
+        std::printf("faces      %zu facing against the input's nearest face, %zu degenerate\n", c.flipped,
+                    c.degenerate);
+        std::printf("topology   genus %ld, %zu boundary loops, %zu components; input %ld, %zu, %zu%s\n", c.genus,
+                    c.boundary_loops, c.components, c.reference_genus, c.reference_boundary_loops,
+                    c.reference_components,
+                    c.genus == c.reference_genus && c.boundary_loops == c.reference_boundary_loops &&
+                            c.components == c.reference_components
+                        ? " (same)"
+                        : " (DIFFERENT)");
+    }
     return 0;
 }
 

@@ -37,6 +37,16 @@ long Args::integer(const std::string &opt, long fallback, long lo, long hi) {
     return x;
 }
 
+double Args::number(const std::string &opt, double fallback, double lo, double hi) {
+    const std::string v = value(opt, "");
+    if (v.empty()) return fallback;
+    char *end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (*end || !(x >= lo && x <= hi))
+        throw UsageError(opt + " must be a number in " + std::to_string(lo) + ".." + std::to_string(hi) + " (got '" + v + "')");
+    return x;
+}
+
 std::vector<std::string> Args::positional() {
     for (const std::string &s : items)
         if (s.size() > 1 && s[0] == '-') throw UsageError("unknown option '" + s + "'");

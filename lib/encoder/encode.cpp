@@ -133,48 +133,6 @@ Mesh basef_of(const srm_grid &grid, const srm_draco_mesh &dm) {
     return b;
 }
 
-struct Fidelity {
-    size_t flipped_input = 0, flipped_base = 0, degenerate = 0;
-};
-
-// Faces of the semi-regular mesh whose normal opposes the mean normal of
-// the part of the surface they stand for (fit_semiregular; failing that,
-// the input face nearest their centre), or their base face's; and
-// faces of (almost) no area. Face f of the semi-regular mesh lies in base
-// face f / per_base.
-Fidelity measure_fidelity(const Mesh &sr, const std::vector<double> &stands_for, const SurfaceIndex &surface,
-                          const Mesh &input, size_t per_base, const Mesh &base) {
-    Fidelity r;
-    using V = std::array<double, 3>;
-    auto at = [](const Mesh &m, uint32_t v) {
-        return V{m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
-    };
-    auto normal = [&](const Mesh &m, size_t f) {
-        const V a = at(m, m.indices[3 * f]), b = at(m, m.indices[3 * f + 1]), c = at(m, m.indices[3 * f + 2]);
-        const V u = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-        return V{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    };
-    auto dot = [](const V &a, const V &b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
-    const double diag = bbox_diagonal(input);
-    for (size_t f = 0; f < sr.num_faces(); ++f) {
-        const V n = normal(sr, f);
-        if (0.5 * std::sqrt(dot(n, n)) <= 1e-12 * diag * diag) {
-            ++r.degenerate;
-            continue;
-        }
-        if (dot(n, normal(base, f / per_base)) < 0) ++r.flipped_base;
-        V s = {0, 0, 0};
-        if (3 * f + 2 < stands_for.size()) s = {stands_for[3 * f], stands_for[3 * f + 1], stands_for[3 * f + 2]};
-        if (s[0] == 0 && s[1] == 0 && s[2] == 0) {
-            const V a = at(sr, sr.indices[3 * f]), b = at(sr, sr.indices[3 * f + 1]), c = at(sr, sr.indices[3 * f + 2]);
-            const double centre[3] = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
-            s = normal(input, surface.closest(centre).face);
-        }
-        if (dot(n, s) <= 0) ++r.flipped_input;
-    }
-    return r;
-}
-
 int auto_levels(size_t input_faces, size_t base_faces) {
     int l = 1;
     while (l < 6 && base_faces * (size_t(1) << (2 * l)) < input_faces) ++l;
@@ -236,8 +194,9 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         progress.say("note: the topology and shape limits stop simplification at %zu faces (target %zu)",
                      base.num_faces(), want_base);
     rep.map_clamped = map.clamped;
-    const uint32_t L = uint32_t(o.levels > 0 ? o.levels : auto_levels(mesh.num_faces(), base.num_faces()));
-    progress.say("base mesh: %zu vertices, %zu faces; %u levels", base.num_vertices(), base.num_faces(), L);
+    uint32_t L = uint32_t(o.levels > 0 ? o.levels : auto_levels(mesh.num_faces(), base.num_faces()));
+    progress.say("base mesh: %zu vertices, %zu faces; %u levels%s", base.num_vertices(), base.num_faces(), L,
+                 o.levels > 0 ? "" : " to start with");
 
     // 3. Base through libdraco and back through the C99 decoder: everything
     // below builds on what a decoder will have.
@@ -260,9 +219,9 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     // 4. Fit the semi-regular mesh (remesh.cpp), then code it level by level
     // in closed loop: each wavelet is the fitted position minus the
     // prediction from the positions a decoder will have rebuilt.
-    const uint32_t n = 1u << L;
-    const uint32_t V = srm_lattice_vertex_count(&topo, n);
-    if (V == 0) throw Error("the semi-regular mesh would have more than 2^31 vertices; use fewer levels");
+    // With levels left to the encoder, add levels while the fitted mesh is
+    // below the fidelity target and a level still buys at least 1.5 dB, up
+    // to 6 levels, 2^21 faces and 16 times the input's faces.
     const SurfaceIndex surface(mesh);
     FitOptions fo;
     fo.repair_passes = o.repair_passes;
@@ -274,26 +233,44 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     } lp{&progress};
     fo.progress = LevelProgress::say;
     fo.progress_ctx = &lp;
-    const FitResult fit = fit_semiregular(topo, L, dm.positions, grid, mesh, surface, map, fo);
-    rep.fit_mapped = fit.stats.mapped;
-    rep.fit_unmapped = fit.stats.unmapped;
-    progress.say("fitted: %zu vertices through the map, %zu outside it; %zu repair moves", fit.stats.mapped,
-                 fit.stats.unmapped, fit.stats.moved);
-    {
-        // The fitted mesh itself, before coding.
+    FitResult fit;
+    double fit_psnr = -1e300;
+    for (uint32_t tryL = L;; ++tryL) {
+        const uint32_t tn = 1u << tryL;
+        if (srm_lattice_vertex_count(&topo, tn) == 0)
+            throw Error("the semi-regular mesh would have more than 2^31 vertices; use fewer levels");
+        FitResult f = fit_semiregular(topo, tryL, dm.positions, grid, mesh, surface, map, fo);
         Mesh fm;
-        fm.positions.assign(fit.targets.begin(), fit.targets.end());
-        fm.indices.resize(3 * size_t(topo.num_faces) * n * n);
-        srm_lattice_triangles(&topo, n, fm.indices.data());
-        const Fidelity fid = measure_fidelity(fm, fit.surface_normal, surface, mesh, n * n, basef_of(grid, dm));
+        fm.positions.assign(f.targets.begin(), f.targets.end());
+        fm.indices.resize(3 * size_t(topo.num_faces) * tn * tn);
+        srm_lattice_triangles(&topo, tn, fm.indices.data());
+        const Mesh basef = basef_of(grid, dm);
+        const FaceChecks fid = check_faces(fm, f.surface_normal, surface, mesh, size_t(tn) * tn, &basef);
         const SurfaceDistance d = surface_distance(mesh, fm, 200000, 1);
-        rep.remesh_flipped = fid.flipped_input;
+        progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
+                     "%zu vertices through the map, %zu outside it, %zu repair moves",
+                     tryL, d.psnr_rms, d.psnr_hausdorff, fid.flipped, fid.degenerate, f.stats.mapped,
+                     f.stats.unmapped, f.stats.moved);
+        if (tryL > L && d.psnr_rms < fit_psnr + 1.5) {
+            progress.say("keeping %u levels: one more buys too little", L);
+            break;
+        }
+        L = tryL;
+        fit = std::move(f);
+        fit_psnr = d.psnr_rms;
+        rep.remesh_flipped = fid.flipped;
         rep.remesh_degenerate = fid.degenerate;
         rep.remesh_psnr = d.psnr_rms;
         rep.remesh_psnr_hausdorff = d.psnr_hausdorff;
-        progress.say("fitted mesh: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate", d.psnr_rms,
-                     d.psnr_hausdorff, fid.flipped_input, fid.degenerate);
+        rep.fit_mapped = fit.stats.mapped;
+        rep.fit_unmapped = fit.stats.unmapped;
+        const size_t next_faces = size_t(topo.num_faces) * tn * tn * 4;
+        if (o.levels > 0 || d.psnr_rms >= o.fit_target_db || tryL >= 6 || next_faces > (size_t(1) << 21) ||
+            next_faces > 16 * mesh.num_faces())
+            break;
     }
+    const uint32_t n = 1u << L;
+    const uint32_t V = srm_lattice_vertex_count(&topo, n);
     std::vector<int32_t> pos(3 * size_t(V), 0);
     std::copy(dm.positions, dm.positions + 3 * size_t(V0), pos.begin());
     std::vector<Coef> coef(V);
@@ -396,8 +373,8 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
 
     // 7. Header and file.
     std::vector<uint8_t> file(kMagic, kMagic + 8);
-    put16(file, 1);
-    put16(file, 1);
+    put16(file, 1);  // version
+    put16(file, dopt.method == DracoOptions::Method::edgebreaker ? 2 : 1);  // base-mesh profile
     put32(file, o.scaled ? SRM_FLAG_SCALED : 0);
     file.push_back(uint8_t(L));
     file.push_back(uint8_t(o.dir_bits));
@@ -438,8 +415,9 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         sr.positions.assign(out.positions, out.positions + 3 * size_t(out.num_vertices));
         sr.indices.assign(out.indices, out.indices + 3 * size_t(out.num_faces));
         progress.say("measuring the fit to the input");
-        const Fidelity fid = measure_fidelity(sr, fit.surface_normal, surface, mesh, n * n, basef_of(grid, dm));
-        rep.flipped_faces = fid.flipped_input;
+        const Mesh basef = basef_of(grid, dm);
+        const FaceChecks fid = check_faces(sr, fit.surface_normal, surface, mesh, n * n, &basef);
+        rep.flipped_faces = fid.flipped;
         rep.flipped_base = fid.flipped_base;
         rep.degenerate_faces = fid.degenerate;
         const SurfaceDistance fit = surface_distance(mesh, sr, 200000, 1);

@@ -705,23 +705,31 @@ const Chart &MapLocator::vertex_chart(uint32_t v) const {
 bool MapLocator::surface(const Chart &ch, const V2 &q, double out[3], double jac[6], uint32_t *face) const {
     if (!ch.bins) return false;
     const int x = int(std::floor((q.x - ch.lo[0]) / ch.cell)), y = int(std::floor((q.y - ch.lo[1]) / ch.cell));
-    if (x < 0 || y < 0 || x >= ch.bins || y >= ch.bins) return false;
-    const size_t b = size_t(y) * size_t(ch.bins) + size_t(x);
-    double best_min = -1e-7, best_l[3] = {0, 0, 0};
+    double best_min = -1e300, best_l[3] = {0, 0, 0};
     size_t best_t = ch.tri.size();
-    for (uint32_t i = ch.bin_start[b]; i < ch.bin_start[b + 1]; ++i) {
-        const uint32_t t = ch.bin_tri[i];
-        double l[3];
-        if (!bary2(ch.tri[t][0], ch.tri[t][1], ch.tri[t][2], q, l)) continue;
-        const double mn = std::min(l[0], std::min(l[1], l[2]));
-        if (mn > best_min) {
-            best_min = mn;
-            best_t = t;
-            std::copy(l, l + 3, best_l);
-            if (mn >= 0) break;
+    auto scan = [&](int bx, int by) {
+        if (bx < 0 || by < 0 || bx >= ch.bins || by >= ch.bins) return;
+        const size_t b = size_t(by) * size_t(ch.bins) + size_t(bx);
+        for (uint32_t i = ch.bin_start[b]; i < ch.bin_start[b + 1]; ++i) {
+            const uint32_t t = ch.bin_tri[i];
+            double l[3];
+            if (!bary2(ch.tri[t][0], ch.tri[t][1], ch.tri[t][2], q, l)) continue;
+            const double mn = std::min(l[0], std::min(l[1], l[2]));
+            if (mn > best_min) {
+                best_min = mn;
+                best_t = t;
+                std::copy(l, l + 3, best_l);
+            }
         }
-    }
-    if (best_t == ch.tri.size()) return false;
+    };
+    scan(x, y);
+    // Where folded input triangles leave a gap in the chart, the nearest
+    // triangle of the bins around, clamped to it.
+    if (best_min < -1e-7)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+                if (dx || dy) scan(x + dx, y + dy);
+    if (best_t == ch.tri.size() || best_min < -0.25) return false;
     double sum = 0;
     for (double &w : best_l) sum += (w = std::max(0.0, w));
     const uint32_t *ti = &input_.indices[3 * size_t(ch.tri_face[best_t])];

@@ -40,6 +40,18 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
                           const Mesh &input, const SurfaceIndex &surface, const SurfaceMap &map,
                           const FitOptions &o);
 
+// Faces of a semi-regular mesh whose normal opposes the mean normal of the
+// part of the input they stand for (stands_for, 3 per face, as
+// FitResult::surface_normal; where it is empty or zero, the normal of the
+// input face nearest the face's centre), faces against their base face
+// (face f lies in base face f / per_base; base may be null) and faces of
+// (almost) no area.
+struct FaceChecks {
+    size_t flipped = 0, flipped_base = 0, degenerate = 0;
+};
+FaceChecks check_faces(const Mesh &sr, const std::vector<double> &stands_for, const SurfaceIndex &surface,
+                       const Mesh &input, size_t per_base, const Mesh *base);
+
 }  // namespace srm
 
 #endif

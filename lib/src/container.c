@@ -589,6 +589,7 @@ srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
 
 typedef struct rebuild_ctx {
     srm_decoder *d;
+    double *energy; /* of the level being rebuilt */
 } rebuild_ctx;
 
 static int32_t clamp_position(int64_t v)
@@ -599,11 +600,15 @@ static int32_t clamp_position(int64_t v)
 /* 4.4: a new vertex is its prediction plus its wavelet (stored there). */
 static void rebuild_vertex(void *ctx, const srm_pt *p, const srm_pt *q, uint32_t vid)
 {
-    srm_decoder *d = ((rebuild_ctx *)ctx)->d;
+    rebuild_ctx *r = (rebuild_ctx *)ctx;
+    srm_decoder *d = r->d;
     int32_t pred[3], *x = d->positions + 3 * (size_t)vid;
     int c;
     srm_predict(&d->topo, d->n, d->positions, p, q, pred);
-    for (c = 0; c < 3; ++c) x[c] = clamp_position((int64_t)pred[c] + x[c]);
+    for (c = 0; c < 3; ++c) {
+        *r->energy += (double)x[c] * (double)x[c];
+        x[c] = clamp_position((int64_t)pred[c] + x[c]);
+    }
 }
 
 srm_error srm_decoder_reconstruct(srm_decoder *dec, srm_mesh *out)
@@ -615,8 +620,10 @@ srm_error srm_decoder_reconstruct(srm_decoder *dec, srm_mesh *out)
     memset(out, 0, sizeof *out);
     if ((e = srm_decoder_wavelets(dec, dec->positions)) != SRM_OK) return e;
     ctx.d = dec;
-    for (l = 1; l <= dec->level; ++l)
+    for (l = 1; l <= dec->level; ++l) {
+        ctx.energy = &out->wavelet_energy[l - 1];
         srm_for_each_edge(&dec->topo, dec->n, 1u << (dec->level - l + 1), rebuild_vertex, &ctx);
+    }
     srm_grid_to_float(&dec->info.grid, dec->positions, dec->num_vertices, dec->floats);
     srm_lattice_triangles(&dec->topo, dec->n, dec->indices);
     out->level = dec->level;

@@ -13,7 +13,6 @@
 
 #include "lattice.h"
 
-#define SRM_MAX_LEVELS 8
 
 typedef struct srm_shape {
     uint32_t levels;
