@@ -702,7 +702,8 @@ const Chart &MapLocator::vertex_chart(uint32_t v) const {
     return ch;
 }
 
-bool MapLocator::surface(const Chart &ch, const V2 &q, double out[3], double jac[6], uint32_t *face) const {
+bool MapLocator::surface(const Chart &ch, const V2 &q, double out[3], double jac[6], uint32_t *face,
+                         bool nearest) const {
     if (!ch.bins) return false;
     const int x = int(std::floor((q.x - ch.lo[0]) / ch.cell)), y = int(std::floor((q.y - ch.lo[1]) / ch.cell));
     double best_min = -1e300, best_l[3] = {0, 0, 0};
@@ -724,12 +725,12 @@ bool MapLocator::surface(const Chart &ch, const V2 &q, double out[3], double jac
     };
     scan(x, y);
     // Where folded input triangles leave a gap in the chart, the nearest
-    // triangle of the bins around, clamped to it.
-    if (best_min < -1e-7)
+    // triangle of the bins around, clamped to it (if asked for).
+    if (nearest && best_min < -1e-7)
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx)
                 if (dx || dy) scan(x + dx, y + dy);
-    if (best_t == ch.tri.size() || best_min < -0.25) return false;
+    if (best_t == ch.tri.size() || best_min < (nearest ? -0.25 : -1e-7)) return false;
     double sum = 0;
     for (double &w : best_l) sum += (w = std::max(0.0, w));
     const uint32_t *ti = &input_.indices[3 * size_t(ch.tri_face[best_t])];
@@ -773,11 +774,12 @@ void MapLocator::locate(uint32_t f, const std::vector<std::array<double, 3>> &ba
         MapPoint p;
         p.face = f;
         p.b = b;
-        for (int oi = 0; oi < 4 && !found[i]; ++oi) {
-            const Chart &ch = order[oi] == 0 ? face_chart(f) : vertex_chart(fc[order[oi] - 1]);
-            V2 q;
-            if (to_chart(ch, p, q) && surface(ch, q, &out[3 * i], nullptr)) found[i] = 1;
-        }
+        for (int pass = 0; pass < 2 && !found[i]; ++pass)  // exactly, then the nearest triangle
+            for (int oi = 0; oi < 4 && !found[i]; ++oi) {
+                const Chart &ch = order[oi] == 0 ? face_chart(f) : vertex_chart(fc[order[oi] - 1]);
+                V2 q;
+                if (to_chart(ch, p, q) && surface(ch, q, &out[3 * i], nullptr, nullptr, pass == 1)) found[i] = 1;
+            }
         if (!found[i])
             for (int a = 0; a < 3; ++a)
                 for (int c = 0; c < 3; ++c) out[3 * i + size_t(a)] += b[size_t(c)] * double(map_.base.positions[3 * size_t(fc[c]) + a]);

@@ -93,8 +93,10 @@ public:
     bool from_chart(const Chart &c, const V2 &q, MapPoint &out) const;
     // The surface point at q, the derivative of the map there (3 x 2,
     // column-major: d/dx then d/dy; may be null) and the input face (may be
-    // null); false if no input triangle covers q.
-    bool surface(const Chart &c, const V2 &q, double out[3], double jacobian[6], uint32_t *face = nullptr) const;
+    // null); false if no input triangle covers q, or with `nearest`, if no
+    // triangle is near (where folded input triangles leave a gap).
+    bool surface(const Chart &c, const V2 &q, double out[3], double jacobian[6], uint32_t *face = nullptr,
+                 bool nearest = false) const;
 
 private:
     void fill(Chart &c) const;
