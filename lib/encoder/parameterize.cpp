@@ -124,28 +124,6 @@ bool flatten(const V3 &c, const std::vector<V3> &r, bool closed, std::vector<V2>
     return true;
 }
 
-struct Quadric {
-    double a[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};  // xx xy xz yy yz zz x y z 1
-    void plane(const V3 &n, double d, double w) {
-        a[0] += w * n[0] * n[0], a[1] += w * n[0] * n[1], a[2] += w * n[0] * n[2];
-        a[3] += w * n[1] * n[1], a[4] += w * n[1] * n[2], a[5] += w * n[2] * n[2];
-        a[6] += w * n[0] * d, a[7] += w * n[1] * d, a[8] += w * n[2] * d, a[9] += w * d * d;
-    }
-    void add(const Quadric &o) {
-        for (int i = 0; i < 10; ++i) a[i] += o.a[i];
-    }
-    double eval(const V3 &p) const {
-        const double x = p[0], y = p[1], z = p[2];
-        return a[0] * x * x + 2 * a[1] * x * y + 2 * a[2] * x * z + a[3] * y * y + 2 * a[4] * y * z + a[5] * z * z +
-               2 * (a[6] * x + a[7] * y + a[8] * z) + a[9];
-    }
-};
-
-struct Point {
-    uint32_t id;
-    double b[3];
-};
-
 struct Limits {
     double min_dot, min_quality;
 };
@@ -153,14 +131,18 @@ const Limits kStages[] = {{0.5, 0.3}, {0.2, 0.15}, {0.0, 0.05}, {-0.5, 0.0}};
 
 struct Simplifier {
     std::vector<V3> p;
-    std::vector<std::array<uint32_t, 3>> f;
+    std::vector<std::array<uint32_t, 3>> f;       // base faces as simplification goes
+    std::vector<std::array<uint32_t, 3>> input;   // the input's faces
+    std::vector<std::vector<uint32_t>> input_around;  // per vertex: input faces with it
     std::vector<uint8_t> face_alive, alive, boundary;
-    std::vector<std::vector<uint32_t>> around;
-    std::vector<Quadric> q;
-    std::vector<std::vector<Point>> points;
-    std::vector<uint32_t> version;
-    size_t live_faces = 0, clamped = 0;
-    double length_weight = 0;
+    std::vector<std::vector<uint32_t>> around;    // per vertex: base faces with it
+    std::vector<std::vector<uint32_t>> points;    // per base face: removed vertices mapped into it
+    std::vector<uint32_t> pface;                  // per removed vertex: its base face
+    std::vector<std::array<double, 3>> pbary;     // ... and weights there
+    std::vector<std::vector<uint32_t>> refused;   // per vertex: collapse targets that would fold the map
+    std::vector<uint32_t> version, stamp;
+    uint32_t clock = 0;
+    size_t live_faces = 0, clamped = 0, folds = 0;
     Limits lim{};
 
     struct Star {
@@ -181,49 +163,30 @@ struct Simplifier {
         for (size_t v = 0; v < nv; ++v) p[v] = {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
         f.resize(nf);
         around.resize(nv);
-        for (size_t i = 0; i < nf; ++i) {
+        for (size_t i = 0; i < nf; ++i)
             for (int j = 0; j < 3; ++j) {
                 f[i][j] = m.indices[3 * i + j];
                 around[f[i][j]].push_back(uint32_t(i));
             }
-        }
+        input = f;
+        input_around = around;
         face_alive.assign(nf, 1);
         alive.assign(nv, 1);
         boundary.assign(nv, 0);
         live_faces = nf;
         points.resize(nf);
+        pface.assign(nv, 0);
+        pbary.assign(nv, {1, 0, 0});
+        refused.resize(nv);
         version.assign(nv, 0);
-        q.resize(nv);
+        stamp.assign(nf, 0);
         std::map<std::pair<uint32_t, uint32_t>, uint32_t> half;
         for (size_t i = 0; i < nf; ++i)
             for (int j = 0; j < 3; ++j) half[{f[i][j], f[i][(j + 1) % 3]}] = uint32_t(i);
-        for (size_t i = 0; i < nf; ++i) {
-            const V3 n = cross(sub(p[f[i][1]], p[f[i][0]]), sub(p[f[i][2]], p[f[i][0]]));
-            const double len = norm(n);
-            if (!(len > 0)) continue;
-            const V3 u = {n[0] / len, n[1] / len, n[2] / len};
-            for (int j = 0; j < 3; ++j) q[f[i][j]].plane(u, -dot(u, p[f[i][0]]), len / 2);
-            for (int j = 0; j < 3; ++j) {
-                const uint32_t a = f[i][j], b = f[i][(j + 1) % 3];
-                if (half.count({b, a})) continue;
-                boundary[a] = boundary[b] = 1;
-                // A plane through the boundary edge, across the face.
-                const V3 e = sub(p[b], p[a]);
-                V3 bn = cross(e, u);
-                const double bl = norm(bn);
-                if (!(bl > 0)) continue;
-                bn = {bn[0] / bl, bn[1] / bl, bn[2] / bl};
-                const double w = 10 * dot(e, e);
-                q[a].plane(bn, -dot(bn, p[a]), w);
-                q[b].plane(bn, -dot(bn, p[a]), w);
-            }
-        }
-        // The length term l^4 / 100 equals the quadric error (area times
-        // squared distance) of a bend by a tenth of the edge length.
-        length_weight = 0.01;
+        for (size_t i = 0; i < nf; ++i)
+            for (int j = 0; j < 3; ++j)
+                if (!half.count({f[i][(j + 1) % 3], f[i][j]})) boundary[f[i][j]] = boundary[f[i][(j + 1) % 3]] = 1;
     }
-
-    std::array<uint32_t, 3> corners(uint32_t i) const { return f[i]; }
 
     bool star_of(uint32_t v, Star &s) const {
         if (!star(v, around[v], [&](uint32_t i) { return f[i]; }, s.ring, s.faces, s.closed)) return false;
@@ -239,24 +202,6 @@ struct Simplifier {
         return false;
     }
 
-    // Cost of collapsing v into ring vertex j of its star, or < 0 if refused.
-    struct Moving {
-        V2 q;      // flattened position in the star
-        uint32_t id;
-    };
-    // Every input vertex the star carries (v first), flattened.
-    void gather(uint32_t v, const Star &s, std::vector<Moving> &out) const {
-        out.clear();
-        out.push_back({V2{0, 0}, v});
-        for (uint32_t g : s.faces) {
-            V2 c[3];
-            for (int k = 0; k < 3; ++k) c[k] = flat_in(v, s, f[g][k]);
-            for (const Point &pt : points[g])
-                out.push_back({V2{pt.b[0] * c[0].x + pt.b[1] * c[1].x + pt.b[2] * c[2].x,
-                                  pt.b[0] * c[0].y + pt.b[1] * c[1].y + pt.b[2] * c[2].y},
-                               pt.id});
-        }
-    }
     static V2 flat_in(uint32_t v, const Star &s, uint32_t w) {
         if (w == v) return V2{0, 0};
         for (size_t i = 0; i < s.ring.size(); ++i)
@@ -264,10 +209,52 @@ struct Simplifier {
         return V2{0, 0};
     }
 
+    struct Moving {
+        V2 q;  // flattened position in the star
+        uint32_t id;
+    };
+    // Every input vertex the star of v carries (v first), flattened.
+    void gather(uint32_t v, const Star &s, std::vector<Moving> &out) const {
+        out.clear();
+        out.push_back({V2{0, 0}, v});
+        for (uint32_t g : s.faces) {
+            V2 c[3];
+            for (int k = 0; k < 3; ++k) c[k] = flat_in(v, s, f[g][k]);
+            for (uint32_t id : points[g]) {
+                const auto &b = pbary[id];
+                out.push_back({V2{b[0] * c[0].x + b[1] * c[1].x + b[2] * c[2].x, b[0] * c[0].y + b[1] * c[1].y + b[2] * c[2].y}, id});
+            }
+        }
+    }
+
+    // The fan triangle (index into the star's faces) around flattened point
+    // q after collapsing into ring vertex j, and the weights there.
+    static size_t fan_triangle(const Star &s, size_t j, const V2 &q, double bl[3], double *min_weight) {
+        const size_t nr = s.ring.size(), nf = s.faces.size();
+        double best_min = -1e300;
+        size_t bi = nf;
+        for (size_t i = 0; i < nf; ++i) {
+            const size_t i1 = (i + 1) % nr;
+            if (i == j || i1 == j) continue;
+            double l[3];
+            if (!bary2(s.flat[j], s.flat[i], s.flat[i1], q, l)) continue;
+            const double mn = std::min(l[0], std::min(l[1], l[2]));
+            if (mn > best_min) {
+                best_min = mn;
+                bi = i;
+                std::copy(l, l + 3, bl);
+            }
+        }
+        *min_weight = best_min;
+        return bi;
+    }
+
+    // Cost of collapsing v into ring vertex j of its star, or < 0 if refused.
     double evaluate(uint32_t v, const Star &s, size_t j, const std::vector<Moving> &moving) const {
         const size_t nr = s.ring.size(), nf = s.faces.size();
         const uint32_t u = s.ring[j];
         if (!s.closed && j != 0 && j != nr - 1) return -1;  // boundary vertices move along the boundary
+        if (std::find(refused[v].begin(), refused[v].end(), u) != refused[v].end()) return -1;
         // Link condition: u and v share exactly the vertices of the faces
         // that vanish.
         size_t common = 0;
@@ -306,28 +293,19 @@ struct Simplifier {
         // new flat triangles: how far the base would be from the input.
         double worst = 0;
         for (const Moving &m : moving) {
-            double best_min = -1e300, bl[3] = {1, 0, 0};
-            size_t bi = 0;
-            for (size_t i = 0; i < nf; ++i) {
-                const size_t i1 = (i + 1) % nr;
-                if (i == j || i1 == j) continue;
-                double l[3];
-                if (!bary2(s.flat[j], s.flat[i], s.flat[i1], m.q, l)) continue;
-                const double mn = std::min(l[0], std::min(l[1], l[2]));
-                if (mn > best_min) {
-                    best_min = mn;
-                    bi = i;
-                    std::copy(l, l + 3, bl);
-                }
-            }
+            double bl[3] = {1, 0, 0}, mn;
+            const size_t bi = fan_triangle(s, j, m.q, bl, &mn);
+            if (bi == nf) return -1;
             const V3 &A = p[u], &B = p[s.ring[bi]], &C = p[s.ring[(bi + 1) % nr]];
             const V3 img = {bl[0] * A[0] + bl[1] * B[0] + bl[2] * C[0], bl[0] * A[1] + bl[1] * B[1] + bl[2] * C[1],
                             bl[0] * A[2] + bl[1] * B[2] + bl[2] * C[2]};
             const V3 d = sub(p[m.id], img);
             worst = std::max(worst, dot(d, d));
         }
+        // Plus a hundredth of the squared edge length, so that flat regions
+        // simplify evenly, shortest edges first.
         const V3 e = sub(p[u], p[v]);
-        return worst + length_weight * dot(e, e);
+        return worst + 0.01 * dot(e, e);
     }
 
     bool best(uint32_t v, Candidate &c) const {
@@ -348,36 +326,106 @@ struct Simplifier {
         return c.cost >= 0;
     }
 
-    void update(uint32_t v) {
+    // A new candidate for v; `changed`: its neighbourhood changed, so
+    // targets refused before may do now.
+    void update(uint32_t v, bool changed) {
         ++version[v];
+        if (changed) refused[v].clear();
         Candidate c;
         if (best(v, c)) heap.push(c);
     }
 
-    void collapse(uint32_t v, uint32_t u) {
+    // Every input face with a vertex in u's star keeps its orientation in
+    // the star's flattening, where all three of its vertices are in it: the
+    // map stays one to one around u.
+    bool map_holds(uint32_t u) {
+        Star s;
+        if (!star_of(u, s)) return false;
+        auto at = [&](uint32_t x, V2 &out) {
+            if (alive[x]) {
+                if (x != u && std::find(s.ring.begin(), s.ring.end(), x) == s.ring.end()) return false;
+                out = flat_in(u, s, x);
+                return true;
+            }
+            const uint32_t g = pface[x];
+            if (std::find(s.faces.begin(), s.faces.end(), g) == s.faces.end()) return false;
+            const auto &b = pbary[x];
+            const V2 c0 = flat_in(u, s, f[g][0]), c1 = flat_in(u, s, f[g][1]), c2 = flat_in(u, s, f[g][2]);
+            out = {b[0] * c0.x + b[1] * c1.x + b[2] * c2.x, b[0] * c0.y + b[1] * c1.y + b[2] * c2.y};
+            return true;
+        };
+        // Base vertices whose star holds input vertex x: its face's corners,
+        // or x itself and its neighbours.
+        auto near = [&](uint32_t x, std::vector<uint32_t> &out) {
+            out.clear();
+            if (!alive[x]) {
+                out.assign(f[pface[x]].begin(), f[pface[x]].end());
+                return;
+            }
+            out.push_back(x);
+            for (uint32_t g : around[x]) out.insert(out.end(), f[g].begin(), f[g].end());
+        };
+        std::vector<uint32_t> n0, n1, n2;
+        ++clock;
+        auto check = [&](uint32_t x) {
+            for (uint32_t t : input_around[x]) {
+                if (stamp[t] == clock) continue;
+                stamp[t] = clock;
+                // Some base vertex's star must hold the whole face, or
+                // no chart will find the points on it.
+                near(input[t][0], n0);
+                near(input[t][1], n1);
+                near(input[t][2], n2);
+                bool common = false;
+                for (uint32_t w : n0)
+                    if (std::find(n1.begin(), n1.end(), w) != n1.end() && std::find(n2.begin(), n2.end(), w) != n2.end())
+                        common = true;
+                if (!common) return false;
+                V2 k[3];
+                if (!at(input[t][0], k[0]) || !at(input[t][1], k[1]) || !at(input[t][2], k[2])) continue;
+                if (!(orient(k[0], k[1], k[2]) > 0)) return false;
+            }
+            return true;
+        };
+        if (!check(u)) return false;
+        for (uint32_t g : s.faces)
+            for (uint32_t x : points[g])
+                if (!check(x)) return false;
+        return true;
+    }
+
+    // Collapses v into u; false (and nothing changed) if the map would fold.
+    bool collapse(uint32_t v, uint32_t u) {
         Star s;
         star_of(v, s);
         const size_t nr = s.ring.size();
         size_t j = 0;
         while (s.ring[j] != u) ++j;
-        // Flattened positions of everything in the star.
-        auto flat_of = [&](uint32_t w) {
-            if (w == v) return V2{0, 0};
-            for (size_t i = 0; i < nr; ++i)
-                if (s.ring[i] == w) return s.flat[i];
-            return V2{0, 0};
-        };
-        std::vector<std::pair<Point, V2>> moving;
-        moving.push_back({Point{v, {1, 0, 0}}, V2{0, 0}});
+        std::vector<Moving> moving;
+        gather(v, s, moving);
+        // What the collapse changes, to undo it.
+        struct Saved {
+            std::vector<std::array<uint32_t, 3>> f;
+            std::vector<std::vector<uint32_t>> points, around;
+            std::vector<uint32_t> pface;
+            std::vector<std::array<double, 3>> pbary;
+            size_t live_faces, clamped;
+        } saved;
+        std::vector<uint32_t> touched = s.ring;
+        touched.push_back(v);
         for (uint32_t g : s.faces) {
-            const V2 c0 = flat_of(f[g][0]), c1 = flat_of(f[g][1]), c2 = flat_of(f[g][2]);
-            for (const Point &pt : points[g])
-                moving.push_back({pt, V2{pt.b[0] * c0.x + pt.b[1] * c1.x + pt.b[2] * c2.x,
-                                         pt.b[0] * c0.y + pt.b[1] * c1.y + pt.b[2] * c2.y}});
-            points[g].clear();
+            saved.f.push_back(f[g]);
+            saved.points.push_back(points[g]);
         }
-        // New connectivity.
-        std::vector<uint32_t> fan;
+        for (uint32_t w : touched) saved.around.push_back(around[w]);
+        for (const Moving &m : moving) {
+            saved.pface.push_back(pface[m.id]);
+            saved.pbary.push_back(pbary[m.id]);
+        }
+        saved.live_faces = live_faces;
+        saved.clamped = clamped;
+
+        for (uint32_t g : s.faces) points[g].clear();
         auto drop = [&](uint32_t w, uint32_t g) {
             auto &l = around[w];
             l.erase(std::remove(l.begin(), l.end(), g), l.end());
@@ -394,40 +442,44 @@ struct Simplifier {
                 for (uint32_t &w : f[g])
                     if (w == v) w = u;
                 around[u].push_back(g);
-                fan.push_back(g);
             }
         }
         around[v].clear();
         alive[v] = 0;
-        q[u].add(q[v]);
-        // Every point into the fan triangle around it.
-        for (auto &m : moving) {
-            uint32_t best_g = fan.empty() ? 0 : fan[0];
-            double best_min = -1e300, best_l[3] = {1, 0, 0};
-            for (uint32_t g : fan) {
-                double l[3];
-                if (!bary2(flat_of(f[g][0]), flat_of(f[g][1]), flat_of(f[g][2]), m.second, l)) continue;
-                const double mn = std::min(l[0], std::min(l[1], l[2]));
-                if (mn > best_min) {
-                    best_min = mn;
-                    best_g = g;
-                    std::copy(l, l + 3, best_l);
-                }
-            }
-            if (fan.empty()) continue;
-            if (best_min < -1e-9) ++clamped;
+        // Every carried vertex into the fan triangle around it.
+        for (const Moving &m : moving) {
+            double bl[3] = {1, 0, 0}, mn;
+            const size_t bi = fan_triangle(s, j, m.q, bl, &mn);
+            const uint32_t g = s.faces[bi];
+            if (mn < -1e-9) ++clamped;
             double sum = 0;
-            for (double &x : best_l) sum += (x = std::max(0.0, x));
-            if (!(sum > 0)) best_l[0] = sum = 1;
-            Point pt = m.first;
-            for (int k = 0; k < 3; ++k) pt.b[k] = best_l[k] / sum;
-            points[best_g].push_back(pt);
+            for (double &x : bl) sum += (x = std::max(0.0, x));
+            if (!(sum > 0)) bl[0] = sum = 1;
+            // bl is on (u, ring[bi], ring[bi + 1]); f[g] has these corners in some rotation.
+            const uint32_t corner[3] = {u, s.ring[bi], s.ring[(bi + 1) % nr]};
+            for (int k = 0; k < 3; ++k)
+                for (int c = 0; c < 3; ++c)
+                    if (f[g][c] == corner[k]) pbary[m.id][c] = bl[k] / sum;
+            pface[m.id] = g;
+            points[g].push_back(m.id);
         }
-        version[v]++;
-        update(u);
-        Star su;
-        if (star_of(u, su))
-            for (uint32_t w : su.ring) update(w);
+        if (map_holds(u)) return true;
+        // Undo.
+        ++folds;
+        for (size_t i = 0; i < s.faces.size(); ++i) {
+            f[s.faces[i]] = saved.f[i];
+            points[s.faces[i]] = saved.points[i];
+            face_alive[s.faces[i]] = 1;
+        }
+        for (size_t i = 0; i < touched.size(); ++i) around[touched[i]] = saved.around[i];
+        for (size_t i = 0; i < moving.size(); ++i) {
+            pface[moving[i].id] = saved.pface[i];
+            pbary[moving[i].id] = saved.pbary[i];
+        }
+        live_faces = saved.live_faces;
+        clamped = saved.clamped;
+        alive[v] = 1;
+        return false;
     }
 
     void run(size_t target, const MapOptions &o, int *stage) {
@@ -437,7 +489,7 @@ struct Simplifier {
             *stage = st;
             heap = {};
             for (uint32_t v = 0; v < alive.size(); ++v)
-                if (alive[v]) update(v);
+                if (alive[v]) update(v, true);
             while (live_faces > target && !heap.empty()) {
                 const Candidate top = heap.top();
                 heap.pop();
@@ -451,7 +503,15 @@ struct Simplifier {
                     heap.push(now);
                     continue;
                 }
-                collapse(top.v, top.u);
+                if (!collapse(top.v, top.u)) {
+                    refused[top.v].push_back(top.u);
+                    update(top.v, false);
+                    continue;
+                }
+                update(top.u, true);
+                Star su;
+                if (star_of(top.u, su))
+                    for (uint32_t w : su.ring) update(w, true);
                 if (o.progress && live_faces <= next_report) {
                     o.progress(o.progress_ctx, live_faces, target);
                     next_report = live_faces - std::max<size_t>(1, live_faces / 10);
@@ -468,6 +528,7 @@ SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o) {
     SurfaceMap m;
     s.run(o.target_faces, o, &m.stage);
     m.clamped = s.clamped;
+    m.refused_folds = s.folds;
     const size_t nv = input.num_vertices();
     m.base_vertex.assign(nv, -1);
     m.face.assign(nv, 0);
@@ -483,17 +544,15 @@ SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o) {
         if (s.face_alive[g]) {
             face_id[g] = uint32_t(m.base.indices.size() / 3);
             for (int c = 0; c < 3; ++c) m.base.indices.push_back(uint32_t(m.base_vertex[s.f[g][c]]));
-            for (const Point &pt : s.points[g]) {
-                m.face[pt.id] = face_id[g];
-                m.bary[pt.id] = {pt.b[0], pt.b[1], pt.b[2]};
-            }
         }
-    // Base vertices: the first face around them, at its corner.
     for (uint32_t v = 0; v < nv; ++v)
-        if (m.base_vertex[v] >= 0) {
+        if (m.base_vertex[v] >= 0) {  // the first face around it, at its corner
             const uint32_t g = s.around[v][0];
             m.face[v] = face_id[g];
             for (int c = 0; c < 3; ++c) m.bary[v][c] = s.f[g][c] == v ? 1 : 0;
+        } else {
+            m.face[v] = face_id[s.pface[v]];
+            m.bary[v] = s.pbary[v];
         }
     return m;
 }

@@ -32,6 +32,7 @@ struct SurfaceMap {
     std::vector<uint32_t> face;
     std::vector<std::array<double, 3>> bary;
     size_t clamped = 0;   // vertices that fell outside every new triangle by rounding
+    size_t refused_folds = 0;  // collapses undone because the map would have folded
     int stage = 0;        // how far the shape limits had to be eased (0: not at all)
 };
 

@@ -211,6 +211,7 @@ struct Fitter {
         std::vector<uint32_t> tris;
         std::vector<std::array<V2, 3>> flat;
         std::vector<int> self;  // v's corner in each
+        double mean_area2 = 0;  // mean of twice their areas (on the surface)
     };
     bool neighbourhood(uint32_t v, Neighbourhood &nb) const {
         for (int ci = 0; ci < 4; ++ci) {
@@ -232,7 +233,15 @@ struct Fitter {
                 nb.tris.push_back(t);
                 nb.flat.push_back(k2);
                 nb.self.push_back(at);
+                V3 P[3];
+                for (int j = 0; j < 3; ++j)
+                    for (int a = 0; a < 3; ++a) P[j][a] = x[3 * size_t(tri[3 * t + j]) + a];
+                const V3 e1 = {P[1][0] - P[0][0], P[1][1] - P[0][1], P[1][2] - P[0][2]};
+                const V3 e2 = {P[2][0] - P[0][0], P[2][1] - P[0][1], P[2][2] - P[0][2]};
+                const V3 n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+                nb.mean_area2 += std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
             }
+            nb.mean_area2 /= double(std::max<size_t>(1, nb.tris.size()));
             if (ok) return true;
         }
         return false;
@@ -263,7 +272,11 @@ struct Fitter {
             const V3 nrm = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
             const double l = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
             const double pl = std::sqrt(pn[0] * pn[0] + pn[1] * pn[1] + pn[2] * pn[2]);
-            const double cosine = l > 0 && pl > 0 ? (nrm[0] * pn[0] + nrm[1] * pn[1] + nrm[2] * pn[2]) / (l * pl) : -1;
+            // A sliver (below a hundredth of the mean area around v now)
+            // counts as turned over: its normal means nothing.
+            const double cosine = l > 0.01 * nb.mean_area2 && pl > 0
+                                      ? (nrm[0] * pn[0] + nrm[1] * pn[1] + nrm[2] * pn[2]) / (l * pl)
+                                      : -1;
             if (cosine <= 0) ++*flips;
             bad += std::max(0.0, 0.25 - cosine);
         }
