@@ -74,7 +74,7 @@ $(BUILD)/lib/src/%.o: lib/src/%.c lib/srmesh.h $(wildcard lib/src/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(DEC_CFLAGS) -c $< -o $@
 
-$(BUILD)/%.o: %.cpp lib/srmesh.h lib/srmesh_encoder.hpp $(wildcard lib/encoder/*.hpp)
+$(BUILD)/%.o: %.cpp lib/srmesh.h lib/srmesh_encoder.hpp $(wildcard lib/encoder/*.hpp) $(wildcard tests/*.hpp)
 	@mkdir -p $(dir $@)
 	$(CXX) $(CXXFLAGS_ALL) -c $< -o $@
 

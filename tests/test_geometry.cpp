@@ -29,49 +29,13 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "checks.hpp"
+
 namespace {
 
 const char *kMeshDir = "../shared/meshes";
 const double kInf = std::numeric_limits<double>::infinity();
 
-// ---- checks that fail only after the C++ objects are gone ---------------------
-//
-// cmocka's failures longjmp out of the test, past destructors. Checks record
-// here instead, and run() fails the test once the body has returned.
-
-int g_failed = 0;
-char g_first[512];
-
-void note(int line, const char *fmt, ...) {
-    char msg[400];
-    va_list ap;
-    va_start(ap, fmt);
-    std::vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    if (g_failed == 0) std::snprintf(g_first, sizeof g_first, "line %d: %s", line, msg);
-    if (g_failed < 10) std::printf("  FAILED line %d: %s\n", line, msg);
-    ++g_failed;
-}
-
-#define EXPECT(cond) ((cond) ? (void)0 : note(__LINE__, "%s", #cond))
-#define EXPECT_NEAR(a, b, tol)                                                                                   \
-    do {                                                                                                         \
-        const double a_ = (a), b_ = (b);                                                                         \
-        if (!(std::abs(a_ - b_) <= (tol))) note(__LINE__, "%s = %.17g, expected %.17g within %g", #a, a_, b_, \
-                                                double(tol));                                                    \
-    } while (0)
-
-template <class Body>
-void run(Body body) {
-    g_failed = 0;
-    g_first[0] = 0;
-    try {
-        body();
-    } catch (const std::exception &e) {
-        note(__LINE__, "unexpected exception: %s", e.what());
-    }
-    if (g_failed) fail_msg("%d check(s) failed; the first at %s", g_failed, g_first);
-}
 
 // The message of the srm::Error that f throws, or "" if it throws none.
 template <class F>

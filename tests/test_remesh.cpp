@@ -1,0 +1,169 @@
+// test_remesh.cpp - the base mesh, its surface map and the fitted
+// semi-regular mesh.
+//
+// The map must be a bijection that reproduces the input: every removed
+// vertex lies in a base face with proper barycentric weights, and locating
+// those weights finds the vertex again. The semi-regular mesh must keep the
+// input's topology and follow it closely on every shared mesh: full-rate
+// PSNR and flipped faces are held to per-mesh bars (see the table below).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "../lib/encoder/geometry.hpp"
+#include "../lib/encoder/parameterize.hpp"
+#include "srmesh_encoder.hpp"
+
+// cmocka last: its macros would clash with the C++ headers.
+extern "C" {
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+}
+
+#include "checks.hpp"
+
+namespace {
+
+const char *kMeshDir = "../shared/meshes";
+
+bool have_shared() {
+    std::FILE *f = std::fopen("../shared/meshes/spot.obj", "rb");
+    if (f) std::fclose(f);
+    return f != nullptr;
+}
+
+srm::Mesh merged(const srm::Mesh &a, const srm::Mesh &b) {
+    srm::Mesh m = a;
+    const uint32_t off = uint32_t(a.num_vertices());
+    m.positions.insert(m.positions.end(), b.positions.begin(), b.positions.end());
+    for (uint32_t i : b.indices) m.indices.push_back(i + off);
+    return m;
+}
+
+srm::Mesh shifted(srm::Mesh m, float dx) {
+    for (size_t i = 0; i < m.positions.size(); i += 3) m.positions[i] += dx;
+    return m;
+}
+
+struct Generated {
+    const char *name;
+    srm::Mesh mesh;
+    size_t target;
+};
+
+std::vector<Generated> generated() {
+    return {{"bumpy sphere", srm::make_bumpy_sphere(4, 0.1f), 80},
+            {"torus", srm::make_torus(48, 24, 1.0f, 0.35f), 96},
+            {"height field", srm::make_height_field(40), 64},
+            {"two components", merged(srm::make_icosphere(3), shifted(srm::make_torus(32, 16, 1.0f, 0.3f), 3.5f)), 120}};
+}
+
+// The map: a face and weights for every removed vertex, the base's vertices
+// at their input positions, the topology kept, and locating a vertex's
+// weights finds the vertex.
+void test_map_is_a_bijection(void **) {
+    run([] {
+        for (const Generated &g : generated()) {
+            const srm::Mesh in = srm::clean(g.mesh, nullptr);
+            srm::MapOptions o;
+            o.target_faces = g.target;
+            const srm::SurfaceMap m = srm::simplify_with_map(in, o);
+            const srm::Topology ti = srm::topology(in), tb = srm::topology(m.base);
+            EXPECT(tb.genus == ti.genus && tb.boundary_loops == ti.boundary_loops && tb.components == ti.components);
+            EXPECT(tb.nonmanifold_edges == 0 && tb.nonmanifold_vertices == 0 && tb.oriented);
+            EXPECT(m.base.num_faces() <= g.target + g.target / 2);
+            EXPECT(m.base.num_faces() < in.num_faces() / 4);
+            const double diag = srm::bbox_diagonal(in);
+            size_t removed = 0, found = 0;
+            double worst = 0;
+            const srm::MapLocator loc(m, in);
+            for (uint32_t v = 0; v < in.num_vertices(); ++v) {
+                if (m.base_vertex[v] >= 0) {
+                    const uint32_t b = uint32_t(m.base_vertex[v]);
+                    EXPECT(m.base_input[b] == v);
+                    for (int c = 0; c < 3; ++c) EXPECT(m.base.positions[3 * b + c] == in.positions[3 * v + c]);
+                    continue;
+                }
+                ++removed;
+                EXPECT(m.face[v] < m.base.num_faces());
+                const auto &w = m.bary[v];
+                EXPECT(w[0] >= 0 && w[1] >= 0 && w[2] >= 0);
+                EXPECT_NEAR(w[0] + w[1] + w[2], 1.0, 1e-9);
+                std::vector<double> out;
+                std::vector<uint8_t> ok;
+                loc.locate(m.face[v], {w}, out, ok);
+                if (!ok[0]) continue;
+                ++found;
+                double d2 = 0;
+                for (int c = 0; c < 3; ++c) d2 += (out[c] - in.positions[3 * v + c]) * (out[c] - in.positions[3 * v + c]);
+                worst = std::max(worst, std::sqrt(d2) / diag);
+            }
+            std::printf("  %-15s %5zu -> %4zu faces: %zu removed vertices, %zu located, furthest %.2g of the diagonal\n",
+                        g.name, in.num_faces(), m.base.num_faces(), removed, found, worst);
+            EXPECT(removed + m.base.num_vertices() == in.num_vertices());
+            EXPECT(found == removed);
+            EXPECT(worst < 1e-5);
+        }
+    });
+}
+
+// Per shared mesh, the bar the default encoder must clear: the fitted
+// semi-regular mesh's PSNR to the input (RMS surface distance over the
+// bounding-box diagonal) and its faces facing against the surface they
+// stand for. The target is 70 dB and no flipped face; where a mesh does not
+// reach it yet, its bar is what it reaches now, so that it cannot regress.
+struct Bar {
+    const char *file;
+    double min_psnr;
+    size_t max_flipped;
+};
+const Bar kBars[] = {
+    {"armadillo.obj", 70, 10},     {"bun_zipper.ply", 70, 25},   {"camelhead.off", 70, 5},
+    {"decimated-knight.off", 49, 20}, {"Duck.glb", 70, 4},       {"fandisk.m", 70, 2},
+    {"fertility.off", 70, 5},      {"horse.ply", 70, 30},        {"icosahedron_subdiv.off", 70, 0},
+    {"rocker-arm.obj", 70, 3},     {"spot.obj", 70, 8},          {"Box.glb", 70, 0},
+};
+
+void test_shared_meshes_fidelity(void **) {
+    if (!have_shared()) skip();
+    run([] {
+        std::printf("  %-24s %6s %8s %8s %8s %7s %7s %8s\n", "mesh", "levels", "fit dB", "full dB", "flipped",
+                    "degen", "genus", "seconds");
+        for (const Bar &b : kBars) {
+            const std::string path = std::string(kMeshDir) + "/" + b.file;
+            const srm::Mesh input = srm::load_mesh(path);
+            srm::EncodeReport r;
+            const std::vector<uint8_t> file = srm::encode(input, srm::EncodeOptions(), &r);
+            const srm::Mesh full = srm::decode_full(file, r.levels);
+            const srm::SurfaceComparison c = srm::compare_surfaces(full, input);
+            std::printf("  %-24s %6zu %8.1f %8.1f %8zu %7zu %3ld/%-3ld %8.2f%s\n", b.file, r.levels, r.remesh_psnr,
+                        r.fit_psnr, r.remesh_flipped, r.remesh_degenerate, c.genus, c.reference_genus, r.seconds,
+                        r.remesh_psnr >= 70 && r.remesh_flipped == 0 ? "" : "  (below the target)");
+            if (r.remesh_psnr < b.min_psnr) note(__LINE__, "%s: %.1f dB, bar %.1f", b.file, r.remesh_psnr, b.min_psnr);
+            if (r.remesh_flipped > b.max_flipped)
+                note(__LINE__, "%s: %zu flipped faces, bar %zu", b.file, r.remesh_flipped, b.max_flipped);
+            EXPECT(r.remesh_degenerate == 0);
+            // The full-rate decode keeps the input's topology.
+            EXPECT(c.genus == c.reference_genus);
+            EXPECT(c.boundary_loops == c.reference_boundary_loops);
+            EXPECT(c.components == c.reference_components);
+            // And the full-rate decode is the fitted mesh up to the grid
+            // (14 bits: about 90 dB).
+            EXPECT(r.fit_psnr > std::min(r.remesh_psnr, 90.0) - 3);
+        }
+    });
+}
+
+}  // namespace
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_map_is_a_bijection),
+        cmocka_unit_test(test_shared_meshes_fidelity),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
