@@ -86,6 +86,7 @@ static void usage(std::FILE *f) {
                  "  info     what a container holds\n"
                  "  select   the byte ranges to fetch next for a view, a light and a budget\n"
                  "  decode   rebuild the mesh from a container, or from what a budget buys\n"
+                 "  render   a PNG of a mesh, or of what a budget buys for a view and a light\n"
                  "  draco    code a mesh as the srmesh Draco base-mesh profile with libdraco,\n"
                  "           decode it with the C99 decoder and with libdraco, compare\n"
                  "\n"
