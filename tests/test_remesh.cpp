@@ -8,6 +8,7 @@
 // PSNR and flipped faces are held to per-mesh bars (see the table below).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -128,6 +129,14 @@ const Bar kBars[] = {
     {"rocker-arm.obj", 70, 3},     {"spot.obj", 70, 8},          {"Box.glb", 70, 0},
 };
 
+// Under the sanitizers (ten times slower) the three largest meshes are
+// left to the release run: the smaller ones go through the same code.
+#if defined(__SANITIZE_ADDRESS__)
+const size_t kMaxFaces = 30000;
+#else
+const size_t kMaxFaces = SIZE_MAX;
+#endif
+
 void test_shared_meshes_fidelity(void **) {
     if (!have_shared()) skip();
     run([] {
@@ -136,6 +145,10 @@ void test_shared_meshes_fidelity(void **) {
         for (const Bar &b : kBars) {
             const std::string path = std::string(kMeshDir) + "/" + b.file;
             const srm::Mesh input = srm::load_mesh(path);
+            if (input.num_faces() > kMaxFaces) {
+                std::printf("  %-24s skipped under the sanitizers (%zu faces)\n", b.file, input.num_faces());
+                continue;
+            }
             srm::EncodeReport r;
             const std::vector<uint8_t> file = srm::encode(input, srm::EncodeOptions(), &r);
             const srm::Mesh full = srm::decode_full(file, r.levels);

@@ -28,23 +28,24 @@ struct Writer {
 
     static int32_t symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits) {
         Writer &w = *static_cast<Writer *>(ctx);
-        const Coef &c = *(*w.nodes)[node];
+        // TOP and PASS_END name no node: look one up only for the others.
+        auto coef = [&]() -> const Coef & { return *(*w.nodes).at(node); };
         uint32_t v = 0, n = 1;
         switch (kind) {
         case SRM_SYM_TOP: v = w.top; n = 5; break;
-        case SRM_SYM_COEF: v = (c.mag >> plane) != 0; break;
+        case SRM_SYM_COEF: v = (coef().mag >> plane) != 0; break;
         case SRM_SYM_DESC: v = (w.desc[node] >> plane) != 0; break;
         case SRM_SYM_GRAND: v = (w.grand[node] >> plane) != 0; break;
-        case SRM_SYM_SIGN: v = c.neg; break;
-        case SRM_SYM_DIR_X: v = c.cx; n = bits; break;
-        case SRM_SYM_DIR_Y: v = c.cy; n = bits; break;
-        case SRM_SYM_REFINE: v = (c.mag >> plane) & 1u; break;
+        case SRM_SYM_SIGN: v = coef().neg; break;
+        case SRM_SYM_DIR_X: v = coef().cx; n = bits; break;
+        case SRM_SYM_DIR_Y: v = coef().cy; n = bits; break;
+        case SRM_SYM_REFINE: v = (coef().mag >> plane) & 1u; break;
         case SRM_SYM_PASS_END: w.pass_ends.push_back(w.bit); return 0;
         default: throw Error("internal: unknown SPIHT symbol");
         }
         // The decoder reads as many direction bits as the plane allows; the
         // quantizer picked them for the same plane.
-        if ((kind == SRM_SYM_DIR_X || kind == SRM_SYM_DIR_Y) && c.bits != bits)
+        if ((kind == SRM_SYM_DIR_X || kind == SRM_SYM_DIR_Y) && coef().bits != bits)
             throw Error("internal: direction bits disagree with the significance plane");
         w.put(v, n);
         return static_cast<int32_t>(v);
