@@ -74,22 +74,9 @@ int cmd_decode(Args args) {
     Session s(pos[0], level < 0 ? 0xFFFFFFFFu : uint32_t(level));
     const srm_info &info = s.info();
     if (!have.empty()) s.feed_state(read_state(have, info.num_trees));
-    uint64_t used = info.head_size + s.held_bytes();
-    if (budget_s.empty()) {
-        if (view.mode != SRM_MODE_UNIFORM) throw UsageError("a view needs --budget (everything would be sent)");
-        s.fetch_all();
-        used = info.file_size;
-    } else {
-        char *end = nullptr;
-        const unsigned long long b = std::strtoull(budget_s.c_str(), &end, 10);
-        if (*end || budget_s[0] == '-') throw UsageError("--budget takes a byte count");
-        if (b < used)
-            throw srm::Error("the budget is below the head (header, base mesh, index) and the chunks held: " +
-                             std::to_string(used) + " bytes");
-        const Session::Choice c = s.choose(b - used, view);
-        s.feed(c.ranges);
-        used += c.bytes;
-    }
+    if (budget_s.empty() && view.mode != SRM_MODE_UNIFORM)
+        throw UsageError("a view needs --budget (everything would be sent)");
+    const uint64_t used = s.spend(budget_s, view);
     const srm_mesh m = s.reconstruct();
     const srm::Mesh mesh = Session::to_mesh(m);
     std::printf("decoded    level %u: %u vertices, %u faces\n", m.level, m.num_vertices, m.num_faces);

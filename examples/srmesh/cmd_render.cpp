@@ -142,21 +142,7 @@ int cmd_render(Args args) {
             const srm_info &info = s.info();
             file_size = info.file_size;
             if (!have.empty()) s.feed_state(read_state(have, info.num_trees));
-            used = info.head_size + s.held_bytes();
-            if (budget_s.empty()) {
-                s.fetch_all();
-                used = info.file_size;
-            } else {
-                char *end = nullptr;
-                const unsigned long long b = std::strtoull(budget_s.c_str(), &end, 10);
-                if (*end || budget_s[0] == '-') throw UsageError("--budget takes a byte count");
-                if (b < used)
-                    throw srm::Error("the budget is below the head (header, base mesh, index) and the chunks held: " +
-                                     std::to_string(used) + " bytes");
-                const Session::Choice c = s.choose(b - used, view);
-                s.feed(c.ranges);
-                used += c.bytes;
-            }
+            used = s.spend(budget_s, view);
             const srm_mesh m = s.reconstruct();
             out_level = m.level;
             mesh = Session::to_mesh(m);

@@ -1,6 +1,8 @@
 // session.cpp - see session.hpp.
 #include "session.hpp"
 
+#include "cli.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -104,6 +106,23 @@ uint64_t Session::fetch(uint64_t budget) {
     const Choice c = choose(budget, v);
     feed(c.ranges);
     return c.bytes;
+}
+
+uint64_t Session::spend(const std::string &budget, const srm_view &view) {
+    uint64_t used = info_.head_size + held_bytes();
+    if (budget.empty()) {
+        fetch_all();
+        return info_.file_size;
+    }
+    char *end = nullptr;
+    const unsigned long long b = std::strtoull(budget.c_str(), &end, 10);
+    if (*end || budget[0] == '-') throw UsageError("--budget takes a byte count");
+    if (b < used)
+        throw srm::Error("the budget is below the head (header, base mesh, index) and the chunks held: " +
+                         std::to_string(used) + " bytes");
+    const Choice c = choose(b - used, view);
+    feed(c.ranges);
+    return used + c.bytes;
 }
 
 void Session::fetch_all() {

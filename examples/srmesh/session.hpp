@@ -34,6 +34,10 @@ public:
     // choose() + feed() with uniform weights; returns the bytes fed.
     uint64_t fetch(uint64_t budget);
     void fetch_all();
+    // Feeds what a total of `budget` bytes (a decimal count; head and the
+    // chunks held included; empty: everything) buys under `view`, and
+    // returns the bytes used so. Errors if it does not cover the head.
+    uint64_t spend(const std::string &budget, const srm_view &view);
     srm_mesh reconstruct();
     static srm::Mesh to_mesh(const srm_mesh &m);
 
