@@ -571,19 +571,72 @@ MapLocator::MapLocator(const SurfaceMap &map, const Mesh &input) : map_(map), in
         auto t = half.find({h.first.second, h.first.first});
         if (t != half.end()) across_[h.second] = int32_t(t->second / 3);
     }
-    touching_.resize(nf);
-    for (uint32_t t = 0; t < input.num_faces(); ++t) {
-        std::vector<uint32_t> in;
-        for (int c = 0; c < 3; ++c) {
-            const uint32_t x = input.indices[3 * size_t(t) + c];
-            if (map.base_vertex[x] >= 0)
-                for (uint32_t g : vfaces_[uint32_t(map.base_vertex[x])]) in.push_back(g);
-            else
-                in.push_back(map.face[x]);
+    in_face_.resize(nf);
+    at_vertex_.resize(nv);
+    std::vector<uint32_t> n0, n1, n2;
+    auto near = [&](uint32_t x, std::vector<uint32_t> &out) {  // base vertices whose star holds x
+        out.clear();
+        const int32_t bv = map.base_vertex[x];
+        if (bv < 0) {
+            out.assign(&map.base.indices[3 * size_t(map.face[x])], &map.base.indices[3 * size_t(map.face[x])] + 3);
+            std::sort(out.begin(), out.end());
+            return;
         }
-        std::sort(in.begin(), in.end());
-        in.erase(std::unique(in.begin(), in.end()), in.end());
-        for (uint32_t g : in) touching_[g].push_back(t);
+        out.push_back(uint32_t(bv));
+        for (uint32_t g : vfaces_[uint32_t(bv)])
+            for (int c = 0; c < 3; ++c) out.push_back(map.base.indices[3 * size_t(g) + size_t(c)]);
+        std::sort(out.begin(), out.end());
+        out.erase(std::unique(out.begin(), out.end()), out.end());
+    };
+    for (uint32_t t = 0; t < input.num_faces(); ++t) {
+        const uint32_t *k = &input.indices[3 * size_t(t)];
+        // Home face: one that holds all three vertices (removed ones in it,
+        // base vertices at its corners).
+        int32_t home_face = -1;
+        for (int c = 0; c < 3 && home_face < 0; ++c)
+            if (map.base_vertex[k[c]] < 0) home_face = int32_t(map.face[k[c]]);
+        if (home_face >= 0)
+            for (int c = 0; c < 3; ++c) {
+                const int32_t bv = map.base_vertex[k[c]];
+                const uint32_t *gc = &map.base.indices[3 * size_t(home_face)];
+                const bool in = bv < 0 ? map.face[k[c]] == uint32_t(home_face)
+                                       : (gc[0] == uint32_t(bv) || gc[1] == uint32_t(bv) || gc[2] == uint32_t(bv));
+                if (!in) home_face = -1;
+            }
+        if (home_face >= 0) {
+            in_face_[size_t(home_face)].push_back(t);
+            continue;
+        }
+        near(k[0], n0);
+        near(k[1], n1);
+        near(k[2], n2);
+        // Of the base vertices whose star holds all three, the one they lie
+        // closest to (most weight on it), so that neighbouring faces share
+        // homes and the seams between homes stay few.
+        int64_t home = -1;
+        double most = -1;
+        for (uint32_t w : n0) {
+            if (!std::binary_search(n1.begin(), n1.end(), w) || !std::binary_search(n2.begin(), n2.end(), w)) continue;
+            double weight = 0;
+            for (int c = 0; c < 3; ++c) {
+                const int32_t bv = map.base_vertex[k[c]];
+                if (bv >= 0) {
+                    weight += bv == int32_t(w) ? 1 : 0;
+                    continue;
+                }
+                const uint32_t *gc = &map.base.indices[3 * size_t(map.face[k[c]])];
+                for (int j = 0; j < 3; ++j)
+                    if (gc[j] == w) weight += map.bary[k[c]][size_t(j)];
+            }
+            if (weight > most) {
+                most = weight;
+                home = w;
+            }
+        }
+        if (home >= 0)
+            at_vertex_[size_t(home)].push_back(t);
+        else
+            ++homeless_;
     }
     face_charts_.resize(nf);
     vertex_charts_.resize(nv);
@@ -641,11 +694,7 @@ bool MapLocator::from_chart(const Chart &c, const V2 &q, MapPoint &out) const {
     return true;
 }
 
-void MapLocator::fill(Chart &ch) const {
-    std::vector<uint32_t> cand;
-    for (uint32_t g : ch.faces) cand.insert(cand.end(), touching_[g].begin(), touching_[g].end());
-    std::sort(cand.begin(), cand.end());
-    cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+void MapLocator::fill(Chart &ch, const std::vector<uint32_t> &cand) const {
     for (uint32_t t : cand) {
         std::array<V2, 3> p2;
         bool ok = true;
@@ -729,7 +778,7 @@ const Chart &MapLocator::face_chart(uint32_t f) const {
         ch.faces.push_back(uint32_t(g));
         ch.corners.push_back(kg);
     }
-    fill(ch);
+    fill(ch, in_face_[f]);
     return ch;
 }
 
@@ -757,15 +806,14 @@ const Chart &MapLocator::vertex_chart(uint32_t v) const {
                 ch.corners.push_back(k);
             }
     }
-    fill(ch);
+    fill(ch, at_vertex_[v]);
     return ch;
 }
 
-bool MapLocator::surface(const Chart &ch, const V2 &q, double out[3], double jac[6], uint32_t *face,
-                         bool nearest) const {
-    if (!ch.bins) return false;
+size_t MapLocator::find(const Chart &ch, const V2 &q, double l_out[3], bool nearest) const {
+    if (!ch.bins) return ch.tri.size();
     const int x = int(std::floor((q.x - ch.lo[0]) / ch.cell)), y = int(std::floor((q.y - ch.lo[1]) / ch.cell));
-    double best_min = -1e300, best_l[3] = {0, 0, 0};
+    double best_min = -1e300;
     size_t best_t = ch.tri.size();
     auto scan = [&](int bx, int by) {
         if (bx < 0 || by < 0 || bx >= ch.bins || by >= ch.bins) return;
@@ -778,39 +826,56 @@ bool MapLocator::surface(const Chart &ch, const V2 &q, double out[3], double jac
             if (mn > best_min) {
                 best_min = mn;
                 best_t = t;
-                std::copy(l, l + 3, best_l);
+                std::copy(l, l + 3, l_out);
             }
         }
     };
     scan(x, y);
-    // Where folded input triangles leave a gap in the chart, the nearest
-    // triangle of the bins around, clamped to it (if asked for).
+    // Where folded input faces leave a gap, the nearest face of the bins
+    // around, clamped to it (if asked for).
     if (nearest && best_min < -1e-7)
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx)
                 if (dx || dy) scan(x + dx, y + dy);
-    if (best_t == ch.tri.size() || best_min < (nearest ? -0.25 : -1e-7)) return false;
-    double sum = 0;
-    for (double &w : best_l) sum += (w = std::max(0.0, w));
-    const uint32_t *ti = &input_.indices[3 * size_t(ch.tri_face[best_t])];
-    if (face) *face = ch.tri_face[best_t];
-    V3 P[3];
-    for (int c = 0; c < 3; ++c)
-        P[c] = {input_.positions[3 * size_t(ti[c])], input_.positions[3 * size_t(ti[c]) + 1],
-                input_.positions[3 * size_t(ti[c]) + 2]};
-    for (int a = 0; a < 3; ++a) out[a] = (best_l[0] * P[0][a] + best_l[1] * P[1][a] + best_l[2] * P[2][a]) / sum;
-    if (jac) {
-        // X(u) = P0 + [P1 - P0, P2 - P0] M^-1 (u - u0), M = [u1 - u0, u2 - u0].
-        const auto &k = ch.tri[best_t];
-        const double m00 = k[1].x - k[0].x, m01 = k[2].x - k[0].x, m10 = k[1].y - k[0].y, m11 = k[2].y - k[0].y;
-        const double det = m00 * m11 - m01 * m10;
-        const double i00 = m11 / det, i01 = -m01 / det, i10 = -m10 / det, i11 = m00 / det;
-        for (int a = 0; a < 3; ++a) {
-            const double e1 = P[1][a] - P[0][a], e2 = P[2][a] - P[0][a];
-            jac[a] = e1 * i00 + e2 * i10;
-            jac[3 + a] = e1 * i01 + e2 * i11;
+    return best_t == ch.tri.size() || best_min < (nearest ? -0.25 : -1e-7) ? ch.tri.size() : best_t;
+}
+
+bool MapLocator::point(const MapPoint &p, double out[3], uint32_t *face, bool nearest) const {
+    // The home charts that may hold p: its face's, and its corners' stars.
+    const uint32_t *fc = &map_.base.indices[3 * size_t(p.face)];
+    const Chart *charts[4] = {&face_chart(p.face), &vertex_chart(fc[0]), &vertex_chart(fc[1]), &vertex_chart(fc[2])};
+    double best_l[3] = {0, 0, 0}, best_min = -1e300;
+    uint32_t best_face = 0;
+    bool any = false;
+    for (const Chart *ch : charts) {
+        V2 q;
+        double l[3];
+        if (!to_chart(*ch, p, q)) continue;
+        const size_t t = find(*ch, q, l, nearest);
+        if (t == ch->tri.size()) continue;
+        const double mn = std::min(l[0], std::min(l[1], l[2]));
+        if (!any || mn > best_min) {
+            any = true;
+            best_min = mn;
+            best_face = ch->tri_face[t];
+            std::copy(l, l + 3, best_l);
         }
     }
+    if (!any) return false;
+    // Inside a face: clamp rounding away. In a gap (nearest): extend the
+    // nearest face's plane instead, so that points across the gap stay
+    // apart and in order.
+    double sum = 0;
+    if (best_min >= -1e-7)
+        for (double &w : best_l) sum += (w = std::max(0.0, w));
+    else
+        sum = best_l[0] + best_l[1] + best_l[2];
+    const uint32_t *ti = &input_.indices[3 * size_t(best_face)];
+    for (int a = 0; a < 3; ++a) {
+        out[a] = 0;
+        for (int c = 0; c < 3; ++c) out[a] += best_l[c] / sum * double(input_.positions[3 * size_t(ti[c]) + size_t(a)]);
+    }
+    if (face) *face = best_face;
     return true;
 }
 
@@ -820,28 +885,16 @@ void MapLocator::locate(uint32_t f, const std::vector<std::array<double, 3>> &ba
     out.assign(3 * bary.size(), 0.0);
     found.assign(bary.size(), 0);
     for (size_t i = 0; i < bary.size(); ++i) {
-        const auto &b = bary[i];
-        // Near a corner the corner's star holds the triangles around it;
-        // elsewhere the face with its neighbours does.
-        int first = 0;
-        for (int k = 0; k < 3; ++k)
-            if (b[size_t(k)] >= 0.6) first = 1 + k;
-        int order[4] = {first, 0, 1, 2};
-        int count = 1;
-        for (int c = 0; c < 4; ++c)
-            if (c != first) order[count++] = c;
         MapPoint p;
         p.face = f;
-        p.b = b;
-        for (int pass = 0; pass < 2 && !found[i]; ++pass)  // exactly, then the nearest triangle
-            for (int oi = 0; oi < 4 && !found[i]; ++oi) {
-                const Chart &ch = order[oi] == 0 ? face_chart(f) : vertex_chart(fc[order[oi] - 1]);
-                V2 q;
-                if (to_chart(ch, p, q) && surface(ch, q, &out[3 * i], nullptr, nullptr, pass == 1)) found[i] = 1;
-            }
+        p.b = bary[i];
+        found[i] = point(p, &out[3 * i], nullptr, false) || point(p, &out[3 * i], nullptr, true);
         if (!found[i])
-            for (int a = 0; a < 3; ++a)
-                for (int c = 0; c < 3; ++c) out[3 * i + size_t(a)] += b[size_t(c)] * double(map_.base.positions[3 * size_t(fc[c]) + a]);
+            for (int a = 0; a < 3; ++a) {
+                out[3 * i + size_t(a)] = 0;
+                for (int c = 0; c < 3; ++c)
+                    out[3 * i + size_t(a)] += bary[i][size_t(c)] * double(map_.base.positions[3 * size_t(fc[c]) + size_t(a)]);
+            }
     }
 }
 

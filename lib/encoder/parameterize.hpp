@@ -72,9 +72,23 @@ struct Chart {
 
 // Point location through the map: from a point of the base mesh to the
 // input surface.
+//
+// An input face whose vertices lie in more than one base face is straight
+// in no one plane: charts that lay its base faces out differently would put
+// it in different places. So every input face has a home: the base face
+// holding all its vertices, or else a base vertex whose star holds them
+// (the simplification keeps one for every face), and it is looked for only
+// in its home's chart. The map is then one function, whichever chart a
+// caller works in.
 class MapLocator {
 public:
     MapLocator(const SurfaceMap &map, const Mesh &input);
+
+    // The surface point of base point p, and the input face it lies on
+    // (may be null). Where no face covers p (a gap between faces homed in
+    // different charts), the plane of the nearest one, if `nearest`. False
+    // if none.
+    bool point(const MapPoint &p, double out[3], uint32_t *face = nullptr, bool nearest = false) const;
 
     // For each weight triple of `bary` in base face f, the surface point in
     // out (3 per query); found[i] is 0 where the map has no triangle there
@@ -82,9 +96,11 @@ public:
     void locate(uint32_t f, const std::vector<std::array<double, 3>> &bary, std::vector<double> &out,
                 std::vector<uint8_t> &found) const;
 
-    // Charts, built on first use and kept.
+    // Charts, built on first use and kept: a face with the faces across its
+    // edges (holding the input faces homed in that face), or a base
+    // vertex's star (holding those homed at the vertex).
     const Chart &face_chart(uint32_t f) const;
-    const Chart &vertex_chart(uint32_t v) const;  // v: a base vertex
+    const Chart &vertex_chart(uint32_t v) const;
 
     // A base point (or base vertex) in a chart's plane; false if the chart
     // does not hold it.
@@ -92,20 +108,21 @@ public:
     bool vertex_to_chart(const Chart &c, uint32_t v, V2 &out) const;
     // The base point at q, which must lie on a face of the chart.
     bool from_chart(const Chart &c, const V2 &q, MapPoint &out) const;
-    // The surface point at q, the derivative of the map there (3 x 2,
-    // column-major: d/dx then d/dy; may be null) and the input face (may be
-    // null); false if no input triangle covers q, or with `nearest`, if no
-    // triangle is near (where folded input triangles leave a gap).
-    bool surface(const Chart &c, const V2 &q, double out[3], double jacobian[6], uint32_t *face = nullptr,
-                 bool nearest = false) const;
+
+    size_t homeless() const { return homeless_; }  // input faces without a home (0 when the map is sound)
 
 private:
-    void fill(Chart &c) const;
+    // The input face of c's triangles that holds q best: its index in c.tri
+    // (c.tri.size() if none) and its weights; `nearest` also looks in the
+    // bins around and accepts weights down to -0.25.
+    size_t find(const Chart &c, const V2 &q, double l[3], bool nearest) const;
+    void fill(Chart &c, const std::vector<uint32_t> &faces) const;
     const SurfaceMap &map_;
     const Mesh &input_;
-    std::vector<std::vector<uint32_t>> touching_;  // per base face: input faces with a vertex in it
+    std::vector<std::vector<uint32_t>> in_face_, at_vertex_;  // input faces homed in each base face, at each base vertex
     std::vector<std::vector<uint32_t>> vfaces_;    // per base vertex: base faces around it
     std::vector<int32_t> across_;                  // per base half-edge 3f+j: the face across, or -1
+    size_t homeless_ = 0;
     mutable std::vector<std::unique_ptr<Chart>> face_charts_, vertex_charts_;
 };
 

@@ -154,6 +154,13 @@ struct Fitter {
         for (uint32_t i = 0; i < tri.size(); ++i) tri_of[fill[tri[i]]++] = i / 3;
     }
 
+    // The surface point at chart point q (through the base point there;
+    // in a gap between homes, the plane of the nearest input face).
+    bool surface_at(const Chart &ch, const V2 &q, double X[3], uint32_t *face = nullptr) const {
+        MapPoint mp;
+        return locator.from_chart(ch, q, mp) && (locator.point(mp, X, face) || locator.point(mp, X, face, true));
+    }
+
     bool in_chart(const Chart &ch, uint32_t v, V2 &out) const {
         return v < V0 ? locator.vertex_to_chart(ch, to_map[v], out) : locator.to_chart(ch, param[v], out);
     }
@@ -177,7 +184,7 @@ struct Fitter {
         for (const V2 &q : at) {
             double X[3];
             uint32_t face;
-            if (!locator.surface(ch, q, X, nullptr, &face)) return false;
+            if (!surface_at(ch, q, X, &face)) return false;
             for (int a = 0; a < 3; ++a) out[a] += input_normal[3 * size_t(face) + a];
         }
         return true;
@@ -323,7 +330,7 @@ struct Fitter {
         for (const V2 &w : tries) {
             double X[3];
             int flips;
-            if (!locator.surface(*nb.chart, w, X, nullptr)) continue;
+            if (!surface_at(*nb.chart, w, X)) continue;
             const double b = badness_at(v, nb, w, X, &flips);
             if (b >= 0 && b < best - 1e-9 && flips <= now_flips) {
                 best = b;
