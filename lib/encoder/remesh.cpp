@@ -172,41 +172,45 @@ struct Fitter {
         return i == 0 ? locator.face_chart(p.face) : locator.vertex_chart(map.base.indices[3 * size_t(p.face) + size_t(i - 1)]);
     }
 
-    // The mean normal of the part of the surface that a lattice triangle
-    // with chart corners k stands for, sampled at its centroid and halfway
-    // from there to each corner (unit normals summed); false if the map
-    // misses a sample.
-    bool patch_normal(const Chart &ch, const std::array<V2, 3> &k, V3 &out) const {
-        const V2 c = {(k[0].x + k[1].x + k[2].x) / 3, (k[0].y + k[1].y + k[2].y) / 3};
-        const V2 at[4] = {c, {(c.x + k[0].x) / 2, (c.y + k[0].y) / 2}, {(c.x + k[1].x) / 2, (c.y + k[1].y) / 2},
-                          {(c.x + k[2].x) / 2, (c.y + k[2].y) / 2}};
-        out = {0, 0, 0};
-        for (const V2 &q : at) {
+    // Per lattice vertex, the normal of the input surface where it lies:
+    // the input face's at its base point, or for a base vertex, the input
+    // vertex's (area-weighted over its faces).
+    std::vector<V3> vnormal;
+    void vertex_normals(const Mesh &in) {
+        vnormal.assign(V, V3{0, 0, 0});
+        std::vector<V3> at_input(in.num_vertices(), V3{0, 0, 0});
+        for (size_t f = 0; f < in.num_faces(); ++f)
+            for (int j = 0; j < 3; ++j)
+                for (int a = 0; a < 3; ++a) at_input[in.indices[3 * f + size_t(j)]][a] += input_area2[f] * input_normal[3 * f + size_t(a)];
+        for (uint32_t v = 0; v < V0; ++v) vnormal[v] = at_input[map.base_input[to_map[v]]];
+        for (uint32_t v = V0; v < V; ++v) {
             double X[3];
             uint32_t face;
-            if (!surface_at(ch, q, X, &face)) return false;
-            for (int a = 0; a < 3; ++a) out[a] += input_normal[3 * size_t(face) + a];
+            if (locator.point(param[v], X, &face) || locator.point(param[v], X, &face, true))
+                vnormal[v] = {input_normal[3 * size_t(face)], input_normal[3 * size_t(face) + 1], input_normal[3 * size_t(face) + 2]};
         }
-        return true;
+    }
+
+    // The mean normal of the part of the surface a lattice triangle stands
+    // for, sampled where its corners lie (chart-free: the same whichever
+    // chart a caller works in); corner `v` may be given another normal.
+    V3 patch_normal(uint32_t t, uint32_t v = UINT32_MAX, const V3 *nv = nullptr) const {
+        V3 n = {0, 0, 0};
+        for (int j = 0; j < 3; ++j) {
+            const uint32_t q = tri[3 * size_t(t) + size_t(j)];
+            const V3 &m = q == v && nv ? *nv : vnormal[q];
+            for (int a = 0; a < 3; ++a) n[a] += m[a];
+        }
+        return n;
     }
 
     // Per lattice triangle, the mean normal of the surface it stands for
-    // (3 per triangle; zero if unknown).
+    // (3 per triangle).
     std::vector<double> stands_for() const {
         std::vector<double> r(tri.size(), 0.0);
         for (size_t t = 0; t < tri.size() / 3; ++t) {
-            const uint32_t *k = &tri[3 * t];
-            const uint32_t v = std::max(k[0], std::max(k[1], k[2]));  // not a base vertex
-            if (v < V0) continue;
-            for (int ci = 0; ci < 4; ++ci) {
-                const Chart &ch = chart(v, ci);
-                std::array<V2, 3> p;
-                V3 n;
-                if (!in_chart(ch, k[0], p[0]) || !in_chart(ch, k[1], p[1]) || !in_chart(ch, k[2], p[2])) continue;
-                if (!patch_normal(ch, p, n)) continue;
-                std::copy(n.begin(), n.end(), &r[3 * t]);
-                break;
-            }
+            const V3 n = patch_normal(uint32_t(t));
+            std::copy(n.begin(), n.end(), &r[3 * t]);
         }
         return r;
     }
@@ -259,15 +263,15 @@ struct Fitter {
     // max(0, 0.25 - cos) of the angle between their normal and the input
     // face's; flips counts those at 90 degrees or more. Negative if w folds
     // the lattice in the parameter plane or lies off the map.
-    double badness_at(uint32_t v, const Neighbourhood &nb, const V2 &w, const double X[3], int *flips) const {
+    double badness_at(uint32_t v, const Neighbourhood &nb, const V2 &w, const double X[3], const V3 &nv,
+                      int *flips) const {
         double bad = 0;
         *flips = 0;
         for (size_t i = 0; i < nb.tris.size(); ++i) {
             std::array<V2, 3> k2 = nb.flat[i];
             k2[size_t(nb.self[i])] = w;
             if (!(orient(k2[0], k2[1], k2[2]) > 0)) return -1;
-            V3 pn;
-            if (!patch_normal(*nb.chart, k2, pn)) return -1;
+            const V3 pn = patch_normal(nb.tris[i], v, &nv);
             V3 P[3];
             for (int j = 0; j < 3; ++j) {
                 const uint32_t q = tri[3 * size_t(nb.tris[i]) + size_t(j)];
@@ -298,7 +302,7 @@ struct Fitter {
         Neighbourhood nb;
         if (!neighbourhood(v, nb)) return false;
         int now_flips;
-        const double now = badness_at(v, nb, nb.u, &x[3 * size_t(v)], &now_flips);
+        const double now = badness_at(v, nb, nb.u, &x[3 * size_t(v)], vnormal[v], &now_flips);
         if (now <= 0) return false;
         std::vector<V2> ring;
         V2 c = {0, 0};
@@ -327,27 +331,33 @@ struct Fitter {
         double best = now;
         V2 best_w;
         double best_x[3];
+        V3 best_n = vnormal[v];
         for (const V2 &w : tries) {
             double X[3];
+            uint32_t face;
             int flips;
-            if (!surface_at(*nb.chart, w, X)) continue;
-            const double b = badness_at(v, nb, w, X, &flips);
+            if (!surface_at(*nb.chart, w, X, &face)) continue;
+            const V3 nv = {input_normal[3 * size_t(face)], input_normal[3 * size_t(face) + 1], input_normal[3 * size_t(face) + 2]};
+            const double b = badness_at(v, nb, w, X, nv, &flips);
             if (b >= 0 && b < best - 1e-9 && flips <= now_flips) {
                 best = b;
                 best_w = w;
+                best_n = nv;
                 std::copy(X, X + 3, best_x);
             }
         }
         MapPoint np;
         if (best == now || !locator.from_chart(*nb.chart, best_w, np)) return false;
         param[v] = np;
+        vnormal[v] = best_n;
         std::copy(best_x, best_x + 3, &x[3 * size_t(v)]);
         return true;
     }
 
-    std::vector<double> input_normal;  // per input face, unit
+    std::vector<double> input_normal, input_area2;  // per input face: unit normal, twice the area
     void normals_of(const Mesh &in) {
         input_normal.assign(3 * in.num_faces(), 0.0);
+        input_area2.assign(in.num_faces(), 0.0);
         for (size_t f = 0; f < in.num_faces(); ++f) {
             V3 P[3];
             for (int j = 0; j < 3; ++j)
@@ -357,6 +367,7 @@ struct Fitter {
             const V3 n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
             const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
             for (int a = 0; a < 3; ++a) input_normal[3 * f + size_t(a)] = l > 0 ? n[a] / l : 0;
+            input_area2[f] = l;
         }
     }
 };
@@ -383,6 +394,7 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
     // until none does or no move helps.
     f.build_adjacency();
     f.normals_of(input);
+    f.vertex_normals(input);
     for (int pass = 0; pass < o.repair_passes; ++pass) {
         const std::vector<double> sf = f.stands_for();
         std::vector<uint32_t> bad;
