@@ -7,6 +7,7 @@
 #   make fuzz             libFuzzer harnesses (clang)
 #   make fuzz-smoke       each harness for FUZZ_SECONDS on its seed corpus
 #   make bench            decode speed against libdraco, code size
+#   make eval             paper figures, peers and renders into build/eval
 #   make vectors          regenerate spec/vectors/draco from libdraco (maintainers)
 #   make vectors-container  regenerate spec/vectors/container (maintainers)
 #   make install PREFIX=/usr/local
@@ -64,7 +65,7 @@ CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp
 REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container $(BUILD)/fuzz/replay_select
 FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container build/fuzz/fuzz_select
 
-.PHONY: all test demo fuzz fuzz-smoke bench size report vectors vectors-container install deps clean check-c99
+.PHONY: all test demo fuzz fuzz-smoke bench bench-smoke size report eval vectors vectors-container install deps clean check-c99
 
 all: $(LIB_A) $(LIB_SO) $(ENC_A) $(CLI) $(EXAMPLES)
 
@@ -181,18 +182,24 @@ build/bench/%.srm: $(CLI)
 	 else $(CLI) encode --generate bumpy -o $@ --quiet >/dev/null; fi
 
 bench: $(BUILD)/tests/bench_draco $(BUILD)/tests/bench_select $(BENCH_SRM) size
-	$(BUILD)/tests/bench_draco
+	$(BUILD)/tests/bench_draco --json build/bench/decode.json --size-dir build/size
 	$(BUILD)/tests/bench_select $(BENCH_SRM)
+
+# A few seconds on a generated mesh: the benchmark still builds and runs.
+bench-smoke: $(BUILD)/tests/bench_draco
+	$(BUILD)/tests/bench_draco --smoke
 
 # Decoder code size at -Os: host and a Cortex-M4 (if the cross compiler is here).
 size:
 	@mkdir -p build/size/x86-64 build/size/m4
 	@for f in $(DEC_SRC); do gcc -std=c99 -Os -c $$f -o build/size/x86-64/$$(basename $$f .c).o || exit 1; done
-	@echo "decoder code size (text data bss dec), x86-64 gcc -Os:"; size -t build/size/x86-64/*.o | tail -1
+	@size -t build/size/x86-64/*.o > build/size/x86-64.txt
+	@echo "decoder code size (text data bss dec), x86-64 gcc -Os:"; tail -1 build/size/x86-64.txt
 	@if command -v arm-none-eabi-gcc >/dev/null; then \
 	  for f in $(DEC_SRC); do arm-none-eabi-gcc -std=c99 -Os -mcpu=cortex-m4 -mthumb -mfloat-abi=hard \
 	    -mfpu=fpv4-sp-d16 -c $$f -o build/size/m4/$$(basename $$f .c).o || exit 1; done; \
-	  echo "decoder code size, Cortex-M4 arm-none-eabi-gcc -Os:"; arm-none-eabi-size -t build/size/m4/*.o | tail -1; \
+	  arm-none-eabi-size -t build/size/m4/*.o > build/size/m4.txt; \
+	  echo "decoder code size, Cortex-M4 arm-none-eabi-gcc -Os:"; tail -1 build/size/m4.txt; \
 	fi
 
 # Per-mesh codec figures (sizes, times, fit, PSNR at 1/2/4/8 bits per vertex).
@@ -201,6 +208,14 @@ $(BUILD)/tests/codec_report: $(BUILD)/tests/codec_report.o $(ENC_A) $(LIB_A)
 
 report: $(BUILD)/tests/codec_report
 	$(BUILD)/tests/codec_report
+
+# The evaluation: paper figures, Draco and meshoptimizer on the same meshes,
+# renders; CSV and PNG files under build/eval (EVAL_ARGS=--quick, --mesh NAME).
+$(BUILD)/tests/eval: $(BUILD)/tests/eval.o $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -lz -o $@
+
+eval: $(BUILD)/tests/eval
+	$(BUILD)/tests/eval $(EVAL_ARGS)
 
 # ---- vectors -----------------------------------------------------------------
 

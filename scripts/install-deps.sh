@@ -4,7 +4,7 @@
 set -eu
 
 PACKAGES="build-essential pkg-config curl ca-certificates libdraco-dev draco libtinygltf-dev nlohmann-json3-dev \
-libcmocka-dev libmeshoptimizer-dev libpng-dev clang lld libclang-rt-14-dev gcc-arm-none-eabi"
+libcmocka-dev libmeshoptimizer-dev libpng-dev zlib1g-dev clang lld libclang-rt-14-dev gcc-arm-none-eabi"
 
 missing=""
 for p in $PACKAGES; do
