@@ -10,7 +10,8 @@
 //   surface.csv, surface.png              surface distance to the input against
 //                                         bytes: srmesh, Draco, meshoptimizer
 //   transmission.csv, transmission-*.png  renders for a view and a light at 5, 10
-//                                         and 20 % of the file (Figs. 11-13)
+//                                         and 20 % of the file (Figs. 11-13), the
+//                                         20 % row alone, image PSNR against budget
 // and OUT/summary.csv, OUT/summary.md with the headline figures of every mesh.
 #include <algorithm>
 #include <atomic>
@@ -105,6 +106,19 @@ void make_dir(const std::string &path) {
         }
         if (i < path.size()) p += path[i];
     }
+}
+
+// A sheet of grey renders is RGB with equal channels; stored grey it takes
+// a third of the bytes.
+srm::Image grey_if_equal(const srm::Image &img) {
+    if (img.channels != 3) return img;
+    srm::Image g(img.width, img.height, 1);
+    for (size_t i = 0; i < g.pixels.size(); ++i) {
+        const uint8_t *p = &img.pixels[3 * i];
+        if (p[0] != p[1] || p[1] != p[2]) return img;
+        g.pixels[i] = p[0];
+    }
+    return g;
 }
 
 struct Csv {
@@ -408,6 +422,7 @@ struct Summary {
     double srm_match_bytes = NAN;            // bytes where srmesh first reaches draco_best
     double draco_at_srm_best = NAN;          // bytes Draco needs for srm_best
     double beats_from = NAN, beats_to = NAN;  // bytes where srmesh is above the Draco curve
+    double beats_mo_from = NAN, beats_mo_to = NAN;  // ... above the meshoptimizer chain
     // Transmission: image PSNR, [front, side] x [5, 10, 20 %] x [uniform, view, view+light].
     double image_psnr[2][3][3];
     double seconds = 0;
@@ -768,27 +783,34 @@ Summary evaluate(const std::string &path, const Options &opt) {
         S.draco_best = dr_rms[bi].second;
         S.draco_best_bytes = size_t(dr_rms[bi].first);
         for (const auto &p : srm_rms) {
-            if (!std::isinf(p.second)) S.srm_best = std::isnan(S.srm_best) ? p.second : std::max(S.srm_best, p.second);
+            S.srm_best = std::isnan(S.srm_best) ? p.second : std::max(S.srm_best, p.second);
             if (std::isnan(S.srm_match_bytes) && p.second >= S.draco_best) S.srm_match_bytes = p.first;
         }
         for (const auto &p : mo_rms) S.meshopt_best = std::isnan(S.meshopt_best) ? p.second : std::max(S.meshopt_best, p.second);
-        // Both curves interpolated (over log bytes) where both are measured.
+        // Both curves interpolated (over log bytes) where both are measured:
+        // the first and last byte counts where srmesh is above the peer.
         std::vector<std::pair<double, double>> dr_sorted = dr_rms, srm_sorted;
         std::sort(dr_sorted.begin(), dr_sorted.end());
         for (const auto &p : srm_rms)
             if (!std::isinf(p.second)) srm_sorted.push_back(p);
         std::sort(srm_sorted.begin(), srm_sorted.end());
-        if (!srm_sorted.empty()) {
-            const double lo = std::max(dr_sorted.front().first, srm_sorted.front().first);
-            const double hi = std::min(dr_sorted.back().first, srm_sorted.back().first);
+        auto above = [&](std::vector<std::pair<double, double>> peer, double *from, double *to) {
+            for (auto &p : peer)
+                if (std::isinf(p.second)) p.second = 1e9;
+            std::sort(peer.begin(), peer.end());
+            if (srm_sorted.empty() || peer.empty()) return;
+            const double lo = std::max(peer.front().first, srm_sorted.front().first);
+            const double hi = std::min(peer.back().first, srm_sorted.back().first);
             for (int i = 0; i <= 400 && lo <= hi; ++i) {
                 const double b = lo * std::pow(hi / lo, i / 400.0);
-                if (interp_log(srm_sorted, b) > interp_log(dr_sorted, b)) {
-                    if (std::isnan(S.beats_from)) S.beats_from = b;
-                    S.beats_to = b;
+                if (interp_log(srm_sorted, b) > interp_log(peer, b)) {
+                    if (std::isnan(*from)) *from = b;
+                    *to = b;
                 }
             }
-        }
+        };
+        above(dr_rms, &S.beats_from, &S.beats_to);
+        above(mo_rms, &S.beats_mo_from, &S.beats_mo_to);
         // The bytes Draco needs for srmesh's best quality.
         for (size_t i = 1; i < dr_sorted.size(); ++i) {
             const double y0 = dr_sorted[i - 1].second, y1 = dr_sorted[i].second;
@@ -851,7 +873,13 @@ Summary evaluate(const std::string &path, const Options &opt) {
             srm::SheetOptions so;
             so.columns = 4;
             so.caption_scale = px >= 256 ? 2 : 1;
-            srm::write_png(dir + "/transmission-" + V.name + ".png", srm::contact_sheet(cells, captions, so));
+            srm::write_png(dir + "/transmission-" + V.name + ".png", grey_if_equal(srm::contact_sheet(cells, captions, so)));
+            // The 20 % row alone, for a page.
+            std::vector<srm::Image> row(cells.end() - 4, cells.end());
+            std::vector<std::string> row_captions(captions.end() - 4, captions.end());
+            row_captions.back() = "full rate\n" + label_bytes(double(enc[0].info.file_size));
+            srm::write_png(dir + "/transmission-" + V.name + "-20.png",
+                           grey_if_equal(srm::contact_sheet(row, row_captions, so)));
             progress(name, "transmission %s: view+light - view = %+.2f / %+.2f / %+.2f dB at 5 / 10 / 20 %%", V.name,
                      S.image_psnr[vi][0][2] - S.image_psnr[vi][0][1], S.image_psnr[vi][1][2] - S.image_psnr[vi][1][1],
                      S.image_psnr[vi][2][2] - S.image_psnr[vi][2][1]);
@@ -913,7 +941,7 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
         "gain_chunks_1bpv,gain_chunks_2bpv,gain_chunks_4bpv,model_err_eq6_scaled_db,model_err_eq6_unscaled_db,"
         "model_err_ref9_scaled_db,model_err_ref9_unscaled_db,draco_best_db,draco_best_bytes,srmesh_best_db,"
         "draco_bytes_at_srmesh_best,srmesh_reaches_draco_best_bytes,srmesh_above_draco_from_bytes,srmesh_above_draco_to_bytes,"
-        "meshopt_best_db";
+        "meshopt_best_db,srmesh_above_meshopt_from_bytes,srmesh_above_meshopt_to_bytes";
     for (int v = 0; v < 2; ++v)
         for (int b = 0; b < 3; ++b)
             for (int m = 0; m < 3; ++m)
@@ -922,8 +950,8 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
     csv.row("%s,error", head.c_str());
     std::string md1 =
         "| mesh | faces | file B | head | scaling gain dB @ 1 / 2 / 4 bpv, file | chunks alone | model error dB, Eq. 6 / "
-        "ref. [9] | Draco best dB (B) | srmesh best dB (Draco B) | srmesh above Draco, B |\n"
-        "|---|---:|---:|---:|---|---|---|---|---|---|\n";
+        "ref. [9] | Draco best dB (B) | srmesh best dB (Draco B) | srmesh above Draco, B | above meshopt chain, B |\n"
+        "|---|---:|---:|---:|---|---|---|---|---|---|---|\n";
     std::string md2 =
         "| mesh | front 5 %: uniform / view / view+light dB | front 20 % | side 5 % | side 20 % | view+light - view, "
         "front / side @ 5 %, 20 % |\n|---|---|---|---|---|---|\n";
@@ -933,25 +961,27 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
         for (double v : {s.fit_psnr, s.encode_s, s.gain_total[0], s.gain_total[1], s.gain_total[2], s.gain_chunks[0],
                          s.gain_chunks[1], s.gain_chunks[2], s.model_err_eq6[0], s.model_err_eq6[1], s.model_err_ref9[0],
                          s.model_err_ref9[1], s.draco_best, double(s.draco_best_bytes), s.srm_best, s.draco_at_srm_best,
-                         s.srm_match_bytes, s.beats_from, s.beats_to, s.meshopt_best})
+                         s.srm_match_bytes, s.beats_from, s.beats_to, s.meshopt_best, s.beats_mo_from, s.beats_mo_to})
             row += "," + num(v, std::abs(v) >= 1000 ? 0 : 2);
         for (auto &v : s.image_psnr)
             for (auto &b : v)
                 for (double x : b) row += "," + num(x, 2);
         csv.row("%s,\"%s\"", row.c_str(), s.error.c_str());
         if (!s.error.empty()) {
-            md1 += "| " + s.name + " | error: " + s.error + " |||||||||\n";
+            md1 += "| " + s.name + " | error: " + s.error + " ||||||||||\n";
             continue;
         }
         auto h = [](double v) { return std::isnan(v) ? std::string("head") : num(v, 1); };
         const std::string beats = std::isnan(s.beats_from) ? "nowhere" : num(s.beats_from, 0) + " to " + num(s.beats_to, 0);
+        const std::string beats_mo =
+            std::isnan(s.beats_mo_from) ? "nowhere" : num(s.beats_mo_from, 0) + " to " + num(s.beats_mo_to, 0);
         char line[1024];
-        std::snprintf(line, sizeof line, "| %s | %zu | %zu | %.0f %% | %s / %s / %s | %s / %s / %s | %s / %s | %.1f (%zu) | %.1f (%s) | %s |\n",
+        std::snprintf(line, sizeof line, "| %s | %zu | %zu | %.0f %% | %s / %s / %s | %s / %s / %s | %s / %s | %.1f (%zu) | %.1f (%s) | %s | %s |\n",
                       s.name.c_str(), s.faces, s.file_bytes, 100.0 * double(s.head_bytes) / double(s.file_bytes),
                       h(s.gain_total[0]).c_str(), h(s.gain_total[1]).c_str(), h(s.gain_total[2]).c_str(),
                       h(s.gain_chunks[0]).c_str(), h(s.gain_chunks[1]).c_str(), h(s.gain_chunks[2]).c_str(),
                       num(s.model_err_eq6[0]).c_str(), num(s.model_err_ref9[0]).c_str(), s.draco_best, s.draco_best_bytes,
-                      s.srm_best, num(s.draco_at_srm_best, 0).c_str(), beats.c_str());
+                      s.srm_best, num(s.draco_at_srm_best, 0).c_str(), beats.c_str(), beats_mo.c_str());
         md1 += line;
         auto t = [&](int v, int b) {
             return num(s.image_psnr[v][b][0], 1) + " / " + num(s.image_psnr[v][b][1], 1) + " / " + num(s.image_psnr[v][b][2], 1);
