@@ -596,7 +596,7 @@ MapLocator::MapLocator(const SurfaceMap &map, const Mesh &input) : map_(map), in
         for (int c = 0; c < 3 && home_face < 0; ++c)
             if (map.base_vertex[k[c]] < 0) home_face = int32_t(map.face[k[c]]);
         if (home_face >= 0)
-            for (int c = 0; c < 3; ++c) {
+            for (int c = 0; c < 3 && home_face >= 0; ++c) {
                 const int32_t bv = map.base_vertex[k[c]];
                 const uint32_t *gc = &map.base.indices[3 * size_t(home_face)];
                 const bool in = bv < 0 ? map.face[k[c]] == uint32_t(home_face)
