@@ -47,7 +47,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     static uint32_t n[MAX_TREES], first[MAX_TREES], offset[MAX_TREES], held[MAX_TREES], target[MAX_TREES];
     static uint32_t sizes[MAX_TREES * MAX_PER_TREE];
     static float g0[MAX_TREES], g[MAX_TREES * MAX_PER_TREE], normal[3 * MAX_TREES], c[MAX_TREES];
-    static float center[3 * MAX_TREES], radius[MAX_TREES], w[MAX_TREES];
+    static float center[3 * MAX_TREES], radius[MAX_TREES], spread[MAX_TREES], w[MAX_TREES];
     static uint8_t ws[1 << 16];
     cursor cur = {data, size};
     srm_tables t;
@@ -76,6 +76,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
         c[k] = take_float(&cur);
         radius[k] = take_float(&cur);
+        spread[k] = take_float(&cur);
     }
     memset(&t, 0, sizeof t);
     t.num_trees = trees;
@@ -87,6 +88,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     t.tree_c = c;
     t.tree_center = center;
     t.tree_radius = radius;
+    t.tree_spread = take(&cur, 1) & 1 ? spread : NULL;
     t.tree_offset = offset;
     t.chunk_size = sizes;
     t.chunk_g = g;

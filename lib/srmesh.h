@@ -275,6 +275,8 @@ typedef struct srm_tables {
     const float *tree_c;
     const float *tree_center;   /* 3 per tree */
     const float *tree_radius;
+    const float *tree_spread;   /* sine of the half-angle of the normal cone of
+                                   the segment's support, in [0, 1] (NULL: all 0) */
     const uint32_t *tree_offset;
     const uint32_t *tree_held;  /* chunks held (may be NULL: none) */
     const uint32_t *chunk_size;
@@ -288,7 +290,7 @@ srm_error srm_decoder_tables(const srm_decoder *dec, srm_tables *out);
 
 typedef enum srm_mode {
     SRM_MODE_UNIFORM = 0,    /* view-independent: every weight 1 */
-    SRM_MODE_VIEW = 1,       /* screen-space error only (Eq. 19) */
+    SRM_MODE_VIEW = 1,       /* screen-space error only (Eq. 19 widened: spec 9) */
     SRM_MODE_VIEW_LIGHT = 2  /* lambda * screen-space + illumination (Eqs. 19, 20) */
 } srm_mode;
 

@@ -357,6 +357,67 @@ void test_levels_below_the_finest(void **) {
     }
 }
 
+// The decoder's segment spreads (spec 9) against the definition computed
+// here in double precision from the decoded base mesh: the normals of the
+// faces beside each base edge and across their other edges, against N^k.
+void test_segment_spreads(void **) {
+    const Encoded e = encode(srm::make_bumpy_sphere(4, 0.15f), 80, 2, true);
+    Dec d(e.file, e.report.levels);
+    assert_int_equal(d.error, SRM_OK);
+    srm_tables t;
+    assert_int_equal(srm_decoder_tables(d.d, &t), SRM_OK);
+    assert_non_null(t.tree_spread);
+    srm_draco_info di;
+    const uint8_t *base = e.file.data() + SRM_HEADER_SIZE;
+    assert_int_equal(srm_draco_probe(base, d.info.base_size, &di), SRM_OK);
+    std::vector<uint8_t> dws(srm_draco_workspace_size(&di));
+    srm_draco_mesh dm;
+    assert_int_equal(srm_draco_decode(base, d.info.base_size, dws.data(), dws.size(), &dm), SRM_OK);
+    srm::BaseTopology bt;
+    bt.build(std::vector<uint32_t>(dm.indices, dm.indices + 3 * size_t(dm.info.num_faces)), dm.info.num_points);
+    std::vector<float> p(3 * size_t(dm.info.num_points));
+    srm_grid_to_float(&dm.grid, dm.positions, dm.info.num_points, p.data());
+    const srm_topo &tp = bt.topo;
+    assert_int_equal(tp.num_edges, t.num_trees);
+    size_t folded = 0, spread = 0;
+    for (uint32_t k = 0; k < t.num_trees; ++k) {
+        const float *N = t.tree_normal + 3 * size_t(k);
+        const uint32_t h = tp.edge_he[k];
+        std::vector<uint32_t> faces = {h / 3};
+        if (tp.twin[h] >= 0) faces.push_back(uint32_t(tp.twin[h]) / 3);
+        for (size_t i = 0, n = faces.size(); i < n; ++i)
+            for (int j = 0; j < 3; ++j) {
+                const int32_t o = tp.twin[3 * faces[i] + uint32_t(j)];
+                if (o >= 0 && std::find(faces.begin(), faces.end(), uint32_t(o) / 3) == faces.end())
+                    faces.push_back(uint32_t(o) / 3);
+            }
+        double most = 0;
+        bool flipped = false;
+        for (uint32_t g : faces) {
+            const float *a = &p[3 * tp.faces[3 * g]], *b = &p[3 * tp.faces[3 * g + 1]], *c = &p[3 * tp.faces[3 * g + 2]];
+            const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+            const double v[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+            double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+            const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            if (len == 0) continue;
+            for (double &x : n) x /= len;
+            if (N[0] * n[0] + N[1] * n[1] + N[2] * n[2] <= 0) flipped = true;
+            const double x[3] = {N[1] * n[2] - N[2] * n[1], N[2] * n[0] - N[0] * n[2], N[0] * n[1] - N[1] * n[0]};
+            most = std::max(most, std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]));
+        }
+        const double want = flipped ? 1.0 : std::min(1.0, most);
+        if (std::fabs(t.tree_spread[k] - want) > 1e-4) {
+            std::printf("tree %u: spread %.6f, want %.6f\n", k, double(t.tree_spread[k]), want);
+            fail();
+        }
+        folded += want == 1.0;
+        spread += want > 0.05;
+    }
+    // A smooth closed surface: the supports are open cones, not folds.
+    assert_true(folded * 20 < t.num_trees);
+    assert_true(spread * 2 > t.num_trees);
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -369,6 +430,7 @@ int main(int argc, char **argv) {
         cmocka_unit_test(test_chunk_order),
         cmocka_unit_test(test_garbage_streams),
         cmocka_unit_test(test_levels_below_the_finest),
+        cmocka_unit_test(test_segment_spreads),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

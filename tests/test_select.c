@@ -20,7 +20,7 @@
 typedef struct fixture {
     uint32_t n[MAX_TREES], first[MAX_TREES], offset[MAX_TREES], size[MAX_TREES * MAX_CHUNKS];
     float g0[MAX_TREES], g[MAX_TREES * MAX_CHUNKS], normal[3 * MAX_TREES], c[MAX_TREES];
-    float center[3 * MAX_TREES], radius[MAX_TREES];
+    float center[3 * MAX_TREES], radius[MAX_TREES], spread[MAX_TREES];
     srm_tables t;
 } fixture;
 
@@ -298,6 +298,62 @@ static void test_view_only_skips_back_faces(void **state)
     for (k = 0; k < 3; ++k) assert_int_equal(target[k], f.n[k]);
 }
 
+/* The spread widens the screen term to the segment's support (spec 9):
+ * zero spread is Eq. 19; a cone that reaches 90 degrees from V counts as a
+ * silhouette; a cone wholly facing away weighs nothing; the light term
+ * keeps the segment normal. */
+static void test_spread_widens_screen_term(void **state)
+{
+    fixture f;
+    float w[MAX_TREES], w0[MAX_TREES];
+    uint32_t k;
+    srm_view v = ortho(0, 0, 1, SRM_MODE_VIEW);
+    const float normals[6][3] = {{0, 0, 1}, {0.6f, 0, -0.8f}, {0.6f, 0, -0.8f}, {0.8f, 0, 0.6f}, {0, 0, -1}, {0.6f, 0, 0.8f}};
+    const float spreads[6] = {0.6f, 0.6f, 0.9f, 0.6f, 1.0f, 0.0f};
+    (void)state;
+    make_tables(&f, 6, 1);
+    for (k = 0; k < 6; ++k) {
+        memcpy(f.normal + 3 * k, normals[k], sizeof normals[k]);
+        f.spread[k] = spreads[k];
+    }
+    /* Without spreads (NULL), and with all of them 0: the paper's weights. */
+    assert_int_equal(srm_weights(&f.t, &v, w0), SRM_OK);
+    f.t.tree_spread = f.spread;
+    memset(f.spread, 0, sizeof f.spread);
+    assert_int_equal(srm_weights(&f.t, &v, w), SRM_OK);
+    for (k = 0; k < 6; ++k) assert_true(w[k] == w0[k]);
+    assert_true(w0[0] == 0.0f && w0[1] == 0.0f && w0[4] == 0.0f && fabsf(w0[3] - 0.64f) < 1e-5f);
+    memcpy(f.spread, spreads, sizeof spreads);
+    assert_int_equal(srm_weights(&f.t, &v, w), SRM_OK);
+    /* Facing the viewer, half-angle asin(0.6): sin^2 of 36.87 degrees. */
+    assert_true(fabsf(w[0] - 0.36f) < 1e-5f);
+    /* 143.13 degrees from V: a cone of 36.87 stays behind, one of 64.16 does not. */
+    assert_true(w[1] == 0.0f);
+    assert_true(w[2] == 1.0f);
+    /* 53.13 + 36.87 degrees reaches the silhouette. */
+    assert_true(w[3] == 1.0f);
+    /* A support folded over itself is a silhouette from everywhere. */
+    assert_true(w[4] == 1.0f);
+    /* Zero spread: |N x V|^2. */
+    assert_true(fabsf(w[5] - 0.36f) < 1e-5f);
+    /* With the light: the illumination term is the same as without spread. */
+    v.mode = SRM_MODE_VIEW_LIGHT;
+    assert_int_equal(srm_weights(&f.t, &v, w), SRM_OK);
+    f.t.tree_spread = NULL;
+    assert_int_equal(srm_weights(&f.t, &v, w0), SRM_OK);
+    assert_true(fabsf((w[5] - w0[5])) < 1e-6f);
+    assert_true(fabsf((w[0] - 0.5f * 0.36f) - w0[0]) < 1e-5f);
+    assert_true(fabsf(w[3] - 0.5f * 1.0f - (w0[3] - 0.5f * 0.64f)) < 1e-5f);
+    /* Spreads outside [0, 1] are refused. */
+    f.t.tree_spread = f.spread;
+    f.spread[2] = -0.1f;
+    assert_int_equal(srm_weights(&f.t, &v, w), SRM_E_INVALID_ARGUMENT);
+    f.spread[2] = 1.5f;
+    assert_int_equal(srm_weights(&f.t, &v, w), SRM_E_INVALID_ARGUMENT);
+    f.spread[2] = NAN;
+    assert_int_equal(srm_weights(&f.t, &v, w), SRM_E_INVALID_ARGUMENT);
+}
+
 static void test_light_rules(void **state)
 {
     fixture f;
@@ -413,6 +469,7 @@ int main(void)
         cmocka_unit_test(test_incremental_equals_scratch),
         cmocka_unit_test(test_edge_cases),
         cmocka_unit_test(test_view_only_skips_back_faces),
+        cmocka_unit_test(test_spread_widens_screen_term),
         cmocka_unit_test(test_light_rules),
         cmocka_unit_test(test_camera_culls_and_scales),
         cmocka_unit_test(test_bad_views),

@@ -33,6 +33,7 @@ struct srm_decoder {
     float *tree_normal;         /* per tree: N^k, 3 floats */
     float *tree_center;         /* per tree: segment centre, 3 floats */
     float *tree_radius;         /* per tree: radius of a sphere holding the segment */
+    float *tree_spread;         /* per tree: sine of its support's normal cone half-angle */
     uint32_t *chunk_bytes;      /* per chunk, trees in order */
     float *chunk_g;             /* per chunk: G once it is decoded */
     uint8_t *streams;           /* streams_size bytes, filled as chunks come */
@@ -135,7 +136,7 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
     if (nodes == 0) return 0;
     w = srm_ws_array(1, sizeof(srm_decoder));
     w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 4u, sizeof(uint32_t)));
-    w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 9u, sizeof(float)));
+    w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 10u, sizeof(float)));
     w = srm_ws_add(w, srm_ws_array(info->num_chunks, sizeof(uint32_t)));
     w = srm_ws_add(w, srm_ws_array(info->num_chunks, sizeof(float)));
     w = srm_ws_add(w, srm_ws_array(info->streams_size, 1));
@@ -330,9 +331,63 @@ static srm_error init_index(srm_decoder *d, const uint8_t *index, srm_arena *ws)
     return SRM_OK;
 }
 
-/* Each segment's centre (its base edge's midpoint) and a radius that holds
- * the two triangles beside it, in decoded float units: for view culling. */
-static void init_spheres(srm_decoder *d)
+/* The sine of the half-angle of the narrowest cone around N^k that holds
+ * the normals of the segment's support: the faces beside its base edge and
+ * the faces across their other edges. A tree's wavelets move the surface
+ * over all of them (the butterfly stencils of its vertices reach that far),
+ * so a segment whose own normal faces away may still move visible surface
+ * or a silhouette (spec 9). 1 once a normal is 90 degrees or more off N^k,
+ * or when N^k is zero. */
+static float support_spread(const srm_decoder *d, uint32_t k)
+{
+    const srm_topo *t = &d->topo;
+    const float *N = d->tree_normal + 3 * (size_t)k;
+    const uint32_t h = t->edge_he[k];
+    uint32_t face[8], nf = 0, n0, i, j;
+    float most = 0.0f;
+    if (N[0] == 0.0f && N[1] == 0.0f && N[2] == 0.0f) return 1.0f;
+    face[nf++] = h / 3;
+    if (t->twin[h] >= 0) face[nf++] = (uint32_t)t->twin[h] / 3;
+    n0 = nf;
+    for (i = 0; i < n0; ++i)
+        for (j = 0; j < 3; ++j) {
+            const int32_t o = t->twin[3 * (size_t)face[i] + j];
+            uint32_t g, m;
+            if (o < 0) continue;
+            g = (uint32_t)o / 3;
+            for (m = 0; m < nf && face[m] != g; ++m) {}
+            if (m == nf) face[nf++] = g;
+        }
+    for (i = 0; i < nf; ++i) {
+        float p[3][3], u[3], v[3], n[3], len, c, x[3];
+        for (j = 0; j < 3; ++j)
+            srm_grid_to_float(&d->info.grid, d->base_positions + 3 * (size_t)t->faces[3 * (size_t)face[i] + j], 1, p[j]);
+        for (j = 0; j < 3; ++j) {
+            u[j] = p[1][j] - p[0][j];
+            v[j] = p[2][j] - p[0][j];
+        }
+        n[0] = u[1] * v[2] - u[2] * v[1];
+        n[1] = u[2] * v[0] - u[0] * v[2];
+        n[2] = u[0] * v[1] - u[1] * v[0];
+        len = sqrt_f(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (!(len > 0.0f)) continue; /* a degenerate face has no normal to hold */
+        for (j = 0; j < 3; ++j) n[j] /= len;
+        c = N[0] * n[0] + N[1] * n[1] + N[2] * n[2];
+        if (c <= 0.0f) return 1.0f;
+        x[0] = N[1] * n[2] - N[2] * n[1];
+        x[1] = N[2] * n[0] - N[0] * n[2];
+        x[2] = N[0] * n[1] - N[1] * n[0];
+        c = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+        if (c > most) most = c;
+    }
+    most = sqrt_f(most);
+    return most < 1.0f ? most : 1.0f;
+}
+
+/* Each segment's centre (its base edge's midpoint), a radius that holds
+ * the two triangles beside it, in decoded float units, for view culling;
+ * and the spread of its support's normals. */
+static void init_segments(srm_decoder *d)
 {
     const srm_topo *t = &d->topo;
     uint32_t k;
@@ -356,6 +411,7 @@ static void init_spheres(srm_decoder *d)
             if (q > r2) r2 = q;
         }
         d->tree_radius[k] = sqrt_f(r2);
+        d->tree_spread[k] = support_spread(d, k);
     }
 }
 
@@ -389,7 +445,7 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     nodes = srm_shape_count(info.levels, 0);
     d->max_nodes = nodes;
     d->tree_offset = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_trees * 4u * sizeof(uint32_t));
-    d->tree_g0 = (float *)srm_arena_alloc(&ws, (size_t)info.num_trees * 9u * sizeof(float));
+    d->tree_g0 = (float *)srm_arena_alloc(&ws, (size_t)info.num_trees * 10u * sizeof(float));
     d->chunk_bytes = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_chunks * sizeof(uint32_t));
     d->chunk_g = (float *)srm_arena_alloc(&ws, (size_t)info.num_chunks * sizeof(float));
     d->streams = (uint8_t *)srm_arena_alloc(&ws, info.streams_size);
@@ -409,6 +465,7 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->tree_normal = d->tree_c + info.num_trees;
     d->tree_center = d->tree_normal + 3 * (size_t)info.num_trees;
     d->tree_radius = d->tree_center + 3 * (size_t)info.num_trees;
+    d->tree_spread = d->tree_radius + info.num_trees;
     d->base_positions = d->positions; /* base vertices come first */
     if ((e = init_index(d, h + SRM_HEADER_SIZE + info.base_size, &ws)) != SRM_OK) return e;
     if ((e = srm_shape_build(&d->shape[0], info.levels, 0, &ws)) != SRM_OK) return e;
@@ -417,7 +474,7 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->tree_scratch = srm_arena_alloc(&ws, (size_t)nodes * 2u * sizeof(srm_pt));
     if (!d->spiht_scratch || !d->tree_scratch) return SRM_E_WORKSPACE_TOO_SMALL;
     if ((e = init_base(d, h + SRM_HEADER_SIZE, &ws)) != SRM_OK) return e;
-    init_spheres(d);
+    init_segments(d);
     *out = d;
     return SRM_OK;
 }
@@ -546,6 +603,7 @@ srm_error srm_decoder_tables(const srm_decoder *dec, srm_tables *out)
     out->tree_c = dec->tree_c;
     out->tree_center = dec->tree_center;
     out->tree_radius = dec->tree_radius;
+    out->tree_spread = dec->tree_spread;
     out->tree_offset = dec->tree_offset;
     out->tree_held = dec->held;
     out->chunk_size = dec->chunk_bytes;

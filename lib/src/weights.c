@@ -5,6 +5,11 @@
  * D_k = F_k G_k with, for unit vectors N (segment normal), V (towards the
  * viewer), L (towards the light) and H = (L + V) / |L + V|:
  *   screen  = a |N x V|^2,                a = 1 if N.V > 0 else 0   (Eq. 19)
+ *   widened to the segment's support: with s the sine of the half-angle
+ *   alpha of its normal cone (tree_spread), 0 when the whole cone faces
+ *   away (N.V <= -s), 1 when the cone holds a direction at right angles to
+ *   V (a silhouette may cross it, N.V <= s), else sin^2(angle(N, V) + alpha);
+ *   s = 0 gives Eq. 19.
  *   light   = b C_k (c1 N.L + c2 N.H)^2,  b = max(N.V, 0)           (Eq. 20)
  *   c1 = I_d k_d,  c2 = I_s k_s m max(N.H, 0)^(m - 1),
  *   light = 0 when N.L <= 0 (only the ambient term, which no normal moves)
@@ -115,6 +120,7 @@ srm_error srm_weights(const srm_tables *t, const srm_view *view, float *weights)
     for (k = 0; k < t->num_trees; ++k) {
         if (!finite3(t->tree_normal + 3 * (size_t)k) || !isfinite(t->tree_c[k]) || t->tree_c[k] < 0)
             return SRM_E_INVALID_ARGUMENT;
+        if (t->tree_spread && !(t->tree_spread[k] >= 0.0f && t->tree_spread[k] <= 1.0f)) return SRM_E_INVALID_ARGUMENT;
         if (view->perspective && (!finite3(t->tree_center + 3 * (size_t)k) || !isfinite(t->tree_radius[k]) ||
                                   t->tree_radius[k] < 0))
             return SRM_E_INVALID_ARGUMENT;
@@ -157,9 +163,17 @@ srm_error srm_weights(const srm_tables *t, const srm_view *view, float *weights)
         if (nn < 1e-12) { /* a degenerate segment: no orientation, count it as a silhouette */
             screen = 1.0;
         } else {
-            double c[3];
-            cross(N, V, c);
-            screen = nv > 0 ? dot(c, c) : 0.0;
+            const double sa = t->tree_spread ? t->tree_spread[k] : 0.0, ca = sqrt(1.0 - sa * sa);
+            if (nv <= -sa && sa < 1.0) {
+                screen = 0.0; /* every normal of the support faces away */
+            } else if (nv <= sa) {
+                screen = 1.0; /* the support may hold a silhouette */
+            } else {
+                double c[3], q;
+                cross(N, V, c);
+                q = sqrt(dot(c, c)) * ca + nv * sa; /* sin(angle(N, V) + alpha) */
+                screen = q * q;
+            }
         }
         if (view->mode == SRM_MODE_VIEW_LIGHT && nn >= 1e-12 && nv > 0) {
             const double nl = dot(N, L);
