@@ -41,6 +41,7 @@ struct srm_decoder {
     srm_coef *coef;
     void *spiht_scratch;
     void *tree_scratch;
+    void *predict_scratch;
     uint32_t *vids;
     int32_t *positions;
     float *floats;
@@ -151,6 +152,7 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
     /* Scratch sized for the interior shape, the larger of the two. */
     w = srm_ws_add(w, srm_ws_array((size_t)nodes * 4u, sizeof(uint32_t)));
     w = srm_ws_add(w, srm_ws_array(nodes, 2 * sizeof(srm_pt)));
+    w = srm_ws_add(w, srm_predict_scratch_size(1u << level, info->num_base_faces, info->num_base_vertices));
     /* The base mesh is decoded in temporary space, then the topology is
      * built; count both, they do not overlap in time but this is simpler. */
     scratch = srm_ws_add(draco_size(info), srm_topo_workspace_size(info->num_base_vertices,
@@ -220,13 +222,21 @@ static float c_from_code(uint32_t code)
     return c;
 }
 
-/* sqrt by Newton's method, for a normal's length (no libm). */
+/* sqrt by 40 steps of Newton's method, for a normal's length (no libm).
+ * Each step is a function of the last value only, so once the values repeat
+ * (one value, or two in turn) the 40th is known without the steps left. */
 static float sqrt_f(float v)
 {
-    float r = v > 1.0f ? v : 1.0f;
+    float r = v > 1.0f ? v : 1.0f, prev = 0.0f;
     int i;
     if (!(v > 0.0f)) return 0.0f;
-    for (i = 0; i < 40; ++i) r = 0.5f * (r + v / r);
+    for (i = 0; i < 40; ++i) {
+        const float next = 0.5f * (r + v / r); /* step i + 1 */
+        if (next == r) return r;
+        if (i > 0 && next == prev) return (40 - i) % 2 ? prev : r; /* r_(i-1), r_i, r_(i-1), ... */
+        prev = r;
+        r = next;
+    }
     return r;
 }
 
@@ -472,7 +482,9 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     if ((e = srm_shape_build(&d->shape[1], info.levels, 1, &ws)) != SRM_OK) return e;
     d->spiht_scratch = srm_arena_alloc(&ws, (size_t)nodes * 4u * sizeof(uint32_t));
     d->tree_scratch = srm_arena_alloc(&ws, (size_t)nodes * 2u * sizeof(srm_pt));
-    if (!d->spiht_scratch || !d->tree_scratch) return SRM_E_WORKSPACE_TOO_SMALL;
+    d->predict_scratch =
+        srm_arena_alloc(&ws, srm_predict_scratch_size(d->n, info.num_base_faces, info.num_base_vertices));
+    if (!d->spiht_scratch || !d->tree_scratch || !d->predict_scratch) return SRM_E_WORKSPACE_TOO_SMALL;
     if ((e = init_base(d, h + SRM_HEADER_SIZE, &ws)) != SRM_OK) return e;
     init_segments(d);
     *out = d;
@@ -502,18 +514,27 @@ static uint32_t tree_at(const srm_decoder *d, uint32_t off)
  * only checks that they are acceptable, with apply 1 takes them. */
 static srm_error feed_walk(srm_decoder *d, uint32_t off, const uint8_t *bytes, uint32_t size, int apply)
 {
-    uint32_t pos = 0, prev_tree = 0xFFFFFFFFu;
+    uint32_t pos = 0, prev_tree = 0xFFFFFFFFu, prev_j = 0;
     while (pos < size) {
-        const uint32_t at = off + pos, k = tree_at(d, at);
-        const uint32_t count = tree_chunks(d, k);
-        uint32_t j, start = d->tree_offset[k], sz = 0;
-        for (j = 0; j < count; ++j) {
+        const uint32_t at = off + pos;
+        uint32_t k, j, sz = 0;
+        if (prev_tree != 0xFFFFFFFFu && prev_j + 1 < tree_chunks(d, prev_tree)) {
+            /* The chunk after the last one, which ended at `at`. */
+            k = prev_tree;
+            j = prev_j + 1;
             sz = chunk_size(d, d->tree_first[k] + j);
-            if (start == at) break;
-            start += sz;
-            if (start > at) return SRM_E_CHUNK_ORDER; /* not on a chunk boundary */
+        } else {
+            const uint32_t count = tree_chunks(d, k = tree_at(d, at));
+            uint32_t start = d->tree_offset[k];
+            for (j = 0; j < count; ++j) {
+                sz = chunk_size(d, d->tree_first[k] + j);
+                if (start == at) break;
+                start += sz;
+                if (start > at) return SRM_E_CHUNK_ORDER; /* not on a chunk boundary */
+            }
+            if (j == count) return SRM_E_CHUNK_ORDER;
         }
-        if (j == count || sz > size - pos) return SRM_E_CHUNK_ORDER;
+        if (sz > size - pos) return SRM_E_CHUNK_ORDER;
         /* A range holds a tree's chunks in sequence, so only its first chunk
          * of each tree must not leave a gap. */
         if (k != prev_tree && j > d->held[k]) return SRM_E_CHUNK_ORDER;
@@ -522,6 +543,7 @@ static srm_error feed_walk(srm_decoder *d, uint32_t off, const uint8_t *bytes, u
             d->held[k] = j + 1;
         }
         prev_tree = k;
+        prev_j = j;
         pos += sz;
     }
     return SRM_OK;
@@ -621,14 +643,10 @@ srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
         const srm_shape *s = &d->shape[d->topo.twin[d->topo.edge_he[k]] < 0 ? 1 : 0];
         const uint32_t count = s->through[d->level];
         uint32_t size = 0, j;
-        srm_bit_reader br;
-        srm_spiht_io io;
         srm_error e;
         for (j = 0; j < d->held[k]; ++j) size += chunk_size(d, d->tree_first[k] + j);
-        srm_bit_reader_init(&br, d->streams + d->tree_offset[k], size);
-        io.symbol = srm_bit_reader_symbol;
-        io.ctx = &br;
-        if ((e = srm_spiht_run(s, d->info.dir_bits, &io, d->coef, d->spiht_scratch)) != SRM_OK) return e;
+        e = srm_spiht_decode(s, d->info.dir_bits, d->streams + d->tree_offset[k], size, d->coef, d->spiht_scratch);
+        if (e != SRM_OK) return e;
         srm_tree_vids(&d->topo, k, s, d->level, d->tree_scratch, d->vids);
         for (i = 0; i < count; ++i) {
             const srm_coef *c = &d->coef[i];
@@ -656,13 +674,11 @@ static int32_t clamp_position(int64_t v)
 }
 
 /* 4.4: a new vertex is its prediction plus its wavelet (stored there). */
-static void rebuild_vertex(void *ctx, const srm_pt *p, const srm_pt *q, uint32_t vid)
+static void rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3])
 {
     rebuild_ctx *r = (rebuild_ctx *)ctx;
-    srm_decoder *d = r->d;
-    int32_t pred[3], *x = d->positions + 3 * (size_t)vid;
+    int32_t *x = r->d->positions + 3 * (size_t)vid;
     int c;
-    srm_predict(&d->topo, d->n, d->positions, p, q, pred);
     for (c = 0; c < 3; ++c) {
         *r->energy += (double)x[c] * (double)x[c];
         x[c] = clamp_position((int64_t)pred[c] + x[c]);
@@ -680,7 +696,8 @@ srm_error srm_decoder_reconstruct(srm_decoder *dec, srm_mesh *out)
     ctx.d = dec;
     for (l = 1; l <= dec->level; ++l) {
         ctx.energy = &out->wavelet_energy[l - 1];
-        srm_for_each_edge(&dec->topo, dec->n, 1u << (dec->level - l + 1), rebuild_vertex, &ctx);
+        srm_predict_level(&dec->topo, dec->n, 1u << (dec->level - l + 1), dec->positions, rebuild_vertex, &ctx,
+                          dec->predict_scratch);
     }
     srm_grid_to_float(&dec->info.grid, dec->positions, dec->num_vertices, dec->floats);
     srm_lattice_triangles(&dec->topo, dec->n, dec->indices);

@@ -93,31 +93,41 @@ uint32_t srm_lattice_vertex_count(const srm_topo *t, uint32_t n)
     return v > 0x7FFFFFFFu ? 0 : (uint32_t)v;
 }
 
-uint32_t srm_pt_vid(const srm_topo *t, uint32_t n, const srm_pt *p)
+/* srm_pt_vid() of the point (b0, b1, b2) of face f; points inside the face,
+ * most of them, first. */
+static uint32_t face_vid(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2)
 {
-    int k, zeros = 0, zero = 0;
-    for (k = 0; k < 3; ++k)
-        if (p->b[k] == 0) {
-            ++zeros;
-            zero = k;
-        }
-    if (zeros == 2) { /* a corner: the base vertex */
+    if (!(b0 > 0 && b1 > 0 && b2 > 0)) {
+        const int32_t b[3] = {b0, b1, b2};
+        int k, zeros = 0, zero = 0;
         for (k = 0; k < 3; ++k)
-            if (p->b[k] != 0) return t->faces[3 * p->f + (uint32_t)k];
-    }
-    if (zeros == 1) { /* on the edge opposite corner `zero` */
-        const uint32_t h = 3 * p->f + (uint32_t)(zero + 1) % 3;
-        const uint32_t e = t->edge_of[h];
-        const uint32_t along = (uint32_t)p->b[(zero + 2) % 3]; /* weight of h's head */
-        const uint32_t idx = t->edge_he[e] == h ? along : n - along;
-        return t->num_vertices + e * (n - 1) + idx - 1;
+            if (b[k] == 0) {
+                ++zeros;
+                zero = k;
+            }
+        if (zeros == 2) { /* a corner: the base vertex */
+            for (k = 0; k < 3; ++k)
+                if (b[k] != 0) return t->faces[3 * f + (uint32_t)k];
+        }
+        if (zeros == 1) { /* on the edge opposite corner `zero` */
+            const uint32_t h = 3 * f + (uint32_t)(zero + 1) % 3;
+            const uint32_t e = t->edge_of[h];
+            const uint32_t along = (uint32_t)b[(zero + 2) % 3]; /* weight of h's head */
+            const uint32_t idx = t->edge_he[e] == h ? along : n - along;
+            return t->num_vertices + e * (n - 1) + idx - 1;
+        }
     }
     {
-        const uint32_t i = (uint32_t)p->b[1], j = (uint32_t)p->b[2];
+        const uint32_t i = (uint32_t)b1, j = (uint32_t)b2;
         const uint32_t inner = (n - 1) * (n - 2) / 2;
-        return t->num_vertices + t->num_edges * (n - 1) + p->f * inner +
-               (i - 1) * (n - 1) - (i - 1) * i / 2 + (j - 1);
+        return t->num_vertices + t->num_edges * (n - 1) + f * inner + (i - 1) * (n - 1) - (i - 1) * i / 2 +
+               (j - 1);
     }
+}
+
+uint32_t srm_pt_vid(const srm_topo *t, uint32_t n, const srm_pt *p)
+{
+    return face_vid(t, n, p->f, p->b[0], p->b[1], p->b[2]);
 }
 
 static int corner_of(const srm_pt *p)
@@ -237,10 +247,18 @@ static void add_zorin(int64_t acc[3], const int32_t *pos, const srm_topo *t, uin
     add(acc, pos, t, n, x, centre);
 }
 
+static inline int32_t floor_div(int64_t v, int64_t den)
+{
+    return (int32_t)(v >= 0 ? v / den : -((-v + den - 1) / den));
+}
+
+/* floor(v / 2^shift); the shifts the rules use as constants, so that the
+ * divisions compile to shifts. */
 static int32_t floor_shift(int64_t v, int shift)
 {
-    const int64_t den = (int64_t)1 << shift;
-    return (int32_t)(v >= 0 ? v / den : -((-v + den - 1) / den));
+    if (shift == 16) return floor_div(v, 65536);
+    if (shift == 17) return floor_div(v, 131072);
+    return floor_div(v, (int64_t)1 << shift);
 }
 
 void srm_predict(const srm_topo *t, uint32_t n, const int32_t *pos, const srm_pt *p,
@@ -347,6 +365,258 @@ void srm_for_each_edge(const srm_topo *t, uint32_t n, uint32_t spacing, srm_edge
     }
 }
 
+/* ---- predictions a level at a time ---------------------------------------- */
+
+#define NO_VERTEX 0xFFFFFFFFu
+
+/* The scratch: the vertex at spacing S along every ring entry of every base
+ * vertex (ring_start[num_vertices] <= 3 num_faces + num_vertices entries),
+ * then a table of the points (i, j) = (b1, b2) / S of one face, -1 <= i, j
+ * and b0 / S = m - i - j >= -1, row stride m + 3. */
+size_t srm_predict_scratch_size(uint32_t n, uint32_t num_faces, uint32_t num_vertices)
+{
+    const size_t w = (size_t)n / 2 + 3;
+    return srm_ws_add(srm_ws_array((size_t)num_faces * 3u + num_vertices, sizeof(uint32_t)),
+                      srm_ws_array(w * w, sizeof(uint32_t)));
+}
+
+/* Vertex of the point of face f (frame coordinates b) as ring_of() and
+ * srm_predict() find it: across at most one edge, or none. */
+static uint32_t table_vertex(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2)
+{
+    srm_pt p;
+    if (b0 >= 0 && b1 >= 0 && b2 >= 0) return face_vid(t, n, f, b0, b1, b2);
+    p.f = f;
+    p.b[0] = b0;
+    p.b[1] = b1;
+    p.b[2] = b2;
+    if (!srm_pt_normalize(t, &p)) return NO_VERTEX;
+    return srm_pt_vid(t, n, &p);
+}
+
+static void acc_add(int64_t acc[3], const int32_t *pos, uint32_t vid, int64_t w)
+{
+    const int32_t *x = pos + 3 * (size_t)vid;
+    acc[0] += w * x[0];
+    acc[1] += w * x[1];
+    acc[2] += w * x[2];
+}
+
+/* The corner (0, 1, 2) that point (i, j) of a face of m steps is, or -1. */
+static int corner_at(int32_t m, int32_t i, int32_t j)
+{
+    const int32_t b0 = m - i - j;
+    if (i == 0 && j == 0) return 0;
+    if (b0 == 0 && j == 0) return 1;
+    if (b0 == 0 && i == 0) return 2;
+    return -1;
+}
+
+/* What the predictions need of a ring (ring_of() of the general path). */
+typedef struct vring {
+    const uint32_t *v; /* ring points from the other end, v[(start + i) % count] */
+    uint32_t start, count;
+    int regular, extra;
+} vring;
+
+/* ring_of() for a corner at base vertex x whose other end has vertex
+ * `want`: its ring entries rotated to start there. */
+static void corner_ring(const srm_topo *t, const uint32_t *rv, uint32_t x, uint32_t want, vring *r)
+{
+    const uint32_t k = srm_vertex_valence(t, x), first = t->ring_start[x];
+    uint32_t m;
+    r->count = 0;
+    r->regular = r->extra = 0;
+    if (t->vflags[x] & SRM_VERTEX_BOUNDARY) return;
+    if (k > RING_MAX) return;
+    for (m = 0; m < k && rv[first + m] != want; ++m) {}
+    if (m == k) return;
+    r->v = rv + first;
+    r->start = m;
+    r->count = k;
+    r->regular = k == 6;
+    r->extra = k != 6 && k >= 3 && zorin_weights(k) != 0;
+}
+
+static uint32_t ring_point(const vring *r, uint32_t i) { return r->v[(r->start + i) % r->count]; }
+
+/* boundary_next() for a corner at base vertex x whose other end is `want`. */
+static uint32_t corner_boundary_next(const srm_topo *t, const uint32_t *rv, uint32_t x, uint32_t want)
+{
+    const uint32_t first = t->ring_start[x], last = t->ring_start[x + 1] - 1;
+    if (!(t->vflags[x] & SRM_VERTEX_BOUNDARY)) return NO_VERTEX;
+    if (rv[first] == want) return rv[last];
+    if (rv[last] == want) return rv[first];
+    return NO_VERTEX;
+}
+
+/* add_zorin() on a ring of vertex numbers. */
+static void acc_zorin(int64_t acc[3], const int32_t *pos, uint32_t x, const vring *r)
+{
+    const int32_t *w = zorin_weights(r->count);
+    int64_t centre = 65536;
+    uint32_t j;
+    for (j = 0; j < r->count; ++j) {
+        acc_add(acc, pos, ring_point(r, j), w[j]);
+        centre -= w[j];
+    }
+    acc_add(acc, pos, x, centre);
+}
+
+typedef struct level_ctx {
+    const srm_topo *t;
+    uint32_t n;
+    const int32_t *pos;
+    srm_pred_fn fn;
+    void *ctx;
+    const uint32_t *rv; /* per ring entry: the vertex at distance S along it */
+    const uint32_t *g;  /* the face's table */
+    int32_t dr[6];      /* R_k in table steps */
+    uint32_t f;
+    int32_t m, S;
+} level_ctx;
+
+/* Edge (pi, pj) -> (pi, pj) + R_d of the face in units of S: srm_predict()
+ * with table look-ups for its walks. */
+static void predict_edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
+{
+    const srm_topo *t = L->t;
+    const int32_t m = L->m, S = L->S, W = m + 3;
+    const int32_t qi = pi + kDir[d][1], qj = pj + kDir[d][2];
+    const int32_t mi = (pi + qi) * S / 2, mj = (pj + qj) * S / 2;
+    const uint32_t vid = face_vid(t, L->n, L->f, m * S - mi - mj, mi, mj);
+    const int32_t ip = (pi + 1) * W + pj + 1, iq = (qi + 1) * W + qj + 1;
+    const int cp = corner_at(m, pi, pj), cq = corner_at(m, qi, qj);
+    const uint32_t *g = L->g;
+    const int32_t *dr = L->dr, *pos = L->pos;
+    const uint32_t vp = g[ip], vq = g[iq];
+    const uint32_t a = g[ip + dr[(d + 1) % 6]], b = g[ip + dr[(d + 5) % 6]];
+    int64_t acc[3] = {0, 0, 0};
+    int32_t pred[3];
+    int c, shift = 16;
+    if (a == NO_VERTEX || b == NO_VERTEX) {
+        /* A boundary edge: p's and q's neighbours along it. */
+        const uint32_t pp = cp >= 0 ? corner_boundary_next(t, L->rv, vp, vq) : g[ip + dr[(d + 3) % 6]];
+        const uint32_t qn = cq >= 0 ? corner_boundary_next(t, L->rv, vq, vp) : g[iq + dr[d]];
+        if (pp != NO_VERTEX && qn != NO_VERTEX) {
+            acc_add(acc, pos, pp, -4096);
+            acc_add(acc, pos, vp, 36864);
+            acc_add(acc, pos, vq, 36864);
+            acc_add(acc, pos, qn, -4096);
+        } else {
+            acc_add(acc, pos, vp, 32768);
+            acc_add(acc, pos, vq, 32768);
+        }
+    } else {
+        /* The rings of p (from q) and of q (from p). For a point inside the
+         * face or on its edges: ring points 0, 1 and 5 are q, a, b (p, b, a
+         * for q); 2, 3, 4 decide whether it is complete. */
+        vring rp, rq;
+        uint32_t p2 = NO_VERTEX, p4 = NO_VERTEX, q2 = NO_VERTEX, q4 = NO_VERTEX;
+        if (cp >= 0) {
+            corner_ring(t, L->rv, vp, vq, &rp);
+            if (rp.regular) {
+                p2 = ring_point(&rp, 2);
+                p4 = ring_point(&rp, 4);
+            }
+        } else {
+            p2 = g[ip + dr[(d + 2) % 6]];
+            p4 = g[ip + dr[(d + 4) % 6]];
+            rp.extra = 0;
+            rp.regular = p2 != NO_VERTEX && p4 != NO_VERTEX && g[ip + dr[(d + 3) % 6]] != NO_VERTEX;
+        }
+        if (cq >= 0) {
+            corner_ring(t, L->rv, vq, vp, &rq);
+            if (rq.regular) {
+                q2 = ring_point(&rq, 2);
+                q4 = ring_point(&rq, 4);
+            }
+        } else {
+            q2 = g[iq + dr[(d + 5) % 6]];
+            q4 = g[iq + dr[(d + 1) % 6]];
+            rq.extra = 0;
+            rq.regular = q2 != NO_VERTEX && q4 != NO_VERTEX && g[iq + dr[d]] != NO_VERTEX;
+        }
+        if (rp.regular && rq.regular) { /* the 8-point butterfly */
+            acc_add(acc, pos, vp, 32768);
+            acc_add(acc, pos, vq, 32768);
+            acc_add(acc, pos, a, 8192);
+            acc_add(acc, pos, b, 8192);
+            acc_add(acc, pos, p2, -4096);
+            acc_add(acc, pos, p4, -4096);
+            acc_add(acc, pos, q2, -4096);
+            acc_add(acc, pos, q4, -4096);
+        } else if (rp.extra && rq.regular) {
+            acc_zorin(acc, pos, vp, &rp);
+        } else if (rp.regular && rq.extra) {
+            acc_zorin(acc, pos, vq, &rq);
+        } else if (rp.extra && rq.extra) { /* the mean of both k-point rules */
+            acc_zorin(acc, pos, vp, &rp);
+            acc_zorin(acc, pos, vq, &rq);
+            shift = 17;
+        } else {
+            acc_add(acc, pos, vp, 24576);
+            acc_add(acc, pos, vq, 24576);
+            acc_add(acc, pos, a, 8192);
+            acc_add(acc, pos, b, 8192);
+        }
+    }
+    for (c = 0; c < 3; ++c) pred[c] = floor_shift(acc[c] + ((int64_t)1 << (shift - 1)), shift);
+    L->fn(L->ctx, vid, pred);
+}
+
+void srm_predict_level(const srm_topo *t, uint32_t n, uint32_t spacing, const int32_t *pos,
+                       srm_pred_fn fn, void *ctx, void *scratch)
+{
+    const int32_t N = (int32_t)n, S = (int32_t)spacing, m = N / S, W = m + 3;
+    const uint32_t entries = t->ring_start[t->num_vertices];
+    uint32_t *rv = (uint32_t *)scratch, *g, f, e;
+    level_ctx L;
+    int k;
+    /* Ring points at spacing S: ring_entry_point() of every entry. */
+    for (e = 0; e < entries; ++e) {
+        const srm_pt q = ring_entry_point(t->ring[e], N, S);
+        rv[e] = face_vid(t, n, q.f, q.b[0], q.b[1], q.b[2]);
+    }
+    g = (uint32_t *)((uint8_t *)scratch + srm_ws_array(entries ? entries : 1, sizeof(uint32_t)));
+    L.t = t;
+    L.n = n;
+    L.pos = pos;
+    L.fn = fn;
+    L.ctx = ctx;
+    L.rv = rv;
+    L.g = g;
+    L.m = m;
+    L.S = S;
+    /* R_k in table steps: b1 and b2 change by kDir[k][1], kDir[k][2]. */
+    for (k = 0; k < 6; ++k) L.dr[k] = kDir[k][1] * W + kDir[k][2];
+    for (f = 0; f < t->num_faces; ++f) {
+        int32_t i, j, c;
+        L.f = f;
+        for (i = -1; i <= m + 1; ++i)
+            for (j = -1; j <= m + 1; ++j) {
+                const int32_t b0 = m - i - j;
+                if (b0 >= -1 && b0 <= m + 1) g[(i + 1) * W + j + 1] = table_vertex(t, n, f, b0 * S, i * S, j * S);
+            }
+        /* The loops of srm_for_each_edge(), in units of S. */
+        for (j = 0; j < m; ++j)
+            for (i = 0; i < m - j; ++i) {
+                if (j == 0 && t->edge_he[t->edge_of[3 * f]] != 3 * f) continue;
+                predict_edge(&L, i, j, 0);
+            }
+        for (c = 1; c <= m; ++c)
+            for (i = 1; i <= c; ++i) {
+                if (c == m && t->edge_he[t->edge_of[3 * f + 1]] != 3 * f + 1) continue;
+                predict_edge(&L, i, c - i, 2);
+            }
+        for (i = 0; i < m; ++i)
+            for (j = 1; j <= m - i; ++j) {
+                if (i == 0 && t->edge_he[t->edge_of[3 * f + 2]] != 3 * f + 2) continue;
+                predict_edge(&L, i, j, 4);
+            }
+    }
+}
+
 void srm_lattice_triangles(const srm_topo *t, uint32_t n, uint32_t *out)
 {
     const int32_t N = (int32_t)n;
@@ -356,19 +626,16 @@ void srm_lattice_triangles(const srm_topo *t, uint32_t n, uint32_t *out)
         int32_t i, j;
         for (j = 0; j < N; ++j)
             for (i = 0; i < N - j; ++i) {
-                srm_pt a, b, c, d;
-                a.f = b.f = c.f = d.f = f;
-                a.b[0] = N - i - j;     a.b[1] = i;     a.b[2] = j;
-                b.b[0] = N - i - j - 1; b.b[1] = i + 1; b.b[2] = j;
-                c.b[0] = N - i - j - 1; c.b[1] = i;     c.b[2] = j + 1;
-                out[o++] = srm_pt_vid(t, n, &a);
-                out[o++] = srm_pt_vid(t, n, &b);
-                out[o++] = srm_pt_vid(t, n, &c);
+                const uint32_t a = face_vid(t, n, f, N - i - j, i, j);
+                const uint32_t b = face_vid(t, n, f, N - i - j - 1, i + 1, j);
+                const uint32_t c = face_vid(t, n, f, N - i - j - 1, i, j + 1);
+                out[o++] = a;
+                out[o++] = b;
+                out[o++] = c;
                 if (i + j < N - 1) {
-                    d.b[0] = N - i - j - 2; d.b[1] = i + 1; d.b[2] = j + 1;
-                    out[o++] = srm_pt_vid(t, n, &b);
-                    out[o++] = srm_pt_vid(t, n, &d);
-                    out[o++] = srm_pt_vid(t, n, &c);
+                    out[o++] = b;
+                    out[o++] = face_vid(t, n, f, N - i - j - 2, i + 1, j + 1);
+                    out[o++] = c;
                 }
             }
     }

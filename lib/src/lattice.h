@@ -54,6 +54,18 @@ typedef void (*srm_edge_fn)(void *ctx, const srm_pt *p, const srm_pt *q, uint32_
 void srm_for_each_edge(const srm_topo *t, uint32_t n, uint32_t spacing, srm_edge_fn fn,
                        void *ctx);
 
+/* The predictions of srm_for_each_edge() + srm_predict() for every edge of
+ * the given spacing, in the same order, computed faster: the walks of
+ * srm_predict() become look-ups in a table of each face's coarse points
+ * (and of those one step beyond its edges) and of the base vertices' ring
+ * points. fn gets the midpoint's vertex number and its prediction; pos is
+ * read for coarser vertices only, so fn may write the midpoint's. The
+ * scratch needs srm_predict_scratch_size() bytes for the base mesh's counts. */
+typedef void (*srm_pred_fn)(void *ctx, uint32_t vid, const int32_t pred[3]);
+size_t srm_predict_scratch_size(uint32_t n, uint32_t num_faces, uint32_t num_vertices);
+void srm_predict_level(const srm_topo *t, uint32_t n, uint32_t spacing, const int32_t *pos,
+                       srm_pred_fn fn, void *ctx, void *scratch);
+
 /* Triangles of the level-n mesh, 3 vertex numbers each, face by face
  * (section 4.5): 3 * num_faces * n * n entries. */
 void srm_lattice_triangles(const srm_topo *t, uint32_t n, uint32_t *out);

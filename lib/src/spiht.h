@@ -49,6 +49,11 @@ size_t srm_spiht_scratch_size(const srm_shape *s);
 srm_error srm_spiht_run(const srm_shape *s, uint32_t max_dir_bits, const srm_spiht_io *io,
                         srm_coef *coef, void *scratch);
 
+/* srm_spiht_run() with the bit reader below over data[0, size): the same
+ * result, faster. */
+srm_error srm_spiht_decode(const srm_shape *s, uint32_t max_dir_bits, const void *data, size_t size,
+                           srm_coef *coef, void *scratch);
+
 /* The reconstruction magnitude of a coefficient (0 if not significant):
  * its known bits plus half the step below the lowest known plane. */
 uint32_t srm_coef_magnitude(const srm_coef *c);

@@ -1,4 +1,6 @@
 /* wavelet.c - coefficient to wavelet vector (see wavelet.h). */
+#include <string.h>
+
 #include "wavelet.h"
 
 /* round(65536 * sqrt((5 * 4^d + 1) / 6)) for d = levels - level. */
@@ -21,19 +23,26 @@ uint32_t srm_direction_bits(uint32_t plane, uint32_t max_bits)
     return plane + 2 < max_bits ? plane + 2 : max_bits;
 }
 
+/* An estimate in double precision (an inverse square root from the
+ * exponent, refined by Newton's method: about 50 correct bits), then made
+ * exact in integers, so the result is floor(sqrt(v)) whatever the rounding
+ * of the estimate; much faster than a bit at a time. */
 uint64_t srm_isqrt64(uint64_t v)
 {
-    uint64_t r = 0, bit = (uint64_t)1 << 62;
-    while (bit > v) bit >>= 2;
-    while (bit) {
-        if (v >= r + bit) {
-            v -= r + bit;
-            r = (r >> 1) + bit;
-        } else {
-            r >>= 1;
-        }
-        bit >>= 2;
-    }
+    double d, y, h;
+    uint64_t u, r;
+    int i;
+    if (v < 2) return v;
+    d = (double)v;
+    h = 0.5 * d;
+    memcpy(&u, &d, sizeof u);
+    u = 0x5FE6EB50C7B537A9u - (u >> 1);
+    memcpy(&y, &u, sizeof y);
+    for (i = 0; i < 4; ++i) y = y * (1.5 - h * y * y);
+    y *= d;
+    r = y >= 4294967295.0 ? 0xFFFFFFFFu : y < 1.0 ? 1u : (uint64_t)y;
+    while (r * r > v) --r;
+    while (r < 0xFFFFFFFFu && (r + 1) * (r + 1) <= v) ++r;
     return r;
 }
 
