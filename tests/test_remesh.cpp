@@ -123,10 +123,10 @@ struct Bar {
     size_t max_flipped;
 };
 const Bar kBars[] = {
-    {"armadillo.obj", 70, 3},        {"bun_zipper.ply", 70, 5},  {"camelhead.off", 70, 1},
-    {"decimated-knight.off", 50, 3}, {"Duck.glb", 70, 3},        {"fandisk.m", 70, 0},
-    {"fertility.off", 70, 1},        {"horse.ply", 70, 6},       {"icosahedron_subdiv.off", 70, 0},
-    {"rocker-arm.obj", 70, 1},       {"spot.obj", 70, 1},        {"Box.glb", 70, 0},
+    {"armadillo.obj", 70, 0},        {"bun_zipper.ply", 70, 2},  {"camelhead.off", 70, 0},
+    {"decimated-knight.off", 70, 0}, {"Duck.glb", 70, 0},        {"fandisk.m", 70, 0},
+    {"fertility.off", 70, 0},        {"horse.ply", 70, 2},       {"icosahedron_subdiv.off", 70, 0},
+    {"rocker-arm.obj", 70, 0},       {"spot.obj", 70, 0},        {"Box.glb", 70, 0},
 };
 
 // Under the sanitizers (ten times slower) the three largest meshes are

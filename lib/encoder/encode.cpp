@@ -167,108 +167,150 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     if (mesh.num_faces() < 4) throw Error("the mesh has fewer than 4 triangles after cleaning");
     progress.say("input: %zu vertices, %zu faces (%s)", rep.input_vertices, rep.input_faces, rep.cleaning.c_str());
 
-    // 2. Base mesh.
-    // Default base: a thirty-second of the input, 64..512 faces; then as
-    // many levels as it takes to reach the input's face count.
-    const size_t want_base = o.base_faces > 0 ? size_t(o.base_faces)
-                                              : std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
-    // The simplification keeps the topology by construction (link
-    // condition) and maps the input onto the base (parameterize.hpp).
+    // 2.-4. Base mesh, its coding and the fitted semi-regular mesh over it.
+    // Default base: a thirty-second of the input, 64..512 faces. When the
+    // fit then misses the fidelity target at every level the rules allow
+    // (a small or faceted input whose creases a coarse lattice cannot
+    // follow), the base grows fourfold, up to the input's own faces, twice
+    // at most, and the best fit is kept.
     const Topology tin = topology(mesh);
-    MapOptions mo;
-    mo.target_faces = want_base;
-    struct MapProgress {
-        const Progress *p;
-        static void say(void *ctx, size_t faces, size_t target) {
-            static_cast<MapProgress *>(ctx)->p->say("simplifying: %zu faces, target %zu", faces, target);
-        }
-    } mp{&progress};
-    mo.progress = MapProgress::say;
-    mo.progress_ctx = &mp;
-    const SurfaceMap map = simplify_with_map(mesh, mo);
-    const Mesh &base = map.base;
-    const Topology tbase = topology(base);
-    if (tbase.genus != tin.genus || tbase.boundary_loops != tin.boundary_loops || tbase.components != tin.components)
-        throw Error("internal: simplification changed the topology");
-    if (base.num_faces() > want_base + want_base / 2)
-        progress.say("note: the topology and shape limits stop simplification at %zu faces (target %zu)",
-                     base.num_faces(), want_base);
-    rep.map_clamped = map.clamped;
-    uint32_t L = uint32_t(o.levels > 0 ? o.levels : auto_levels(mesh.num_faces(), base.num_faces()));
-    progress.say("base mesh: %zu vertices, %zu faces; %u levels%s", base.num_vertices(), base.num_faces(), L,
-                 o.levels > 0 ? "" : " to start with");
-
-    // 3. Base through libdraco and back through the C99 decoder: everything
-    // below builds on what a decoder will have.
+    const SurfaceIndex surface(mesh);
     DracoOptions dopt;
     dopt.quantization_bits = o.grid_bits;
-    const std::vector<uint8_t> draco = encode_draco(base, dopt);
-    srm_draco_info dinfo;
-    srm_error e = srm_draco_probe(draco.data(), draco.size(), &dinfo);
-    std::vector<uint8_t> dws(e == SRM_OK ? srm_draco_workspace_size(&dinfo) : 0);
-    srm_draco_mesh dm;
-    if (e == SRM_OK) e = srm_draco_decode(draco.data(), draco.size(), dws.data(), dws.size(), &dm);
-    if (e != SRM_OK) throw Error(std::string("internal: the base mesh does not decode: ") + srm_error_string(e));
-    const uint32_t V0 = dm.info.num_points;
-    BaseTopology bt;
-    bt.build(std::vector<uint32_t>(dm.indices, dm.indices + 3 * size_t(dm.info.num_faces)), V0);
-    const srm_topo &topo = bt.topo;
+    struct Attempt {
+        SurfaceMap map;
+        std::vector<uint8_t> draco, dws;
+        srm_draco_mesh dm{};
+        BaseTopology bt;
+        FitResult fit;
+        uint32_t L = 0;
+        double psnr = -1e300, psnr_hausdorff = 0;
+        size_t flipped = 0, degenerate = 0;
+    };
+    auto attempt = [&](size_t want_base) {
+        std::unique_ptr<Attempt> A(new Attempt);
+        // The simplification keeps the topology by construction (link
+        // condition) and maps the input onto the base (parameterize.hpp).
+        MapOptions mo;
+        mo.target_faces = want_base;
+        struct MapProgress {
+            const Progress *p;
+            static void say(void *ctx, size_t faces, size_t target) {
+                static_cast<MapProgress *>(ctx)->p->say("simplifying: %zu faces, target %zu", faces, target);
+            }
+        } mp{&progress};
+        mo.progress = MapProgress::say;
+        mo.progress_ctx = &mp;
+        A->map = simplify_with_map(mesh, mo);
+        const SurfaceMap &map = A->map;
+        const Mesh &base = map.base;
+        const Topology tbase = topology(base);
+        if (tbase.genus != tin.genus || tbase.boundary_loops != tin.boundary_loops || tbase.components != tin.components)
+            throw Error("internal: simplification changed the topology");
+        if (base.num_faces() > want_base + want_base / 2)
+            progress.say("note: the topology and shape limits stop simplification at %zu faces (target %zu)",
+                         base.num_faces(), want_base);
+        uint32_t L = uint32_t(o.levels > 0 ? o.levels : auto_levels(mesh.num_faces(), base.num_faces()));
+        progress.say("base mesh: %zu vertices, %zu faces; %u levels%s", base.num_vertices(), base.num_faces(), L,
+                     o.levels > 0 ? "" : " to start with");
+
+        // 3. Base through libdraco and back through the C99 decoder: everything
+        // below builds on what a decoder will have.
+        A->draco = encode_draco(base, dopt);
+        const std::vector<uint8_t> &draco = A->draco;
+        srm_draco_info dinfo;
+        srm_error e = srm_draco_probe(draco.data(), draco.size(), &dinfo);
+        A->dws.assign(e == SRM_OK ? srm_draco_workspace_size(&dinfo) : 0, 0);
+        std::vector<uint8_t> &dws = A->dws;
+        srm_draco_mesh &dm = A->dm;
+        if (e == SRM_OK) e = srm_draco_decode(draco.data(), draco.size(), dws.data(), dws.size(), &dm);
+        if (e != SRM_OK) throw Error(std::string("internal: the base mesh does not decode: ") + srm_error_string(e));
+        const uint32_t V0 = dm.info.num_points;
+        BaseTopology &bt = A->bt;
+        bt.build(std::vector<uint32_t>(dm.indices, dm.indices + 3 * size_t(dm.info.num_faces)), V0);
+        const srm_topo &topo = bt.topo;
+        const srm_grid grid = dm.grid;
+
+        // 4. Fit the semi-regular mesh (remesh.cpp), then code it level by level
+        // in closed loop: each wavelet is the fitted position minus the
+        // prediction from the positions a decoder will have rebuilt.
+        // With levels left to the encoder, add levels while the fitted mesh is
+        // below the fidelity target and a level still buys at least 1.5 dB, up
+        // to 6 levels, 2^21 faces and 16 times the input's faces.
+        FitOptions fo;
+        fo.repair_passes = o.repair_passes;
+        struct LevelProgress {
+            const Progress *p;
+            static void say(void *ctx, uint32_t l, uint32_t L) {
+                static_cast<LevelProgress *>(ctx)->p->say("fitting: repair pass %u (at most %u)", l, L);
+            }
+        } lp{&progress};
+        fo.progress = LevelProgress::say;
+        fo.progress_ctx = &lp;
+        FitResult &fit = A->fit;
+        double &fit_psnr = A->psnr;
+        for (uint32_t tryL = L;; ++tryL) {
+            const uint32_t tn = 1u << tryL;
+            if (srm_lattice_vertex_count(&topo, tn) == 0)
+                throw Error("the semi-regular mesh would have more than 2^31 vertices; use fewer levels");
+            FitResult f = fit_semiregular(topo, tryL, dm.positions, grid, mesh, surface, map, fo);
+            Mesh fm;
+            fm.positions.assign(f.targets.begin(), f.targets.end());
+            fm.indices.resize(3 * size_t(topo.num_faces) * tn * tn);
+            srm_lattice_triangles(&topo, tn, fm.indices.data());
+            const Mesh basef = basef_of(grid, dm);
+            const FaceChecks fid = check_faces(fm, f.surface_normal, surface, mesh, size_t(tn) * tn, &basef);
+            const SurfaceDistance d = surface_distance(mesh, fm, 200000, 1);
+            progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
+                         "%zu vertices through the map, %zu outside it, %zu repair moves, %zu moved off the surface",
+                         tryL, d.psnr_rms, d.psnr_hausdorff, fid.flipped, fid.degenerate, f.stats.mapped,
+                         f.stats.unmapped, f.stats.moved, f.stats.untangled);
+            if (tryL > L && d.psnr_rms < fit_psnr + 1.5) {
+                progress.say("keeping %u levels: one more buys too little", L);
+                break;
+            }
+            L = tryL;
+            fit = std::move(f);
+            fit_psnr = d.psnr_rms;
+            A->flipped = fid.flipped;
+            A->degenerate = fid.degenerate;
+            A->psnr_hausdorff = d.psnr_hausdorff;
+            const size_t next_faces = size_t(topo.num_faces) * tn * tn * 4;
+            if (o.levels > 0 || d.psnr_rms >= o.fit_target_db || tryL >= 6 || next_faces > (size_t(1) << 21) ||
+                next_faces > 16 * mesh.num_faces())
+                break;
+        }
+        A->L = L;
+        return A;
+    };
+    size_t want_base = o.base_faces > 0 ? size_t(o.base_faces)
+                                        : std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
+    std::unique_ptr<Attempt> best = attempt(want_base);
+    for (int grow = 0; grow < 2 && o.base_faces == 0 && o.levels == 0 && best->psnr < o.fit_target_db &&
+                       want_base < mesh.num_faces();
+         ++grow) {
+        want_base = std::min(mesh.num_faces(), 4 * want_base);
+        progress.say("the fit misses %.1f dB at %.1f dB: again with a base of %zu faces", o.fit_target_db, best->psnr,
+                     want_base);
+        std::unique_ptr<Attempt> next = attempt(want_base);
+        if (next->psnr > best->psnr) best = std::move(next);
+    }
+    const SurfaceMap &map = best->map;
+    const std::vector<uint8_t> &draco = best->draco;
+    const srm_draco_mesh &dm = best->dm;
+    const srm_topo &topo = best->bt.topo;
     const srm_grid grid = dm.grid;
     const double step = double(grid.range) / double((1u << grid.bits) - 1);
-
-    // 4. Fit the semi-regular mesh (remesh.cpp), then code it level by level
-    // in closed loop: each wavelet is the fitted position minus the
-    // prediction from the positions a decoder will have rebuilt.
-    // With levels left to the encoder, add levels while the fitted mesh is
-    // below the fidelity target and a level still buys at least 1.5 dB, up
-    // to 6 levels, 2^21 faces and 16 times the input's faces.
-    const SurfaceIndex surface(mesh);
-    FitOptions fo;
-    fo.repair_passes = o.repair_passes;
-    struct LevelProgress {
-        const Progress *p;
-        static void say(void *ctx, uint32_t l, uint32_t L) {
-            static_cast<LevelProgress *>(ctx)->p->say("fitting: repair pass %u (at most %u)", l, L);
-        }
-    } lp{&progress};
-    fo.progress = LevelProgress::say;
-    fo.progress_ctx = &lp;
-    FitResult fit;
-    double fit_psnr = -1e300;
-    for (uint32_t tryL = L;; ++tryL) {
-        const uint32_t tn = 1u << tryL;
-        if (srm_lattice_vertex_count(&topo, tn) == 0)
-            throw Error("the semi-regular mesh would have more than 2^31 vertices; use fewer levels");
-        FitResult f = fit_semiregular(topo, tryL, dm.positions, grid, mesh, surface, map, fo);
-        Mesh fm;
-        fm.positions.assign(f.targets.begin(), f.targets.end());
-        fm.indices.resize(3 * size_t(topo.num_faces) * tn * tn);
-        srm_lattice_triangles(&topo, tn, fm.indices.data());
-        const Mesh basef = basef_of(grid, dm);
-        const FaceChecks fid = check_faces(fm, f.surface_normal, surface, mesh, size_t(tn) * tn, &basef);
-        const SurfaceDistance d = surface_distance(mesh, fm, 200000, 1);
-        progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
-                     "%zu vertices through the map, %zu outside it, %zu repair moves",
-                     tryL, d.psnr_rms, d.psnr_hausdorff, fid.flipped, fid.degenerate, f.stats.mapped,
-                     f.stats.unmapped, f.stats.moved);
-        if (tryL > L && d.psnr_rms < fit_psnr + 1.5) {
-            progress.say("keeping %u levels: one more buys too little", L);
-            break;
-        }
-        L = tryL;
-        fit = std::move(f);
-        fit_psnr = d.psnr_rms;
-        rep.remesh_flipped = fid.flipped;
-        rep.remesh_degenerate = fid.degenerate;
-        rep.remesh_psnr = d.psnr_rms;
-        rep.remesh_psnr_hausdorff = d.psnr_hausdorff;
-        rep.fit_mapped = fit.stats.mapped;
-        rep.fit_unmapped = fit.stats.unmapped;
-        const size_t next_faces = size_t(topo.num_faces) * tn * tn * 4;
-        if (o.levels > 0 || d.psnr_rms >= o.fit_target_db || tryL >= 6 || next_faces > (size_t(1) << 21) ||
-            next_faces > 16 * mesh.num_faces())
-            break;
-    }
+    const FitResult &fit = best->fit;
+    const uint32_t L = best->L;
+    const uint32_t V0 = dm.info.num_points;
+    rep.map_clamped = map.clamped;
+    rep.remesh_flipped = best->flipped;
+    rep.remesh_degenerate = best->degenerate;
+    rep.remesh_psnr = best->psnr;
+    rep.remesh_psnr_hausdorff = best->psnr_hausdorff;
+    rep.fit_mapped = fit.stats.mapped;
+    rep.fit_unmapped = fit.stats.unmapped;
     const uint32_t n = 1u << L;
     const uint32_t V = srm_lattice_vertex_count(&topo, n);
     std::vector<int32_t> pos(3 * size_t(V), 0);
@@ -405,7 +447,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         std::vector<uint8_t> ws(srm_decoder_workspace_size(&info, L));
         srm_decoder *dec = nullptr;
         srm_mesh out;
-        e = srm_decoder_init(&dec, ws.data(), ws.size(), file.data(), file.size(), L);
+        srm_error e = srm_decoder_init(&dec, ws.data(), ws.size(), file.data(), file.size(), L);
         if (e == SRM_OK) e = srm_decoder_feed(dec, info.head_size, file.data() + info.head_size, info.streams_size);
         if (e == SRM_OK) e = srm_decoder_reconstruct(dec, &out);
         if (e != SRM_OK) throw Error(std::string("internal: the container does not decode: ") + srm_error_string(e));

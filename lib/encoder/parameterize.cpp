@@ -603,6 +603,17 @@ MapLocator::MapLocator(const SurfaceMap &map, const Mesh &input) : map_(map), in
                                        : (gc[0] == uint32_t(bv) || gc[1] == uint32_t(bv) || gc[2] == uint32_t(bv));
                 if (!in) home_face = -1;
             }
+        // An input face whose corners all stayed is its own home when the
+        // base still has it: its points map to themselves.
+        if (home_face < 0 && map.base_vertex[k[0]] >= 0 && map.base_vertex[k[1]] >= 0 && map.base_vertex[k[2]] >= 0) {
+            const uint32_t b0 = uint32_t(map.base_vertex[k[0]]), b1 = uint32_t(map.base_vertex[k[1]]),
+                           b2 = uint32_t(map.base_vertex[k[2]]);
+            for (uint32_t g : vfaces_[b0]) {
+                const uint32_t *gc = &map.base.indices[3 * size_t(g)];
+                for (int r = 0; r < 3; ++r)
+                    if (gc[r] == b0 && gc[(r + 1) % 3] == b1 && gc[(r + 2) % 3] == b2) home_face = int32_t(g);
+            }
+        }
         if (home_face >= 0) {
             in_face_[size_t(home_face)].push_back(t);
             continue;

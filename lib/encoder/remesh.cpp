@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <unordered_map>
 
 #include "parameterize.hpp"
 
@@ -183,11 +184,47 @@ struct Fitter {
             for (int j = 0; j < 3; ++j)
                 for (int a = 0; a < 3; ++a) at_input[in.indices[3 * f + size_t(j)]][a] += input_area2[f] * input_normal[3 * f + size_t(a)];
         for (uint32_t v = 0; v < V0; ++v) vnormal[v] = at_input[map.base_input[to_map[v]]];
+        // A vertex on an input edge or at an input vertex takes the normals
+        // of every face there: on a crease, either side alone would make
+        // the lattice faces of the other side look flipped.
+        std::unordered_map<uint64_t, uint32_t> across;  // directed edge -> its face
+        for (size_t f = 0; f < in.num_faces(); ++f)
+            for (int j = 0; j < 3; ++j)
+                across[uint64_t(in.indices[3 * f + size_t(j)]) << 32 | in.indices[3 * f + size_t((j + 1) % 3)]] = uint32_t(f);
         for (uint32_t v = V0; v < V; ++v) {
             double X[3];
             uint32_t face;
-            if (locator.point(param[v], X, &face) || locator.point(param[v], X, &face, true))
-                vnormal[v] = {input_normal[3 * size_t(face)], input_normal[3 * size_t(face) + 1], input_normal[3 * size_t(face) + 2]};
+            if (!locator.point(param[v], X, &face) && !locator.point(param[v], X, &face, true)) continue;
+            const uint32_t *k = &in.indices[3 * size_t(face)];
+            const float *P[3] = {&in.positions[3 * size_t(k[0])], &in.positions[3 * size_t(k[1])], &in.positions[3 * size_t(k[2])]};
+            // Barycentric weights of X on the face, from sub-triangle areas
+            // against the face's normal.
+            const double *fn = &input_normal[3 * size_t(face)];
+            double b[3], sum = 0;
+            for (int j = 0; j < 3; ++j) {
+                const float *A = P[(j + 1) % 3], *B = P[(j + 2) % 3];
+                const double u[3] = {A[0] - X[0], A[1] - X[1], A[2] - X[2]}, w[3] = {B[0] - X[0], B[1] - X[1], B[2] - X[2]};
+                b[j] = fn[0] * (u[1] * w[2] - u[2] * w[1]) + fn[1] * (u[2] * w[0] - u[0] * w[2]) + fn[2] * (u[0] * w[1] - u[1] * w[0]);
+                sum += b[j];
+            }
+            int on = 0, corner = -1;
+            for (int j = 0; j < 3; ++j) {
+                b[j] = sum > 0 ? b[j] / sum : 1.0 / 3;
+                if (b[j] < 1e-7) ++on;
+                else corner = j;
+            }
+            if (on >= 2) {  // at the input vertex `corner`
+                vnormal[v] = at_input[k[corner]];
+                continue;
+            }
+            V3 n = {fn[0], fn[1], fn[2]};
+            for (int j = 0; j < 3 && on == 1; ++j) {
+                if (b[j] >= 1e-7) continue;
+                const auto t = across.find(uint64_t(k[(j + 2) % 3]) << 32 | k[(j + 1) % 3]);
+                if (t == across.end()) continue;
+                for (int a = 0; a < 3; ++a) n[a] += input_normal[3 * size_t(t->second) + size_t(a)];
+            }
+            vnormal[v] = n;
         }
     }
 
@@ -354,6 +391,109 @@ struct Fitter {
         return true;
     }
 
+    // Whether triangle t, with v at X (if v is one of its corners), faces
+    // against the surface it stands for (or has no area).
+    bool turned(uint32_t t, uint32_t v, const double X[3]) const {
+        V3 P[3];
+        for (int j = 0; j < 3; ++j) {
+            const uint32_t q = tri[3 * size_t(t) + size_t(j)];
+            const double *src = q == v ? X : &x[3 * size_t(q)];
+            P[j] = {src[0], src[1], src[2]};
+        }
+        const V3 e1 = {P[1][0] - P[0][0], P[1][1] - P[0][1], P[1][2] - P[0][2]};
+        const V3 e2 = {P[2][0] - P[0][0], P[2][1] - P[0][1], P[2][2] - P[0][2]};
+        const V3 nrm = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        const V3 pn = patch_normal(t);
+        return !(nrm[0] * pn[0] + nrm[1] * pn[1] + nrm[2] * pn[2] > 0);
+    }
+
+    // The last resort for a vertex of faces still turned over after the
+    // repair in the parameter domain (slivers at base vertices on tips,
+    // where no point of the surface in reach serves): the shortest step in
+    // space that turns its first turned face the right way (along the
+    // gradient of that face's normal against the surface's) or a step
+    // towards the centroid of its neighbours, whichever turns every face
+    // around it the right way. The step leaves the surface by a fraction of
+    // an edge, for a handful of vertices. True if it moved.
+    bool untangle_vertex(uint32_t v) {
+        const double *now = &x[3 * size_t(v)];
+        std::vector<std::array<double, 3>> steps;
+        for (uint32_t i = tri_start[v]; i < tri_start[v + 1]; ++i) {
+            const uint32_t t = tri_of[i];
+            if (!turned(t, v, now)) continue;
+            int j = 0;
+            V3 P[3];
+            for (int k = 0; k < 3; ++k) {
+                const uint32_t q = tri[3 * size_t(t) + size_t(k)];
+                if (q == v) j = k;
+                P[k] = {x[3 * size_t(q)], x[3 * size_t(q) + 1], x[3 * size_t(q) + 2]};
+            }
+            const V3 pn = patch_normal(t);
+            const V3 &A = P[(j + 2) % 3], &B = P[(j + 1) % 3];
+            const V3 d = {A[0] - B[0], A[1] - B[1], A[2] - B[2]};
+            // d/dP_j of ((P1 - P0) x (P2 - P0)) . pn is pn x (P_(j+2) - P_(j+1)).
+            const V3 g = {pn[1] * d[2] - pn[2] * d[1], pn[2] * d[0] - pn[0] * d[2], pn[0] * d[1] - pn[1] * d[0]};
+            const V3 e1 = {P[1][0] - P[0][0], P[1][1] - P[0][1], P[1][2] - P[0][2]};
+            const V3 e2 = {P[2][0] - P[0][0], P[2][1] - P[0][1], P[2][2] - P[0][2]};
+            const V3 nrm = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+            const double gg = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+            const double need = -(nrm[0] * pn[0] + nrm[1] * pn[1] + nrm[2] * pn[2]);
+            if (gg > 0)
+                for (double k : {1.5, 3.0, 6.0, 12.0}) {
+                    const double s = k * std::max(need, 1e-12 * gg) / gg;
+                    steps.push_back({s * g[0], s * g[1], s * g[2]});
+                }
+            break;
+        }
+        double c[3] = {0, 0, 0};
+        const uint32_t na = adj_start[v + 1] - adj_start[v];
+        for (uint32_t i = adj_start[v]; i < adj_start[v + 1]; ++i)
+            for (int a = 0; a < 3; ++a) c[a] += x[3 * size_t(adj[i]) + size_t(a)] / na;
+        if (na)
+            for (double s : {0.1, 0.25, 0.5, 1.0}) steps.push_back({s * (c[0] - now[0]), s * (c[1] - now[1]), s * (c[2] - now[2])});
+        // And a ring of steps in the tangent plane, out to the mean edge.
+        const V3 &nv = vnormal[v];
+        const double nl = std::sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
+        double mean_edge = 0;
+        for (uint32_t i = adj_start[v]; i < adj_start[v + 1]; ++i) {
+            const double *q = &x[3 * size_t(adj[i])];
+            mean_edge += std::sqrt((q[0] - now[0]) * (q[0] - now[0]) + (q[1] - now[1]) * (q[1] - now[1]) +
+                                   (q[2] - now[2]) * (q[2] - now[2])) / na;
+        }
+        if (nl > 0 && mean_edge > 0) {
+            const V3 n = {nv[0] / nl, nv[1] / nl, nv[2] / nl};
+            const V3 h = std::fabs(n[0]) < 0.9 ? V3{1, 0, 0} : V3{0, 1, 0};
+            V3 t1 = {n[1] * h[2] - n[2] * h[1], n[2] * h[0] - n[0] * h[2], n[0] * h[1] - n[1] * h[0]};
+            const double l1 = std::sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
+            for (double &a : t1) a /= l1;
+            const V3 t2 = {n[1] * t1[2] - n[2] * t1[1], n[2] * t1[0] - n[0] * t1[2], n[0] * t1[1] - n[1] * t1[0]};
+            for (double r : {0.05, 0.15, 0.3, 0.5})
+                for (int k = 0; k < 16; ++k) {
+                    const double a = 2 * 3.14159265358979 * k / 16, cs = r * mean_edge * std::cos(a), sn = r * mean_edge * std::sin(a);
+                    steps.push_back({cs * t1[0] + sn * t2[0], cs * t1[1] + sn * t2[1], cs * t1[2] + sn * t2[2]});
+                }
+        }
+        // In a fold of several faces no single vertex turns all of them:
+        // the step that leaves the fewest turned, if fewer than now.
+        int before = 0;
+        for (uint32_t i = tri_start[v]; i < tri_start[v + 1]; ++i) before += turned(tri_of[i], v, now);
+        int best = before;
+        double best_x[3];
+        for (const auto &st : steps) {
+            const double X[3] = {now[0] + st[0], now[1] + st[1], now[2] + st[2]};
+            int after = 0;
+            for (uint32_t i = tri_start[v]; i < tri_start[v + 1]; ++i) after += turned(tri_of[i], v, X);
+            if (after < best) {
+                best = after;
+                std::copy(X, X + 3, best_x);
+                if (!after) break;
+            }
+        }
+        if (best == before) return false;
+        std::copy(best_x, best_x + 3, &x[3 * size_t(v)]);
+        return true;
+    }
+
     std::vector<double> input_normal, input_area2;  // per input face: unit normal, twice the area
     void normals_of(const Mesh &in) {
         input_normal.assign(3 * in.num_faces(), 0.0);
@@ -417,6 +557,73 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
         f.stats.moved += moved;
         if (o.progress) o.progress(o.progress_ctx, uint32_t(pass + 1), uint32_t(o.repair_passes));
         if (!moved) break;
+    }
+    for (int pass = 0; pass < 10; ++pass) {
+        std::vector<uint32_t> bad;
+        for (size_t t = 0; t < f.tri.size() / 3; ++t)
+            if (f.turned(uint32_t(t), UINT32_MAX, nullptr))
+                for (int j = 0; j < 3; ++j) bad.push_back(f.tri[3 * t + j]);
+        std::sort(bad.begin(), bad.end());
+        bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
+        size_t moved = 0;
+        for (uint32_t v : bad)
+            if (v >= f.V0 && f.untangle_vertex(v)) ++moved;
+        f.stats.untangled += moved;
+        if (!moved) break;
+    }
+    // Folds no single vertex undoes: smooth the vertices around what is
+    // still turned (two rings, base vertices fixed) in space, a few steps,
+    // and keep the state with the fewest turned faces there.
+    for (int pass = 0; pass < 3; ++pass) {
+        std::vector<uint32_t> region;
+        for (size_t t = 0; t < f.tri.size() / 3; ++t)
+            if (f.turned(uint32_t(t), UINT32_MAX, nullptr))
+                for (int j = 0; j < 3; ++j) region.push_back(f.tri[3 * t + j]);
+        if (region.empty()) break;
+        for (int ring = 0; ring < 2; ++ring) {
+            const size_t n0 = region.size();
+            for (size_t i = 0; i < n0; ++i)
+                for (uint32_t a = f.adj_start[region[i]]; a < f.adj_start[region[i] + 1]; ++a) region.push_back(f.adj[a]);
+            std::sort(region.begin(), region.end());
+            region.erase(std::unique(region.begin(), region.end()), region.end());
+        }
+        std::vector<uint32_t> faces;
+        for (uint32_t v : region)
+            for (uint32_t i = f.tri_start[v]; i < f.tri_start[v + 1]; ++i) faces.push_back(f.tri_of[i]);
+        std::sort(faces.begin(), faces.end());
+        faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+        auto count = [&] {
+            size_t c = 0;
+            for (uint32_t t : faces) c += f.turned(t, UINT32_MAX, nullptr);
+            return c;
+        };
+        const size_t before = count();
+        std::vector<double> saved, best_x;
+        for (uint32_t v : region) saved.insert(saved.end(), &f.x[3 * size_t(v)], &f.x[3 * size_t(v)] + 3);
+        best_x = saved;
+        size_t best = before;
+        for (int it = 0; it < 6 && best; ++it) {
+            std::vector<double> next;
+            for (uint32_t v : region) {
+                double c[3] = {0, 0, 0};
+                const uint32_t na = f.adj_start[v + 1] - f.adj_start[v];
+                for (uint32_t a = f.adj_start[v]; a < f.adj_start[v + 1]; ++a)
+                    for (int k = 0; k < 3; ++k) c[k] += f.x[3 * size_t(f.adj[a]) + size_t(k)] / na;
+                for (int k = 0; k < 3; ++k) {
+                    const double now = f.x[3 * size_t(v) + size_t(k)];
+                    next.push_back(v < f.V0 || !na ? now : 0.5 * now + 0.5 * c[k]);
+                }
+            }
+            for (size_t i = 0; i < region.size(); ++i) std::copy(&next[3 * i], &next[3 * i] + 3, &f.x[3 * size_t(region[i])]);
+            const size_t c = count();
+            if (c < best) {
+                best = c;
+                best_x = next;
+            }
+        }
+        for (size_t i = 0; i < region.size(); ++i) std::copy(&best_x[3 * i], &best_x[3 * i] + 3, &f.x[3 * size_t(region[i])]);
+        if (best == before) break;
+        f.stats.untangled += region.size();
     }
     FitResult r;
     r.surface_normal = f.stands_for();

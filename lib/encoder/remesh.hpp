@@ -22,6 +22,7 @@ struct FitStats {
     size_t mapped = 0;    // placed through the surface map
     size_t unmapped = 0;  // the map had no triangle there: closest point of the flat base face
     size_t moved = 0;     // repair moves, over all passes
+    size_t untangled = 0; // moves off the surface that turned the last flipped faces
 };
 
 struct FitResult {
