@@ -572,58 +572,73 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
         if (!moved) break;
     }
     // Folds no single vertex undoes: smooth the vertices around what is
-    // still turned (two rings, base vertices fixed) in space, a few steps,
-    // and keep the state with the fewest turned faces there.
+    // still turned (one, two or three rings; base vertices fixed) in
+    // space, up to 20 half steps towards their neighbours' centroid, and
+    // keep the state that leaves the fewest turned faces.
     for (int pass = 0; pass < 3; ++pass) {
-        std::vector<uint32_t> region;
+        std::vector<uint32_t> seed;
         for (size_t t = 0; t < f.tri.size() / 3; ++t)
             if (f.turned(uint32_t(t), UINT32_MAX, nullptr))
-                for (int j = 0; j < 3; ++j) region.push_back(f.tri[3 * t + j]);
-        if (region.empty()) break;
-        for (int ring = 0; ring < 2; ++ring) {
+                for (int j = 0; j < 3; ++j) seed.push_back(f.tri[3 * t + j]);
+        if (seed.empty()) break;
+        long best_gain = 0;
+        std::vector<uint32_t> best_region;
+        std::vector<double> best_x;
+        std::vector<uint32_t> region = seed;
+        for (int ring = 1; ring <= 3; ++ring) {
             const size_t n0 = region.size();
             for (size_t i = 0; i < n0; ++i)
                 for (uint32_t a = f.adj_start[region[i]]; a < f.adj_start[region[i] + 1]; ++a) region.push_back(f.adj[a]);
             std::sort(region.begin(), region.end());
             region.erase(std::unique(region.begin(), region.end()), region.end());
-        }
-        std::vector<uint32_t> faces;
-        for (uint32_t v : region)
-            for (uint32_t i = f.tri_start[v]; i < f.tri_start[v + 1]; ++i) faces.push_back(f.tri_of[i]);
-        std::sort(faces.begin(), faces.end());
-        faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-        auto count = [&] {
-            size_t c = 0;
-            for (uint32_t t : faces) c += f.turned(t, UINT32_MAX, nullptr);
-            return c;
-        };
-        const size_t before = count();
-        std::vector<double> saved, best_x;
-        for (uint32_t v : region) saved.insert(saved.end(), &f.x[3 * size_t(v)], &f.x[3 * size_t(v)] + 3);
-        best_x = saved;
-        size_t best = before;
-        for (int it = 0; it < 6 && best; ++it) {
-            std::vector<double> next;
-            for (uint32_t v : region) {
-                double c[3] = {0, 0, 0};
-                const uint32_t na = f.adj_start[v + 1] - f.adj_start[v];
-                for (uint32_t a = f.adj_start[v]; a < f.adj_start[v + 1]; ++a)
-                    for (int k = 0; k < 3; ++k) c[k] += f.x[3 * size_t(f.adj[a]) + size_t(k)] / na;
-                for (int k = 0; k < 3; ++k) {
-                    const double now = f.x[3 * size_t(v) + size_t(k)];
-                    next.push_back(v < f.V0 || !na ? now : 0.5 * now + 0.5 * c[k]);
+            std::vector<uint32_t> faces;
+            for (uint32_t v : region)
+                for (uint32_t i = f.tri_start[v]; i < f.tri_start[v + 1]; ++i) faces.push_back(f.tri_of[i]);
+            std::sort(faces.begin(), faces.end());
+            faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+            auto count = [&] {
+                long c = 0;
+                for (uint32_t t : faces) c += f.turned(t, UINT32_MAX, nullptr);
+                return c;
+            };
+            std::vector<double> saved;
+            for (uint32_t v : region) saved.insert(saved.end(), &f.x[3 * size_t(v)], &f.x[3 * size_t(v)] + 3);
+            const long before = count();
+            for (int it = 0; it < 20; ++it) {
+                std::vector<double> next;
+                for (uint32_t v : region) {
+                    // A boundary vertex moves along the boundary: towards
+                    // its neighbours on it.
+                    double c[3] = {0, 0, 0};
+                    uint32_t na = 0;
+                    for (uint32_t a = f.adj_start[v]; a < f.adj_start[v + 1]; ++a)
+                        if (!f.on_boundary[v] || f.on_boundary[f.adj[a]]) {
+                            for (int k = 0; k < 3; ++k) c[k] += f.x[3 * size_t(f.adj[a]) + size_t(k)];
+                            ++na;
+                        }
+                    for (double &ck : c) ck /= na ? na : 1;
+                    for (int k = 0; k < 3; ++k) {
+                        const double now = f.x[3 * size_t(v) + size_t(k)];
+                        next.push_back(v < f.V0 || !na ? now : 0.5 * now + 0.5 * c[k]);
+                    }
                 }
+                for (size_t i = 0; i < region.size(); ++i)
+                    std::copy(&next[3 * i], &next[3 * i] + 3, &f.x[3 * size_t(region[i])]);
+                const long gain = before - count();
+                if (gain > best_gain) {
+                    best_gain = gain;
+                    best_region = region;
+                    best_x = next;
+                }
+                if (gain == before) break;
             }
-            for (size_t i = 0; i < region.size(); ++i) std::copy(&next[3 * i], &next[3 * i] + 3, &f.x[3 * size_t(region[i])]);
-            const size_t c = count();
-            if (c < best) {
-                best = c;
-                best_x = next;
-            }
+            for (size_t i = 0; i < region.size(); ++i)
+                std::copy(&saved[3 * i], &saved[3 * i] + 3, &f.x[3 * size_t(region[i])]);
         }
-        for (size_t i = 0; i < region.size(); ++i) std::copy(&best_x[3 * i], &best_x[3 * i] + 3, &f.x[3 * size_t(region[i])]);
-        if (best == before) break;
-        f.stats.untangled += region.size();
+        if (!best_gain) break;
+        for (size_t i = 0; i < best_region.size(); ++i)
+            std::copy(&best_x[3 * i], &best_x[3 * i] + 3, &f.x[3 * size_t(best_region[i])]);
+        f.stats.untangled += best_region.size();
     }
     FitResult r;
     r.surface_normal = f.stands_for();
