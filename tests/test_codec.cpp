@@ -64,6 +64,26 @@ struct Dec {
     }
 };
 
+// The container's base mesh through the C99 decoder: its topology and its
+// positions as floats.
+struct Base {
+    srm::BaseTopology bt;
+    std::vector<float> positions;
+};
+Base decode_base(const std::vector<uint8_t> &file, const srm_info &info) {
+    srm_draco_info di;
+    const uint8_t *base = file.data() + SRM_HEADER_SIZE;
+    assert_int_equal(srm_draco_probe(base, info.base_size, &di), SRM_OK);
+    std::vector<uint8_t> dws(srm_draco_workspace_size(&di));
+    srm_draco_mesh dm;
+    assert_int_equal(srm_draco_decode(base, info.base_size, dws.data(), dws.size(), &dm), SRM_OK);
+    Base b;
+    b.bt.build(std::vector<uint32_t>(dm.indices, dm.indices + 3 * size_t(dm.info.num_faces)), dm.info.num_points);
+    b.positions.resize(3 * size_t(dm.info.num_points));
+    srm_grid_to_float(&dm.grid, dm.positions, dm.info.num_points, b.positions.data());
+    return b;
+}
+
 const char *kShared = "../shared/meshes";
 
 bool have_shared() {
@@ -121,16 +141,8 @@ void test_tables_equal_decoded_distortion(void **) {
     std::vector<int32_t> wfull(3 * V, 0), w(3 * V, 0);
     assert_int_equal(srm_decoder_wavelets(full.d, wfull.data()), SRM_OK);
     // Node vertices and levels of every tree, from the library's own layout.
-    srm::BaseTopology bt;
-    {
-        srm_draco_info di;
-        const uint8_t *base = e.file.data() + SRM_HEADER_SIZE;
-        assert_int_equal(srm_draco_probe(base, d.info.base_size, &di), SRM_OK);
-        std::vector<uint8_t> dws(srm_draco_workspace_size(&di));
-        srm_draco_mesh dm;
-        assert_int_equal(srm_draco_decode(base, d.info.base_size, dws.data(), dws.size(), &dm), SRM_OK);
-        bt.build(std::vector<uint32_t>(dm.indices, dm.indices + 3 * size_t(dm.info.num_faces)), dm.info.num_points);
-    }
+    const Base b = decode_base(e.file, d.info);
+    const srm::BaseTopology &bt = b.bt;
     srm::TreeShape shapes[2];
     shapes[0].build(L, false);
     shapes[1].build(L, true);
@@ -367,17 +379,9 @@ void test_segment_spreads(void **) {
     srm_tables t;
     assert_int_equal(srm_decoder_tables(d.d, &t), SRM_OK);
     assert_non_null(t.tree_spread);
-    srm_draco_info di;
-    const uint8_t *base = e.file.data() + SRM_HEADER_SIZE;
-    assert_int_equal(srm_draco_probe(base, d.info.base_size, &di), SRM_OK);
-    std::vector<uint8_t> dws(srm_draco_workspace_size(&di));
-    srm_draco_mesh dm;
-    assert_int_equal(srm_draco_decode(base, d.info.base_size, dws.data(), dws.size(), &dm), SRM_OK);
-    srm::BaseTopology bt;
-    bt.build(std::vector<uint32_t>(dm.indices, dm.indices + 3 * size_t(dm.info.num_faces)), dm.info.num_points);
-    std::vector<float> p(3 * size_t(dm.info.num_points));
-    srm_grid_to_float(&dm.grid, dm.positions, dm.info.num_points, p.data());
-    const srm_topo &tp = bt.topo;
+    const Base b = decode_base(e.file, d.info);
+    const std::vector<float> &p = b.positions;
+    const srm_topo &tp = b.bt.topo;
     assert_int_equal(tp.num_edges, t.num_trees);
     size_t folded = 0, spread = 0;
     for (uint32_t k = 0; k < t.num_trees; ++k) {

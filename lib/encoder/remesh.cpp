@@ -407,6 +407,17 @@ struct Fitter {
         return !(nrm[0] * pn[0] + nrm[1] * pn[1] + nrm[2] * pn[2] > 0);
     }
 
+    // The corners of every triangle turned against its surface, sorted.
+    std::vector<uint32_t> turned_corners() const {
+        std::vector<uint32_t> r;
+        for (size_t t = 0; t < tri.size() / 3; ++t)
+            if (turned(uint32_t(t), UINT32_MAX, nullptr))
+                for (int j = 0; j < 3; ++j) r.push_back(tri[3 * t + j]);
+        std::sort(r.begin(), r.end());
+        r.erase(std::unique(r.begin(), r.end()), r.end());
+        return r;
+    }
+
     // The last resort for a vertex of faces still turned over after the
     // repair in the parameter domain (slivers at base vertices on tips,
     // where no point of the surface in reach serves): the shortest step in
@@ -559,13 +570,8 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
         if (!moved) break;
     }
     for (int pass = 0; pass < 10; ++pass) {
-        std::vector<uint32_t> bad;
-        for (size_t t = 0; t < f.tri.size() / 3; ++t)
-            if (f.turned(uint32_t(t), UINT32_MAX, nullptr))
-                for (int j = 0; j < 3; ++j) bad.push_back(f.tri[3 * t + j]);
-        std::sort(bad.begin(), bad.end());
-        bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
         size_t moved = 0;
+        const std::vector<uint32_t> bad = f.turned_corners();
         for (uint32_t v : bad)
             if (v >= f.V0 && f.untangle_vertex(v)) ++moved;
         f.stats.untangled += moved;
@@ -576,10 +582,7 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
     // space, up to 20 half steps towards their neighbours' centroid, and
     // keep the state that leaves the fewest turned faces.
     for (int pass = 0; pass < 3; ++pass) {
-        std::vector<uint32_t> seed;
-        for (size_t t = 0; t < f.tri.size() / 3; ++t)
-            if (f.turned(uint32_t(t), UINT32_MAX, nullptr))
-                for (int j = 0; j < 3; ++j) seed.push_back(f.tri[3 * t + j]);
+        const std::vector<uint32_t> seed = f.turned_corners();
         if (seed.empty()) break;
         long best_gain = 0;
         std::vector<uint32_t> best_region;
