@@ -109,6 +109,7 @@ struct EncodeOptions {
     int min_chunk_bytes = 16;    // merge passes until a chunk has this many
     bool keep_mesh = false;      // return the fitted mesh in EncodeReport::grid_positions
     int repair_passes = 20;      // most passes that move vertices of flipped faces (0: none)
+    int relax_passes = 2;        // passes of relaxation in the parameter domain (0: none)
     double fit_target_db = 70;   // automatic levels: add levels until the fitted mesh reaches this PSNR
     // Called with a line of progress now and then (nullptr: silent).
     void (*progress)(void *ctx, const char *line) = nullptr;

@@ -125,7 +125,7 @@ struct Bar {
 const Bar kBars[] = {
     {"armadillo.obj", 70, 0},        {"bun_zipper.ply", 70, 2},  {"camelhead.off", 70, 0},
     {"decimated-knight.off", 70, 0}, {"Duck.glb", 70, 0},        {"fandisk.m", 70, 0},
-    {"fertility.off", 70, 0},        {"horse.ply", 70, 1},       {"icosahedron_subdiv.off", 70, 0},
+    {"fertility.off", 70, 0},        {"horse.ply", 70, 0},       {"icosahedron_subdiv.off", 70, 0},
     {"rocker-arm.obj", 70, 0},       {"spot.obj", 70, 0},        {"Box.glb", 70, 0},
 };
 

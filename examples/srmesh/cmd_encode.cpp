@@ -23,6 +23,7 @@ static const char kHelp[] =
     "  --no-scaling       do not scale wavelets by sqrt(W_l) (the paper's ref. [9] baseline)\n"
     "  --chunk-bytes N    smallest chunk, merging passes below it (default 16)\n"
     "  --repair N         at most N passes moving vertices of flipped faces (default 20)\n"
+    "  --relax N          N passes evening out the vertices in the parameter domain (default 2)\n"
     "  --fit-target DB    automatic levels: add levels until the fitted mesh is within DB dB\n"
     "                     PSNR of the input, while a level gains 1.5 dB (default 70)\n"
     "  --quiet            no progress\n";
@@ -43,6 +44,7 @@ int cmd_encode(Args args) {
     o.scaled = !args.has("--no-scaling");
     o.min_chunk_bytes = static_cast<int>(args.integer("--chunk-bytes", 16, 1, 65535));
     o.repair_passes = static_cast<int>(args.integer("--repair", 20, 0, 1000));
+    o.relax_passes = static_cast<int>(args.integer("--relax", 2, 0, 100));
     o.fit_target_db = args.number("--fit-target", 70, 0, 400);
     if (!args.has("--quiet")) o.progress = print_progress;
     std::string label;

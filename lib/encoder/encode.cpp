@@ -239,6 +239,9 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         // to 6 levels, 2^21 faces and 16 times the input's faces.
         FitOptions fo;
         fo.repair_passes = o.repair_passes;
+        fo.relax_passes = o.relax_passes;
+        // Half the RMS distance of the fidelity target.
+        fo.relax_tolerance = bbox_diagonal(mesh) * std::pow(10.0, -(o.fit_target_db + 6.0) / 20.0);
         struct LevelProgress {
             const Progress *p;
             static void say(void *ctx, uint32_t l, uint32_t L) {
@@ -262,9 +265,10 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             const FaceChecks fid = check_faces(fm, f.surface_normal, surface, mesh, size_t(tn) * tn, &basef);
             const SurfaceDistance d = surface_distance(mesh, fm, 200000, 1);
             progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
-                         "%zu vertices through the map, %zu outside it, %zu repair moves, %zu moved off the surface",
+                         "%zu vertices through the map, %zu outside it, %zu relaxation moves, %zu repair moves, "
+                         "%zu moved off the surface",
                          tryL, d.psnr_rms, d.psnr_hausdorff, fid.flipped, fid.degenerate, f.stats.mapped,
-                         f.stats.unmapped, f.stats.moved, f.stats.untangled);
+                         f.stats.unmapped, f.stats.relaxed, f.stats.moved, f.stats.untangled);
             if (tryL > L && d.psnr_rms < fit_psnr + 1.5) {
                 progress.say("keeping %u levels: one more buys too little", L);
                 break;

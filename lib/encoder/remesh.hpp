@@ -14,6 +14,10 @@ struct SurfaceMap;
 
 struct FitOptions {
     int repair_passes = 20;  // most passes that move vertices of flipped faces
+    int relax_passes = 0;    // passes of relaxation in the parameter domain
+    // Relaxation moves a vertex only where the midpoints of its edges stay
+    // this close to the input surface, or no further than before.
+    double relax_tolerance = 0;
     void (*progress)(void *ctx, uint32_t pass, uint32_t passes) = nullptr;
     void *progress_ctx = nullptr;
 };
@@ -22,6 +26,7 @@ struct FitStats {
     size_t mapped = 0;    // placed through the surface map
     size_t unmapped = 0;  // the map had no triangle there: closest point of the flat base face
     size_t moved = 0;     // repair moves, over all passes
+    size_t relaxed = 0;   // relaxation moves, over all passes
     size_t untangled = 0; // moves off the surface that turned the last flipped faces
 };
 
