@@ -31,6 +31,15 @@ namespace {
 
 using V3 = std::array<double, 3>;
 
+// Two unit vectors that make a right-handed frame with unit normal n.
+void tangent_frame(const V3 &n, V3 &t1, V3 &t2) {
+    const V3 h = std::fabs(n[0]) < 0.9 ? V3{1, 0, 0} : V3{0, 1, 0};
+    t1 = {n[1] * h[2] - n[2] * h[1], n[2] * h[0] - n[0] * h[2], n[0] * h[1] - n[1] * h[0]};
+    const double l = std::sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
+    for (double &a : t1) a /= l;
+    t2 = {n[1] * t1[2] - n[2] * t1[1], n[2] * t1[0] - n[0] * t1[2], n[0] * t1[1] - n[1] * t1[0]};
+}
+
 double orient(const V2 &a, const V2 &b, const V2 &c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); }
 
 struct Fitter {
@@ -520,11 +529,8 @@ struct Fitter {
         const double nl = std::sqrt(nb[0] * nb[0] + nb[1] * nb[1] + nb[2] * nb[2]);
         if (!(nl > 0)) return false;
         const V3 n = {nb[0] / nl, nb[1] / nl, nb[2] / nl};
-        const V3 h = std::fabs(n[0]) < 0.9 ? V3{1, 0, 0} : V3{0, 1, 0};
-        V3 t1 = {n[1] * h[2] - n[2] * h[1], n[2] * h[0] - n[0] * h[2], n[0] * h[1] - n[1] * h[0]};
-        const double l1 = std::sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
-        for (double &a : t1) a /= l1;
-        const V3 t2 = {n[1] * t1[2] - n[2] * t1[1], n[2] * t1[0] - n[0] * t1[2], n[0] * t1[1] - n[1] * t1[0]};
+        V3 t1, t2;
+        tangent_frame(n, t1, t2);
         const double *c = &x[3 * size_t(b)];
         const size_t m = ring.size();
         const double two_pi = 2 * 3.14159265358979323846;
@@ -631,11 +637,8 @@ struct Fitter {
         }
         if (nl > 0 && mean_edge > 0) {
             const V3 n = {nv[0] / nl, nv[1] / nl, nv[2] / nl};
-            const V3 h = std::fabs(n[0]) < 0.9 ? V3{1, 0, 0} : V3{0, 1, 0};
-            V3 t1 = {n[1] * h[2] - n[2] * h[1], n[2] * h[0] - n[0] * h[2], n[0] * h[1] - n[1] * h[0]};
-            const double l1 = std::sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
-            for (double &a : t1) a /= l1;
-            const V3 t2 = {n[1] * t1[2] - n[2] * t1[1], n[2] * t1[0] - n[0] * t1[2], n[0] * t1[1] - n[1] * t1[0]};
+            V3 t1, t2;
+            tangent_frame(n, t1, t2);
             for (double r : {0.05, 0.15, 0.3, 0.5})
                 for (int k = 0; k < 16; ++k) {
                     const double a = 2 * 3.14159265358979 * k / 16, cs = r * mean_edge * std::cos(a), sn = r * mean_edge * std::sin(a);
