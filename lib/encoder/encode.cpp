@@ -296,7 +296,13 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         want_base = std::min(mesh.num_faces(), 4 * want_base);
         progress.say("the fit misses %.1f dB at %.1f dB: again with a base of %zu faces", o.fit_target_db, best->psnr,
                      want_base);
-        std::unique_ptr<Attempt> next = attempt(want_base);
+        std::unique_ptr<Attempt> next;
+        try {
+            next = attempt(want_base);
+        } catch (const Error &err) {  // the fit already made stands
+            progress.say("note: a base of %zu faces fails (%s); keeping the fit made", want_base, err.what());
+            break;
+        }
         if (next->psnr > best->psnr) best = std::move(next);
     }
     const SurfaceMap &map = best->map;
