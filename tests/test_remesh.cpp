@@ -5,7 +5,7 @@
 // vertex lies in a base face with proper barycentric weights, and locating
 // those weights finds the vertex again. The semi-regular mesh must keep the
 // input's topology and follow it closely on every shared mesh: full-rate
-// PSNR and flipped faces are held to per-mesh bars (see the table below).
+// PSNR of at least 70 dB and no flipped face (see kMinPsnr below).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -63,9 +63,17 @@ std::vector<Generated> generated() {
             {"two components", merged(srm::make_icosphere(3), shifted(srm::make_torus(32, 16, 1.0f, 0.3f), 3.5f)), 120}};
 }
 
+// Per vertex, the faces it is in.
+std::vector<uint32_t> face_counts(const srm::Mesh &m) {
+    std::vector<uint32_t> n(m.num_vertices(), 0);
+    for (uint32_t i : m.indices) ++n[i];
+    return n;
+}
+
 // The map: a face and weights for every removed vertex, the base's vertices
-// at their input positions, the topology kept, and locating a vertex's
-// weights finds the vertex.
+// at their input positions, the topology kept, no new ear (a boundary
+// vertex in one face, whose star flattens to a straight angle and folds the
+// map), and locating a vertex's weights finds the vertex.
 void test_map_is_a_bijection(void **) {
     run([] {
         for (const Generated &g : generated()) {
@@ -78,6 +86,10 @@ void test_map_is_a_bijection(void **) {
             EXPECT(tb.nonmanifold_edges == 0 && tb.nonmanifold_vertices == 0 && tb.oriented);
             EXPECT(m.base.num_faces() <= g.target + g.target / 2);
             EXPECT(m.base.num_faces() < in.num_faces() / 4);
+            const std::vector<uint32_t> in_faces = face_counts(in), base_faces = face_counts(m.base);
+            size_t ears = 0;
+            for (uint32_t b = 0; b < m.base.num_vertices(); ++b) ears += base_faces[b] == 1 && in_faces[m.base_input[b]] > 1;
+            EXPECT(ears == 0);
             const double diag = srm::bbox_diagonal(in);
             size_t removed = 0, found = 0;
             double worst = 0;
@@ -103,8 +115,9 @@ void test_map_is_a_bijection(void **) {
                 for (int c = 0; c < 3; ++c) d2 += (out[c] - in.positions[3 * v + c]) * (out[c] - in.positions[3 * v + c]);
                 worst = std::max(worst, std::sqrt(d2) / diag);
             }
-            std::printf("  %-15s %5zu -> %4zu faces: %zu removed vertices, %zu located, furthest %.2g of the diagonal\n",
-                        g.name, in.num_faces(), m.base.num_faces(), removed, found, worst);
+            std::printf("  %-15s %5zu -> %4zu faces: %zu removed vertices, %zu located, furthest %.2g of the diagonal, "
+                        "%zu new ears\n",
+                        g.name, in.num_faces(), m.base.num_faces(), removed, found, worst, ears);
             EXPECT(removed + m.base.num_vertices() == in.num_vertices());
             EXPECT(found == removed);
             EXPECT(worst < 1e-5);
@@ -112,21 +125,15 @@ void test_map_is_a_bijection(void **) {
     });
 }
 
-// Per shared mesh, the bar the default encoder must clear: the fitted
-// semi-regular mesh's PSNR to the input (RMS surface distance over the
-// bounding-box diagonal) and its faces facing against the surface they
-// stand for. The target is 70 dB and no flipped face; where a mesh does not
-// reach it yet, its bar is what it reaches now, so that it cannot regress.
-struct Bar {
-    const char *file;
-    double min_psnr;
-    size_t max_flipped;
-};
-const Bar kBars[] = {
-    {"armadillo.obj", 70, 0},        {"bun_zipper.ply", 70, 2},  {"camelhead.off", 70, 0},
-    {"decimated-knight.off", 70, 0}, {"Duck.glb", 70, 0},        {"fandisk.m", 70, 0},
-    {"fertility.off", 70, 0},        {"horse.ply", 70, 0},       {"icosahedron_subdiv.off", 70, 0},
-    {"rocker-arm.obj", 70, 0},       {"spot.obj", 70, 0},        {"Box.glb", 70, 0},
+// The bar every shared mesh must clear with the default encoder: the fitted
+// semi-regular mesh within 70 dB PSNR of the input (RMS surface distance
+// over the bounding-box diagonal) and no face facing against the surface it
+// stands for.
+const double kMinPsnr = 70;
+const char *const kMeshes[] = {
+    "armadillo.obj", "bun_zipper.ply",         "camelhead.off",  "decimated-knight.off",
+    "Duck.glb",      "fandisk.m",              "fertility.off",  "horse.ply",
+    "icosahedron_subdiv.off", "rocker-arm.obj", "spot.obj",      "Box.glb",
 };
 
 // Under the sanitizers (ten times slower) the three largest meshes are
@@ -142,23 +149,22 @@ void test_shared_meshes_fidelity(void **) {
     run([] {
         std::printf("  %-24s %6s %8s %8s %8s %7s %7s %8s\n", "mesh", "levels", "fit dB", "full dB", "flipped",
                     "degen", "genus", "seconds");
-        for (const Bar &b : kBars) {
-            const std::string path = std::string(kMeshDir) + "/" + b.file;
+        for (const char *name : kMeshes) {
+            const std::string path = std::string(kMeshDir) + "/" + name;
             const srm::Mesh input = srm::load_mesh(path);
             if (input.num_faces() > kMaxFaces) {
-                std::printf("  %-24s skipped under the sanitizers (%zu faces)\n", b.file, input.num_faces());
+                std::printf("  %-24s skipped under the sanitizers (%zu faces)\n", name, input.num_faces());
                 continue;
             }
             srm::EncodeReport r;
             const std::vector<uint8_t> file = srm::encode(input, srm::EncodeOptions(), &r);
             const srm::Mesh full = srm::decode_full(file, r.levels);
             const srm::SurfaceComparison c = srm::compare_surfaces(full, input);
-            std::printf("  %-24s %6zu %8.1f %8.1f %8zu %7zu %3ld/%-3ld %8.2f%s\n", b.file, r.levels, r.remesh_psnr,
+            std::printf("  %-24s %6zu %8.1f %8.1f %8zu %7zu %3ld/%-3ld %8.2f%s\n", name, r.levels, r.remesh_psnr,
                         r.fit_psnr, r.remesh_flipped, r.remesh_degenerate, c.genus, c.reference_genus, r.seconds,
-                        r.remesh_psnr >= 70 && r.remesh_flipped == 0 ? "" : "  (below the target)");
-            if (r.remesh_psnr < b.min_psnr) note(__LINE__, "%s: %.1f dB, bar %.1f", b.file, r.remesh_psnr, b.min_psnr);
-            if (r.remesh_flipped > b.max_flipped)
-                note(__LINE__, "%s: %zu flipped faces, bar %zu", b.file, r.remesh_flipped, b.max_flipped);
+                        r.remesh_psnr >= kMinPsnr && r.remesh_flipped == 0 ? "" : "  (below the bar)");
+            if (r.remesh_psnr < kMinPsnr) note(__LINE__, "%s: %.1f dB, bar %.1f", name, r.remesh_psnr, kMinPsnr);
+            if (r.remesh_flipped) note(__LINE__, "%s: %zu flipped faces", name, r.remesh_flipped);
             EXPECT(r.remesh_degenerate == 0);
             // The full-rate decode keeps the input's topology.
             EXPECT(c.genus == c.reference_genus);

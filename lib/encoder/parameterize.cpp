@@ -1,18 +1,19 @@
 // parameterize.cpp - MAPS-style simplification with a surface map.
 //
 // A half-edge collapse v -> u removes v and re-triangulates its star as a
-// fan from u. The star is first flattened by the z^a map of MAPS (angles at
-// v scaled to sum to 2 pi, or pi on the boundary; distances raised to the
-// same power a), in which the fan must be a valid triangulation of the
-// star's polygon; every input vertex that lay in the star, v included, keeps
-// its flattened position and takes the barycentric weights of the fan
-// triangle around it. Collapses go in order of quadric error (planes of the
-// input faces, and planes across boundary edges so that the boundary keeps
-// its shape) plus a term in the fourth power of the edge length that makes
-// flat regions simplify evenly; a collapse is refused when it would change
-// the topology (link condition), fold the flattened fan, turn a face by
-// more than a limit or make a sliver. When nothing is left below the limits
-// they are eased in stages.
+// fan from u. The star is first flattened in the manner of MAPS' z^a map
+// (angles at v scaled to sum to 2 pi, or pi on the boundary; distances kept
+// relative to their mean), in which the fan must be a valid triangulation of
+// the star's polygon; every input vertex that lay in the star, v included,
+// keeps its flattened position and takes the barycentric weights of the fan
+// triangle around it. Collapses go in order of the largest squared distance
+// from a carried vertex to its place on the new faces, plus a hundredth of
+// the squared edge length so that flat regions simplify evenly; a collapse
+// is refused when it would change the topology (link condition), fold the
+// flattened fan or the map, turn a face by more than a limit, make a sliver,
+// or leave a boundary vertex in a single face (an ear: its star flattens to
+// a straight angle, and the map folds in it). When nothing is left below
+// the limits they are eased in stages.
 #include "parameterize.hpp"
 
 #include <algorithm>
@@ -265,10 +266,14 @@ struct Simplifier {
                 if (!beside) return -1;
                 ++common;
                 const uint32_t w = s.ring[i];
-                if (around[w].size() < (boundary[w] ? 2u : 4u)) return -1;
+                // It loses a face: an interior vertex keeps three, one on
+                // the boundary two (a boundary vertex in one face, an ear,
+                // flattens to a straight angle and folds the map there).
+                if (around[w].size() < (boundary[w] ? 3u : 4u)) return -1;
             }
         if (common != (s.closed ? 2u : 1u)) return -1;
         if (boundary[u] && !boundary[v] && nf <= 3) return -1;
+        if (boundary[u] && around[u].size() + nf - 2 * common < 2) return -1;
         double worst_old = 1;
         for (size_t i = 0; i < nf; ++i)
             worst_old = std::min(worst_old, quality(p[v], p[s.ring[i]], p[s.ring[(i + 1) % nr]]));
