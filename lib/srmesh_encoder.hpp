@@ -109,7 +109,11 @@ struct EncodeOptions {
     int min_chunk_bytes = 16;    // merge passes until a chunk has this many
     bool keep_mesh = false;      // return the fitted mesh in EncodeReport::grid_positions
     int repair_passes = 20;      // most passes that move vertices of flipped faces (0: none)
-    int relax_passes = 2;        // passes of relaxation in the parameter domain (0: none)
+    // New vertices where the normal through their butterfly prediction
+    // meets the surface (normal-mesh placement); false: at their parents'
+    // midpoints in the parameter domain.
+    bool normal_placement = true;
+    int relax_passes = 0;        // passes of relaxation in the parameter domain (0: none)
     double fit_target_db = 70;   // automatic levels: add levels until the fitted mesh reaches this PSNR
     // Called with a line of progress now and then (nullptr: silent).
     void (*progress)(void *ctx, const char *line) = nullptr;
@@ -125,6 +129,7 @@ struct EncodeReport {
     size_t file_bytes = 0, base_bytes = 0, index_bytes = 0, stream_bytes = 0;
     std::vector<double> wavelet_energy;            // per level 1..L: sum |w|^2, grid units
     std::vector<size_t> wavelets_nonzero;          // per level 1..L
+    std::vector<double> wavelet_tangential;        // per level 1..L: the part of wavelet_energy along the surface
     double fit_rms = 0, fit_hausdorff = 0;         // surface distance to the input
     double fit_psnr = 0, fit_psnr_hausdorff = 0;   // as PSNR over the bbox diagonal (dB)
     double bbox_diagonal = 0;

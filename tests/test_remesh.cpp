@@ -125,6 +125,46 @@ void test_map_is_a_bijection(void **) {
     });
 }
 
+// Normal-mesh placement: against midpoint placement on a smooth surface,
+// the wavelets shrink (less energy along the surface, where it carries no
+// shape) at no cost in fidelity; on a mesh of flat faces coded over its own
+// faces the fit stays exact (the corner-cutting guard).
+void test_normal_placement(void **) {
+    run([] {
+        const srm::Mesh bumpy = srm::make_bumpy_sphere(5, 0.1f);
+        srm::EncodeOptions o;
+        o.base_faces = 320;
+        o.levels = 3;
+        srm::EncodeReport mid, nrm;
+        o.normal_placement = false;
+        srm::encode(bumpy, o, &mid);
+        o.normal_placement = true;
+        srm::encode(bumpy, o, &nrm);
+        double e_mid = 0, e_nrm = 0, t_mid = 0, t_nrm = 0;
+        for (size_t l = 0; l < mid.wavelet_energy.size(); ++l) {
+            e_mid += mid.wavelet_energy[l], e_nrm += nrm.wavelet_energy[l];
+            t_mid += mid.wavelet_tangential[l], t_nrm += nrm.wavelet_tangential[l];
+        }
+        std::printf("  bumpy sphere, 3 levels: wavelet energy %.4g -> %.4g (along the surface %.4g -> %.4g), "
+                    "fit %.1f -> %.1f dB, %zu -> %zu bytes\n",
+                    e_mid, e_nrm, t_mid, t_nrm, mid.remesh_psnr, nrm.remesh_psnr, mid.file_bytes, nrm.file_bytes);
+        EXPECT(e_nrm < 0.8 * e_mid);
+        EXPECT(t_nrm < 0.8 * t_mid);
+        EXPECT(nrm.remesh_psnr > mid.remesh_psnr - 1);
+        EXPECT(nrm.remesh_flipped == 0);
+        EXPECT(nrm.file_bytes < mid.file_bytes);
+
+        const srm::Mesh ico = srm::make_icosphere(2);  // 320 flat faces
+        o.base_faces = int(ico.num_faces());
+        o.levels = 2;
+        srm::EncodeReport flat;
+        srm::encode(ico, o, &flat);
+        std::printf("  icosphere over its own %zu faces, 2 levels: fit %.1f dB\n", flat.base_faces, flat.remesh_psnr);
+        EXPECT(flat.base_faces == ico.num_faces());
+        EXPECT(flat.remesh_psnr > 120);
+    });
+}
+
 // The bar every shared mesh must clear with the default encoder: the fitted
 // semi-regular mesh within 70 dB PSNR of the input (RMS surface distance
 // over the bounding-box diagonal) and no face facing against the surface it
@@ -182,6 +222,7 @@ void test_shared_meshes_fidelity(void **) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_map_is_a_bijection),
+        cmocka_unit_test(test_normal_placement),
         cmocka_unit_test(test_shared_meshes_fidelity),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

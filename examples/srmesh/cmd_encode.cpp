@@ -23,7 +23,10 @@ static const char kHelp[] =
     "  --no-scaling       do not scale wavelets by sqrt(W_l) (the paper's ref. [9] baseline)\n"
     "  --chunk-bytes N    smallest chunk, merging passes below it (default 16)\n"
     "  --repair N         at most N passes moving vertices of flipped faces (default 20)\n"
-    "  --relax N          N passes evening out the vertices in the parameter domain (default 2)\n"
+    "  --placement P      where new vertices go: normal (where the normal through their\n"
+    "                     prediction meets the surface; default) or midpoint (their parents'\n"
+    "                     midpoint in the parameter domain)\n"
+    "  --relax N          N passes evening out the vertices in the parameter domain (default 0)\n"
     "  --fit-target DB    automatic levels: add levels until the fitted mesh is within DB dB\n"
     "                     PSNR of the input, while a level gains 1.5 dB (default 70)\n"
     "  --quiet            no progress\n";
@@ -44,7 +47,11 @@ int cmd_encode(Args args) {
     o.scaled = !args.has("--no-scaling");
     o.min_chunk_bytes = static_cast<int>(args.integer("--chunk-bytes", 16, 1, 65535));
     o.repair_passes = static_cast<int>(args.integer("--repair", 20, 0, 1000));
-    o.relax_passes = static_cast<int>(args.integer("--relax", 2, 0, 100));
+    o.relax_passes = static_cast<int>(args.integer("--relax", 0, 0, 100));
+    const std::string placement = args.value("--placement", "normal");
+    if (placement != "normal" && placement != "midpoint")
+        throw UsageError("--placement is normal or midpoint, not '" + placement + "'");
+    o.normal_placement = placement == "normal";
     o.fit_target_db = args.number("--fit-target", 70, 0, 400);
     if (!args.has("--quiet")) o.progress = print_progress;
     std::string label;
@@ -67,8 +74,9 @@ int cmd_encode(Args args) {
     std::printf("faces        %zu flipped against the input, %zu against their base face, %zu degenerate\n",
                 r.flipped_faces, r.flipped_base, r.degenerate_faces);
     for (size_t l = 0; l < r.wavelet_energy.size(); ++l)
-        std::printf("level %zu      %zu non-zero wavelets, energy %.4g (grid units^2)\n", l + 1,
-                    r.wavelets_nonzero[l], r.wavelet_energy[l]);
+        std::printf("level %zu      %zu non-zero wavelets, energy %.4g (grid units^2), %.0f %% along the surface\n", l + 1,
+                    r.wavelets_nonzero[l], r.wavelet_energy[l],
+                    r.wavelet_energy[l] > 0 ? 100 * r.wavelet_tangential[l] / r.wavelet_energy[l] : 0.0);
     std::printf("container    %zu bytes: base %zu (%.1f%%), index %zu (%.1f%%), streams %zu; %zu trees, %zu chunks\n",
                 r.file_bytes, r.base_bytes, 100.0 * r.base_bytes / r.file_bytes, r.index_bytes,
                 100.0 * r.index_bytes / r.file_bytes, r.stream_bytes, r.trees, r.chunks);

@@ -240,6 +240,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         FitOptions fo;
         fo.repair_passes = o.repair_passes;
         fo.relax_passes = o.relax_passes;
+        fo.normal_placement = o.normal_placement;
         // Half the RMS distance of the fidelity target.
         fo.relax_tolerance = bbox_diagonal(mesh) * std::pow(10.0, -(o.fit_target_db + 6.0) / 20.0);
         struct LevelProgress {
@@ -266,9 +267,9 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             const SurfaceDistance d = surface_distance(mesh, fm, 200000, 1);
             progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
                          "%zu vertices through the map, %zu outside it, %zu relaxation moves, %zu repair moves, "
-                         "%zu moved off the surface",
+                         "%zu moved off the surface, %zu normal moves, %zu base faces at midpoints",
                          tryL, d.psnr_rms, d.psnr_hausdorff, fid.flipped, fid.degenerate, f.stats.mapped,
-                         f.stats.unmapped, f.stats.relaxed, f.stats.moved, f.stats.untangled);
+                         f.stats.unmapped, f.stats.relaxed, f.stats.moved, f.stats.untangled, f.stats.normal_moves, f.stats.plain_faces);
             if (tryL > L && d.psnr_rms < fit_psnr + 1.5) {
                 progress.say("keeping %u levels: one more buys too little", L);
                 break;
@@ -328,6 +329,22 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     std::vector<Coef> coef(V);
     rep.wavelet_energy.assign(L, 0.0);
     rep.wavelets_nonzero.assign(L, 0);
+    // Vertex normals of the fitted mesh, to split the wavelets into their
+    // parts across and along the surface (only the first carries shape).
+    std::vector<double> vnormal(3 * size_t(V), 0.0);
+    {
+        std::vector<uint32_t> tr(3 * size_t(topo.num_faces) * n * n);
+        srm_lattice_triangles(&topo, n, tr.data());
+        for (size_t t = 0; t < tr.size() / 3; ++t) {
+            const double *a = &fit.targets[3 * size_t(tr[3 * t])], *b = &fit.targets[3 * size_t(tr[3 * t + 1])],
+                         *c = &fit.targets[3 * size_t(tr[3 * t + 2])];
+            const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            const double cr[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+            for (int j = 0; j < 3; ++j)
+                for (int k = 0; k < 3; ++k) vnormal[3 * size_t(tr[3 * t + j]) + size_t(k)] += cr[k];
+        }
+    }
+    rep.wavelet_tangential.assign(L, 0.0);
     for (uint32_t l = 1; l <= L; ++l) {
         EdgeList edges;
         srm_for_each_edge(&topo, n, 1u << (L - l + 1), EdgeList::add, &edges);
@@ -346,6 +363,12 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
                 const int64_t v = int64_t(pred[c]) + q.w[c];
                 pos[3 * size_t(it.vid) + c] = int32_t(std::max<int64_t>(-kPositionLimit, std::min<int64_t>(kPositionLimit, v)));
                 rep.wavelet_energy[l - 1] += double(w[c]) * w[c];
+            }
+            const double *nv = &vnormal[3 * size_t(it.vid)];
+            const double nl = std::sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
+            if (nl > 0) {
+                const double across = (w[0] * nv[0] + w[1] * nv[1] + w[2] * nv[2]) / nl;
+                rep.wavelet_tangential[l - 1] += double(w[0]) * w[0] + double(w[1]) * w[1] + double(w[2]) * w[2] - across * across;
             }
             rep.wavelets_nonzero[l - 1] += q.mag != 0;
         }

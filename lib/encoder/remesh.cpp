@@ -5,18 +5,23 @@
 // input surface. The decoded base mesh is the map's base mesh renumbered by
 // Draco, so its vertices are matched to the map's by position first.
 //
-// The lattice is regular in the base faces, but the map stretches them
-// unevenly (a narrow part of the input squeezed into a corner of a face
-// gets few vertices). Relaxation evens this out in the parameter domain:
-// each vertex moves towards the centroid of its neighbours there, to where
-// the map sends it closest to the centroid of their surface points, as long
-// as no lattice triangle around it turns over in the parameter plane, no
-// more face against the surface, and the midpoints of its edges stay near
-// the surface (within half the fidelity target, or no further than before:
-// on creases and flat faces the even spread would cut corners). The lattice
-// thus stays a bijection onto the surface while its vertices spread evenly
-// on it; even spacing is also what butterfly prediction expects, so the
-// wavelets shrink (files 3 to 9 % smaller on the shared meshes).
+// The vertices are then placed level by level as in normal meshes (Guskov
+// et al. 2000): each new vertex moves from its parents' midpoint in the
+// parameter domain to where the surface meets the normal through its
+// butterfly prediction, so that its wavelet lies across the surface, where
+// it carries shape, rather than along it (place_normal below); near input
+// creases the move may not take its edges further from the surface. Where
+// that leaves faces turned over, the base faces there are placed again at
+// midpoints.
+//
+// Relaxation (off by default: it undoes the normal placement and makes the
+// files larger) evens out the map's stretch in the parameter domain: each
+// vertex moves towards the centroid of its neighbours there, to where the
+// map sends it closest to the centroid of their surface points, as long as
+// no lattice triangle around it turns over in the parameter plane, no more
+// face against the surface, and the midpoints of its edges stay near the
+// surface (within half the fidelity target, or no further than before: on
+// creases and flat faces the even spread would cut corners).
 #include "remesh.hpp"
 
 #include <algorithm>
@@ -55,6 +60,7 @@ struct Fitter {
     std::vector<double> x;          // targets, 3 per vertex
     std::vector<MapPoint> param;    // per vertex from V0 on: its point of the base mesh
     std::vector<uint32_t> to_map;   // decoded base vertex -> the map's
+    std::vector<uint32_t> frame_face;  // decoded base face -> the map's
     std::vector<uint8_t> on_boundary;
     std::vector<uint32_t> tri, adj_start, adj, tri_start, tri_of;
     FitStats stats;
@@ -98,6 +104,7 @@ struct Fitter {
         for (uint32_t g = 0; g < map.base.num_faces(); ++g)
             face_of[rotate_min({map.base.indices[3 * g], map.base.indices[3 * g + 1], map.base.indices[3 * g + 2]})] = g;
         std::vector<uint8_t> done(V, 0);
+        frame_face.assign(topo.num_faces, 0);
         std::vector<std::array<double, 3>> bary;
         std::vector<uint32_t> vids;
         std::vector<double> out;
@@ -108,6 +115,7 @@ struct Fitter {
             const auto it = face_of.find(rotate_min(m));
             if (it == face_of.end()) throw Error("internal: a decoded base face is not in the simplified mesh");
             const uint32_t g = it->second;
+            frame_face[fd] = g;
             int corner[3] = {0, 0, 0};  // decoded corner c is corner[c] of the map's face
             for (int c = 0; c < 3; ++c)
                 for (int j = 0; j < 3; ++j)
@@ -666,7 +674,266 @@ struct Fitter {
         return true;
     }
 
+    // Vertex v in chart ch, its base point taken in face F where it lies on
+    // F's boundary: a point on an edge belongs to both faces there, and a
+    // chart that lays the two out apart (a face chart's neighbours) would
+    // put it in two places.
+    bool in_chart_from(const Chart &ch, uint32_t v, uint32_t F, V2 &out) const {
+        if (v < V0) return locator.vertex_to_chart(ch, to_map[v], out);
+        MapPoint p = param[v];
+        if (p.face != F) {
+            const uint32_t *pc = &map.base.indices[3 * size_t(p.face)], *fc = &map.base.indices[3 * size_t(F)];
+            std::array<double, 3> b = {0, 0, 0};
+            bool in_f = true;
+            for (int c = 0; c < 3 && in_f; ++c) {
+                if (!(p.b[size_t(c)] > 1e-12)) continue;
+                int k = 0;
+                while (k < 3 && fc[k] != pc[c]) ++k;
+                if (k == 3) in_f = false;
+                else b[size_t(k)] = p.b[size_t(c)];
+            }
+            if (in_f) p = {F, b};
+        }
+        return locator.to_chart(ch, p, out);
+    }
+
+    // A chart that holds every vertex of vs, seen from face F: F's face
+    // chart, the stars of its corners, or those of the first vertex.
+    const Chart *common_chart(const uint32_t *vs, size_t count, uint32_t F) const {
+        std::vector<const Chart *> cand = {&locator.face_chart(F)};
+        for (int c = 0; c < 3; ++c) cand.push_back(&locator.vertex_chart(map.base.indices[3 * size_t(F) + size_t(c)]));
+        if (vs[0] >= V0)
+            for (int ci = 0; ci < 4; ++ci) cand.push_back(&chart(vs[0], ci));
+        for (const Chart *ch : cand) {
+            V2 w;
+            size_t i = 0;
+            while (i < count && in_chart_from(*ch, vs[i], F, w)) ++i;
+            if (i == count) return ch;
+        }
+        return nullptr;
+    }
+
+    // Normal-mesh placement (after Guskov et al., "Normal meshes", 2000),
+    // level by level: a new vertex starts at the midpoint of its parents in
+    // the parameter domain and moves there, within the triangles its level
+    // makes around it, to where the surface point lies on the line through
+    // its butterfly prediction along the coarse surface's normal. The
+    // wavelet, that point minus the prediction, then has (almost) no
+    // tangential part, which carries no shape and costs bits: with
+    // midpoint placement it is 70 to 80 % of the wavelet energy at every
+    // level. Finer levels start from the midpoints of the moved vertices,
+    // so that a coarse vertex carries its patch along. Prediction is the
+    // decoder's (srm_predict) on the grid.
+    struct EdgeItem {
+        srm_pt p, q;  // an edge of the coarser level, in the frame of the face on its left
+        uint32_t vid; // its midpoint
+    };
+    void place_normal() {
+        uint32_t L = 0;
+        while ((1u << L) < n) ++L;
+        std::vector<int32_t> gpos(3 * size_t(V));
+        for (uint32_t l = 1; l <= L; ++l) {
+            for (size_t i = 0; i < gpos.size(); ++i)
+                gpos[i] = int32_t(std::floor((x[i] - grid.origin[i % 3]) / step + 0.5));
+            std::vector<EdgeItem> items;
+            srm_for_each_edge(&topo, n, 1u << (L - l + 1),
+                              [](void *ctx, const srm_pt *p, const srm_pt *q, uint32_t vid) {
+                                  static_cast<std::vector<EdgeItem> *>(ctx)->push_back({*p, *q, vid});
+                              },
+                              &items);
+            const int32_t h = int32_t(1u << (L - l));
+            // Parents' midpoints first: the start of every vertex of the level.
+            for (const EdgeItem &it : items) {
+                const uint32_t pq[2] = {srm_pt_vid(&topo, n, &it.p), srm_pt_vid(&topo, n, &it.q)};
+                const uint32_t F = frame_face[it.p.f];
+                const Chart *ch = common_chart(pq, 2, F);
+                V2 a, b;
+                MapPoint mp;
+                double X[3];
+                if (!ch || !in_chart_from(*ch, pq[0], F, a) || !in_chart_from(*ch, pq[1], F, b)) continue;
+                const V2 mid = {0.5 * (a.x + b.x), 0.5 * (a.y + b.y)};
+                if (!locator.from_chart(*ch, mid, mp) || !surface_at(*ch, mid, X)) continue;
+                param[it.vid] = mp;
+                std::copy(X, X + 3, &x[3 * size_t(it.vid)]);
+            }
+            for (const EdgeItem &it : items)
+                if (!(*plain)[frame_face[it.p.f]] && move_to_normal(it, h, gpos)) ++stats.normal_moves;
+        }
+    }
+
+    // Moves the midpoint of edge it (spacing 2h) towards the normal through
+    // its prediction (from the coarser vertices' grid positions gpos). True
+    // if it moved.
+    bool move_to_normal(const EdgeItem &it, int32_t h, const std::vector<int32_t> &gpos) {
+        const int32_t sp = 2 * h;
+        const int dir = srm_pt_dir(&it.p, &it.q, sp);
+        if (dir < 0) return false;
+        // The level's neighbours of the new vertex, counter-clockwise,
+        // and the coarse triangles on either side of its edge.
+        srm_pt m = it.p;
+        srm_pt_step(&m, dir, h);
+        uint32_t ring[6];
+        bool all = true;
+        for (int k = 0; k < 6 && all; ++k) {
+            srm_pt r = m;
+            srm_pt_step(&r, dir + k, h);
+            all = srm_pt_normalize(&topo, &r) != 0;
+            if (all) ring[k] = srm_pt_vid(&topo, n, &r);
+        }
+        if (!all) return false;  // on the boundary: it stays at the midpoint
+        srm_pt ol = it.p, orr = it.p;
+        srm_pt_step(&ol, dir + 1, sp);
+        srm_pt_step(&orr, dir + 5, sp);
+        if (!srm_pt_normalize(&topo, &ol) || !srm_pt_normalize(&topo, &orr)) return false;
+        const uint32_t vp = srm_pt_vid(&topo, n, &it.p), vq = srm_pt_vid(&topo, n, &it.q),
+                       vl = srm_pt_vid(&topo, n, &ol), vr = srm_pt_vid(&topo, n, &orr);
+        uint32_t vs[7] = {it.vid, ring[0], ring[1], ring[2], ring[3], ring[4], ring[5]};
+        const uint32_t F = frame_face[it.p.f];
+        const Chart *ch = common_chart(vs, 7, F);
+        if (!ch) return false;
+        V2 w, k2[6];
+        in_chart_from(*ch, it.vid, F, w);
+        for (int k = 0; k < 6; ++k) in_chart_from(*ch, ring[k], F, k2[k]);
+        double area0[6];
+        for (int k = 0; k < 6; ++k) area0[k] = orient(w, k2[k], k2[(k + 1) % 6]);
+        // In the parameter domain the level's triangles around it keep
+        // their orientation and 30 % of their area, and it keeps half
+        // its distance to each neighbour: finer levels start from
+        // these triangles' midpoints.
+        const V2 w0 = w;
+        auto valid = [&](const V2 &c) {
+            for (int k = 0; k < 6; ++k) {
+                if (!(orient(c, k2[k], k2[(k + 1) % 6]) > 0.3 * std::max(0.0, area0[k]))) return false;
+                if (std::hypot(c.x - k2[k].x, c.y - k2[k].y) < 0.5 * std::hypot(w0.x - k2[k].x, w0.y - k2[k].y)) return false;
+            }
+            return true;
+        };
+        int32_t pred[3];
+        srm_predict(&topo, n, gpos.data(), &it.p, &it.q, pred);
+        const V3 P = {grid.origin[0] + pred[0] * step, grid.origin[1] + pred[1] * step, grid.origin[2] + pred[2] * step};
+        auto at = [&](uint32_t v) { return V3{x[3 * size_t(v)], x[3 * size_t(v) + 1], x[3 * size_t(v) + 2]}; };
+        const V3 A = at(vp), B = at(vq), C = at(vl), D = at(vr);
+        const V3 e = {B[0] - A[0], B[1] - A[1], B[2] - A[2]};
+        const V3 cl = {C[0] - A[0], C[1] - A[1], C[2] - A[2]}, dr = {D[0] - A[0], D[1] - A[1], D[2] - A[2]};
+        V3 N = {e[1] * cl[2] - e[2] * cl[1] + dr[1] * e[2] - dr[2] * e[1],
+                e[2] * cl[0] - e[0] * cl[2] + dr[2] * e[0] - dr[0] * e[2],
+                e[0] * cl[1] - e[1] * cl[0] + dr[0] * e[1] - dr[1] * e[0]};
+        const double nl = std::sqrt(N[0] * N[0] + N[1] * N[1] + N[2] * N[2]);
+        if (!(nl > 0) || !valid(w)) return false;
+        for (double &c : N) c /= nl;
+        // Tangential offset from the prediction, and a little of the
+        // normal one so that the search has one minimum.
+        auto residual = [&](const double X[3], double r[3]) {
+            const double d[3] = {X[0] - P[0], X[1] - P[1], X[2] - P[2]};
+            const double dn = d[0] * N[0] + d[1] * N[1] + d[2] * N[2];
+            for (int c = 0; c < 3; ++c) r[c] = d[c] - 0.9 * dn * N[c];
+        };
+        auto cost = [&](const double r[3]) { return r[0] * r[0] + r[1] * r[1] + r[2] * r[2]; };
+        double X[3], r[3];
+        uint32_t xface;
+        if (!surface_at(*ch, w, X, &xface)) return false;
+        residual(X, r);
+        double now = cost(r);
+        // In space, the level's triangles around it keep to the surface:
+        // no more of them than at the start turn 80 degrees or more from
+        // the input face under it, and none shrinks below a third.
+        auto faces = [&](const double Y[3], uint32_t yface, double *area, int *bad) {
+            const double *sn = &input_normal[3 * size_t(yface)];
+            *bad = 0;
+            for (int k = 0; k < 6; ++k) {
+                const double *B = &x[3 * size_t(ring[k])], *C = &x[3 * size_t(ring[(k + 1) % 6])];
+                const double u[3] = {B[0] - Y[0], B[1] - Y[1], B[2] - Y[2]}, v[3] = {C[0] - Y[0], C[1] - Y[1], C[2] - Y[2]};
+                const double t[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+                area[k] = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+                *bad += !(t[0] * sn[0] + t[1] * sn[1] + t[2] * sn[2] > 0.17 * area[k]);
+            }
+        };
+        double area_start[6], area_c[6];
+        int bad_start, bad_c;
+        faces(X, xface, area_start, &bad_start);
+        // And the midpoints of its edges to the level's neighbours get no
+        // further from the surface than at the start near a crease of the
+        // input (faces at 30 degrees or more) or where its faces are large at
+        // the level's scale (twice its triangles or more): there the
+        // normal's point would cut the corner (and lose the exact fit of a
+        // mesh whose base is its own faces). Elsewhere the surface is smooth
+        // at the level's scale and they may go where the normal says.
+        auto edge_error = [&](const double Y[3], bool *sharp) {
+            double e = 0;
+            for (int k = 0; k < 6; ++k) {
+                const double *q = &x[3 * size_t(ring[k])];
+                const double mq[3] = {0.5 * (Y[0] + q[0]), 0.5 * (Y[1] + q[1]), 0.5 * (Y[2] + q[2])};
+                const SurfaceIndex::Hit hit = surface.closest(mq);
+                e += hit.dist2;
+                *sharp = *sharp || near_crease[hit.face];
+            }
+            return e;
+        };
+        double mean_area = 0;
+        for (double a : area_start) mean_area += a / 6;
+        bool sharp = near_crease[xface] || input_area2[xface] >= 2 * mean_area;
+        const double edge_start = edge_error(X, &sharp) * (1 + 1e-9);
+        // Never further from the prediction than the midpoint is:
+        // the wavelet does not grow, and the search does not cross
+        // to another sheet of the surface.
+        auto dist2 = [&](const double Y[3]) {
+            return (Y[0] - P[0]) * (Y[0] - P[0]) + (Y[1] - P[1]) * (Y[1] - P[1]) + (Y[2] - P[2]) * (Y[2] - P[2]);
+        };
+        const double start2 = dist2(X);
+        V2 pa, pb;
+        in_chart_from(*ch, vp, F, pa);
+        in_chart_from(*ch, vq, F, pb);
+        const double dstep = 0.05 * std::hypot(pb.x - pa.x, pb.y - pa.y);
+        bool moved = false;
+        for (int iter = 0; iter < 4 && dstep > 0; ++iter) {
+            // Gauss-Newton on the residual, derivatives by differences.
+            double Xu[3], Xv[3], ru[3], rv[3];
+            if (!surface_at(*ch, {w.x + dstep, w.y}, Xu) || !surface_at(*ch, {w.x, w.y + dstep}, Xv)) break;
+            residual(Xu, ru);
+            residual(Xv, rv);
+            double ju[3], jv[3];
+            for (int c = 0; c < 3; ++c) ju[c] = (ru[c] - r[c]) / dstep, jv[c] = (rv[c] - r[c]) / dstep;
+            const double a11 = ju[0] * ju[0] + ju[1] * ju[1] + ju[2] * ju[2], a12 = ju[0] * jv[0] + ju[1] * jv[1] + ju[2] * jv[2],
+                         a22 = jv[0] * jv[0] + jv[1] * jv[1] + jv[2] * jv[2];
+            const double b1 = -(ju[0] * r[0] + ju[1] * r[1] + ju[2] * r[2]), b2 = -(jv[0] * r[0] + jv[1] * r[1] + jv[2] * r[2]);
+            const double det = a11 * a22 - a12 * a12;
+            if (!(det > 1e-12 * (a11 * a22) && det > 0)) break;
+            const V2 delta = {(b1 * a22 - b2 * a12) / det, (a11 * b2 - a12 * b1) / det};
+            bool better = false;
+            for (double s : {1.0, 0.5, 0.25}) {
+                const V2 c = {w.x + s * delta.x, w.y + s * delta.y};
+                double Xc[3], rc[3];
+                uint32_t cface;
+                if (!valid(c) || !surface_at(*ch, c, Xc, &cface) || dist2(Xc) > start2) continue;
+                faces(Xc, cface, area_c, &bad_c);
+                bool shrinks = bad_c > bad_start;
+                for (int k = 0; k < 6; ++k) shrinks = shrinks || area_c[k] < area_start[k] / 3;
+                if (shrinks) continue;
+                residual(Xc, rc);
+                if (!(cost(rc) < now)) continue;
+                bool sharp_c = sharp || near_crease[cface];
+                const double e = edge_error(Xc, &sharp_c);
+                if (sharp_c && e > edge_start) continue;
+                w = c;
+                now = cost(rc);
+                std::copy(Xc, Xc + 3, X);
+                std::copy(rc, rc + 3, r);
+                better = moved = true;
+                break;
+            }
+            if (!better) break;
+        }
+        MapPoint mp;
+        if (!moved || !locator.from_chart(*ch, w, mp)) return false;
+        param[it.vid] = mp;
+        std::copy(X, X + 3, &x[3 * size_t(it.vid)]);
+        return true;
+    }
+
+    const std::vector<uint8_t> *plain = nullptr;  // per map base face: its vertices stay at midpoints
+
     std::vector<double> input_normal, input_area2;  // per input face: unit normal, twice the area
+    std::vector<uint8_t> near_crease;               // per input face: a corner on a crease
     void normals_of(const Mesh &in) {
         input_normal.assign(3 * in.num_faces(), 0.0);
         input_area2.assign(in.num_faces(), 0.0);
@@ -681,15 +948,37 @@ struct Fitter {
             for (int a = 0; a < 3; ++a) input_normal[3 * f + size_t(a)] = l > 0 ? n[a] / l : 0;
             input_area2[f] = l;
         }
+        // Faces with a corner on a crease: an edge whose faces turn by 30
+        // degrees or more.
+        std::unordered_map<uint64_t, uint32_t> half;
+        for (size_t f = 0; f < in.num_faces(); ++f)
+            for (int j = 0; j < 3; ++j)
+                half[uint64_t(in.indices[3 * f + size_t(j)]) << 32 | in.indices[3 * f + size_t((j + 1) % 3)]] = uint32_t(f);
+        std::vector<uint8_t> sharp(in.num_vertices(), 0);
+        for (const auto &e : half) {
+            const auto t = half.find(e.first << 32 | e.first >> 32);
+            if (t == half.end()) continue;
+            const double *a = &input_normal[3 * size_t(e.second)], *b = &input_normal[3 * size_t(t->second)];
+            if (a[0] * b[0] + a[1] * b[1] + a[2] * b[2] < 0.866) sharp[e.first >> 32] = sharp[e.first & 0xffffffffu] = 1;
+        }
+        near_crease.assign(in.num_faces(), 0);
+        for (size_t f = 0; f < in.num_faces(); ++f)
+            for (int j = 0; j < 3; ++j) near_crease[f] = near_crease[f] || sharp[in.indices[3 * f + size_t(j)]];
     }
 };
 
 }  // namespace
 
-FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *base_grid, const srm_grid &grid,
-                          const Mesh &input, const SurfaceIndex &surface, const SurfaceMap &map,
-                          const FitOptions &o) {
+namespace {
+
+// One fit; `plain` marks the map's base faces whose vertices stay at their
+// parents' midpoints. Sets `near_flips` to the base faces around the faces
+// still turned over at the end (empty if none is).
+FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_grid, const srm_grid &grid,
+                   const Mesh &input, const SurfaceIndex &surface, const SurfaceMap &map, const FitOptions &o,
+                   const std::vector<uint8_t> &plain, std::vector<uint32_t> &near_flips) {
     Fitter f(topo, levels, input, surface, map, grid);
+    f.plain = &plain;
     f.V = srm_lattice_vertex_count(&topo, f.n);
     if (f.V == 0) throw Error("the semi-regular mesh would have more than 2^31 vertices; use fewer levels");
     f.x.assign(3 * size_t(f.V), 0.0);
@@ -702,12 +991,13 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
     for (uint32_t v = 0; v < f.V0; ++v)
         for (int c = 0; c < 3; ++c) f.x[3 * v + c] = map.base.positions[3 * f.to_map[v] + c];
     f.place();
+    f.normals_of(input);
+    f.tolerance2 = o.relax_tolerance * o.relax_tolerance;
+    if (o.normal_placement) f.place_normal();
     // Untangle: vertices of triangles that face against the surface move
     // until none does or no move helps.
     f.build_adjacency();
-    f.normals_of(input);
     f.vertex_normals(input);
-    f.tolerance2 = o.relax_tolerance * o.relax_tolerance;
     for (int pass = 0; pass < o.relax_passes; ++pass) {
         size_t moved = 0;
         for (uint32_t v = f.V0; v < f.V; ++v)
@@ -822,10 +1112,53 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
         }
         if (f.stats.untangled == untangled || f.turned_corners().empty()) break;
     }
+    near_flips.clear();
+    for (uint32_t v : f.turned_corners()) {
+        if (v >= f.V0) {
+            near_flips.push_back(f.param[v].face);
+            continue;
+        }
+        const uint32_t b = f.to_map[v];
+        for (uint32_t g = 0; g < map.base.num_faces(); ++g)
+            for (int c = 0; c < 3; ++c)
+                if (map.base.indices[3 * g + c] == b) near_flips.push_back(g);
+    }
+    std::sort(near_flips.begin(), near_flips.end());
+    near_flips.erase(std::unique(near_flips.begin(), near_flips.end()), near_flips.end());
     FitResult r;
     r.surface_normal = f.stands_for();
     r.targets = std::move(f.x);
     r.stats = f.stats;
+    return r;
+}
+
+}  // namespace
+
+FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *base_grid, const srm_grid &grid,
+                          const Mesh &input, const SurfaceIndex &surface, const SurfaceMap &map,
+                          const FitOptions &o) {
+    std::vector<uint8_t> plain(map.base.num_faces(), 0);
+    std::vector<uint32_t> near;
+    FitResult r = fit_once(topo, levels, base_grid, grid, input, surface, map, o, plain, near);
+    // Where faces are still turned over, normal placement can have pulled
+    // vertices together where the map is already tight: again with the base
+    // faces there, and those around their corners, placed at midpoints (which
+    // the repair untangles on every shared mesh), while that leaves fewer.
+    for (int round = 0; round < 3 && o.normal_placement && !near.empty(); ++round) {
+        std::vector<uint8_t> corner(map.base.num_vertices(), 0);
+        for (uint32_t g : near)
+            for (int c = 0; c < 3; ++c) corner[map.base.indices[3 * g + c]] = 1;
+        std::vector<uint8_t> next = plain;
+        for (uint32_t g = 0; g < map.base.num_faces(); ++g)
+            for (int c = 0; c < 3; ++c) next[g] = next[g] || corner[map.base.indices[3 * g + c]];
+        std::vector<uint32_t> near2;
+        FitResult r2 = fit_once(topo, levels, base_grid, grid, input, surface, map, o, next, near2);
+        r2.stats.plain_faces = size_t(std::count(next.begin(), next.end(), uint8_t(1)));
+        if (near2.size() >= near.size() && !near2.empty()) break;
+        r = std::move(r2);
+        near = std::move(near2);
+        plain = std::move(next);
+    }
     return r;
 }
 

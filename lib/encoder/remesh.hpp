@@ -15,6 +15,7 @@ struct SurfaceMap;
 struct FitOptions {
     int repair_passes = 20;  // most passes that move vertices of flipped faces
     int relax_passes = 0;    // passes of relaxation in the parameter domain
+    bool normal_placement = true;  // new vertices where the normal through their prediction meets the surface
     // Relaxation moves a vertex only where the midpoints of its edges stay
     // this close to the input surface, or no further than before.
     double relax_tolerance = 0;
@@ -27,6 +28,8 @@ struct FitStats {
     size_t unmapped = 0;  // the map had no triangle there: closest point of the flat base face
     size_t moved = 0;     // repair moves, over all passes
     size_t relaxed = 0;   // relaxation moves, over all passes
+    size_t normal_moves = 0;  // vertices moved from their parents' midpoint towards the normal through their prediction
+    size_t plain_faces = 0;   // base faces left at midpoint placement, around faces it turned over
     size_t untangled = 0; // moves off the surface that turned the last flipped faces
 };
 
