@@ -316,16 +316,23 @@ struct Fitter {
 
     double tolerance2 = 0;  // squared distance from the surface a relaxed edge may reach anyway
 
-    // Sum of squared distances from the midpoints of v's edges (v at X) to
-    // the input surface.
-    double midpoint_error(uint32_t v, const double X[3]) const {
+    // Sum of squared distances to the input surface from the midpoints of
+    // the edges from X to the vertices nb[0..count); sets *sharp if one of
+    // them is nearest a face by a crease.
+    double midpoint_error(const uint32_t *nb, size_t count, const double X[3], bool *sharp = nullptr) const {
         double e = 0;
-        for (uint32_t i = adj_start[v]; i < adj_start[v + 1]; ++i) {
-            const double *q = &x[3 * size_t(adj[i])];
+        for (size_t i = 0; i < count; ++i) {
+            const double *q = &x[3 * size_t(nb[i])];
             const double m[3] = {0.5 * (X[0] + q[0]), 0.5 * (X[1] + q[1]), 0.5 * (X[2] + q[2])};
-            e += surface.closest(m).dist2;
+            const SurfaceIndex::Hit hit = surface.closest(m);
+            e += hit.dist2;
+            if (sharp) *sharp = *sharp || near_crease[hit.face];
         }
         return e;
+    }
+    // ... for the edges of lattice vertex v (at X).
+    double midpoint_error(uint32_t v, const double X[3]) const {
+        return midpoint_error(&adj[adj_start[v]], adj_start[v + 1] - adj_start[v], X);
     }
 
     // The mean normal of the part of the surface a lattice triangle stands
@@ -858,21 +865,10 @@ struct Fitter {
         // normal's point would cut the corner (and lose the exact fit of a
         // mesh whose base is its own faces). Elsewhere the surface is smooth
         // at the level's scale and they may go where the normal says.
-        auto edge_error = [&](const double Y[3], bool *sharp) {
-            double e = 0;
-            for (int k = 0; k < 6; ++k) {
-                const double *q = &x[3 * size_t(ring[k])];
-                const double mq[3] = {0.5 * (Y[0] + q[0]), 0.5 * (Y[1] + q[1]), 0.5 * (Y[2] + q[2])};
-                const SurfaceIndex::Hit hit = surface.closest(mq);
-                e += hit.dist2;
-                *sharp = *sharp || near_crease[hit.face];
-            }
-            return e;
-        };
         double mean_area = 0;
         for (double a : area_start) mean_area += a / 6;
         bool sharp = near_crease[xface] || input_area2[xface] >= 2 * mean_area;
-        const double edge_start = edge_error(X, &sharp) * (1 + 1e-9);
+        const double edge_start = midpoint_error(ring, 6, X, &sharp) * (1 + 1e-9);
         // Never further from the prediction than the midpoint is:
         // the wavelet does not grow, and the search does not cross
         // to another sheet of the surface.
@@ -912,7 +908,7 @@ struct Fitter {
                 residual(Xc, rc);
                 if (!(cost(rc) < now)) continue;
                 bool sharp_c = sharp || near_crease[cface];
-                const double e = edge_error(Xc, &sharp_c);
+                const double e = midpoint_error(ring, 6, Xc, &sharp_c);
                 if (sharp_c && e > edge_start) continue;
                 w = c;
                 now = cost(rc);
