@@ -168,33 +168,46 @@ srm_error srm_draco_decode(const void *src, size_t size, void *workspace,
 /* ------------------------------------------------------------------------ */
 /* Container decoder (the format is spec/container.md).                       */
 /*                                                                            */
-/* A container is a header, the base mesh, an index of trees and chunks, and */
-/* the tree streams. A client reads the "head" (header, base mesh, index:     */
-/* srm_info.head_size bytes), then feeds chunks as it gets them, in any order */
-/* of trees but each tree's chunks in sequence, and rebuilds the mesh from    */
-/* whatever it holds.                                                         */
+/* A container is a header, the base mesh, and then, layer by layer, an index */
+/* part and the chunks it describes. The wavelets of each group of base edges */
+/* (a segment) form one progressive stream, cut into one chunk per layer, so  */
+/* the file read front to back improves layer by layer, and a client can also */
+/* fetch any segment's next chunks on their own by byte ranges.               */
+/*                                                                            */
+/* A client reads the head (header, base mesh, index part 0: srm_info.        */
+/* head_size bytes), then feeds index parts and chunks as it gets them: index */
+/* parts in order, each segment's chunks in order, segments in any order.     */
+/* It can rebuild the mesh from whatever it holds at any time.                */
 /* ------------------------------------------------------------------------ */
 
-#define SRM_HEADER_SIZE 80
-#define SRM_MAX_LEVELS 8   /* most subdivision levels a container has */
+#define SRM_HEADER_MAX 48   /* no header is longer; fetch this much first */
+#define SRM_MAX_LEVELS 8    /* most subdivision levels a container has */
+#define SRM_MAX_LAYERS 64   /* most layers (and index parts) a container has */
 #define SRM_FLAG_SCALED 1u  /* wavelets scaled by sqrt(W_l) (paper Eq. 6) */
 
 typedef struct srm_info {
-    uint32_t version;            /* container version: 1 */
+    uint32_t version;            /* container version: 2 */
     uint32_t profile;            /* base-mesh profile version: 1 or 2 */
     uint32_t flags;              /* SRM_FLAG_* */
     uint32_t levels;             /* subdivision levels L, 1..8 */
     uint32_t dir_bits;           /* direction bits per axis, at most */
-    srm_grid grid;               /* the integer grid of every position */
+    uint32_t segment_trees;      /* trees (base edges) per segment */
+    uint32_t layers;             /* layers, and index parts: 1..64 */
     uint32_t num_base_vertices, num_base_faces;
     uint32_t num_trees;          /* = base edges */
-    uint32_t num_chunks;
-    uint32_t base_size, index_size, streams_size;
-    uint64_t head_size;          /* header + base + index */
-    uint64_t file_size;          /* head_size + streams_size */
+    uint32_t num_segments;       /* ceil(num_trees / segment_trees) */
+    uint32_t header_size;        /* bytes of the header */
+    uint32_t base_size;          /* bytes of the base mesh */
+    uint32_t part0_size;         /* bytes of index part 0 */
+    uint64_t head_size;          /* header + base mesh + index part 0 */
+    uint64_t file_size;          /* the whole container */
+    srm_grid grid;               /* the base mesh's grid: zero from
+                                    srm_read_header, set in srm_decoder_info */
 } srm_info;
 
-/* Parses and checks the fixed header (SRM_HEADER_SIZE bytes at src). */
+/* Parses and checks the header at src (the file's first bytes; at most
+ * SRM_HEADER_MAX are read). SRM_E_TRUNCATED if size is too short to hold
+ * it, SRM_E_MAGIC if it is not a container. */
 srm_error srm_read_header(const void *src, size_t size, srm_info *info);
 
 /* Vertex and face counts of the mesh at a level (0 = base, up to levels). */
@@ -202,41 +215,68 @@ uint64_t srm_level_vertices(const srm_info *info, uint32_t level);
 uint64_t srm_level_faces(const srm_info *info, uint32_t level);
 
 /* Workspace bytes for a decoder that rebuilds the mesh at `level`
- * (0..info->levels); 0 if that does not fit in a size_t. */
+ * (0..info->levels); 0 if that does not fit in a size_t. It holds room for
+ * every chunk of the file, so its size depends on the header alone. */
 size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level);
 
 typedef struct srm_decoder srm_decoder;
 
-/* Checks the head (header, CRCs, base mesh, index) and sets up a decoder
- * inside workspace. head must hold at least info.head_size bytes; the
- * decoder keeps no pointer to it. *out points into workspace. */
+/* Checks the head (header, base mesh, index part 0, their CRCs) and sets up
+ * a decoder inside workspace. head must hold at least info.head_size bytes
+ * (more are ignored); the decoder keeps no pointer to it. *out points into
+ * workspace. */
 srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_size,
                            const void *head, size_t head_size, uint32_t level);
 
+/* The header's fields, and the grid. */
 const srm_info *srm_decoder_info(const srm_decoder *dec);
 
-/* Feeds bytes [file_offset, file_offset + size) of the container. The range
- * must lie in the streams, start and end on chunk boundaries, and each chunk
- * in it must be the next one its tree needs or one it already holds
- * (skipped). Anything else is SRM_E_CHUNK_ORDER and changes nothing. */
+/* Feeds bytes [file_offset, file_offset + size) of the container: whole
+ * units (index parts and chunks), in file order, each one the decoder can
+ * place (a part once the part before it is held, a chunk once its layer's
+ * part is held) and each one the next it needs (the next index part, or the
+ * next chunk of its segment; units already held are skipped). Anything else
+ * is SRM_E_CHUNK_ORDER and changes nothing; a damaged index part is
+ * SRM_E_CRC or SRM_E_CORRUPT, and the units before it are kept. */
 srm_error srm_decoder_feed(srm_decoder *dec, uint64_t file_offset, const void *bytes, size_t size);
 
-typedef struct srm_tree_info {
-    float normal[3];        /* segment normal N^k (unit, or 0 if degenerate) */
-    float c;                /* C_k = S / E^2 of Eq. 21 (dimensionless) */
-    float g0;               /* distortion G_k with no chunk */
-    uint32_t num_chunks;
-    uint32_t held;          /* chunks the decoder holds */
-    uint64_t offset;        /* file offset of the tree's first chunk */
-    uint32_t size;          /* bytes of all its chunks */
-} srm_tree_info;
+/* The same for bytes as they arrive in a front-to-back read: takes the
+ * whole units at the start of the range, stops before the first one that
+ * does not fit in it, and sets *taken to the bytes they span. A client
+ * keeps bytes [file_offset + *taken, ...) and feeds them again with what
+ * follows. The range must start where a unit starts (SRM_E_CHUNK_ORDER). */
+srm_error srm_decoder_feed_stream(srm_decoder *dec, uint64_t file_offset, const void *bytes, size_t size,
+                                  uint64_t *taken);
 
-srm_error srm_decoder_tree(const srm_decoder *dec, uint32_t tree, srm_tree_info *out);
+typedef struct srm_segment_info {
+    uint32_t first_tree, num_trees; /* its trees (base edges) */
+    float normal[3];        /* segment normal N (unit, or 0 if degenerate) */
+    float c;                /* C = S / E^2 of Eq. 21 (dimensionless) */
+    float g0;               /* distortion G with no chunk */
+    uint32_t num_chunks;    /* chunks whose index entries are held */
+    uint32_t held;          /* chunks held */
+    uint32_t complete;      /* 1 once its last chunk is among the known ones */
+    uint64_t bytes;         /* bytes of its known chunks */
+} srm_segment_info;
 
-/* Size of chunk `chunk` of a tree, its file offset, and the distortion G_k
- * once chunks 0..chunk are decoded. */
-srm_error srm_decoder_chunk(const srm_decoder *dec, uint32_t tree, uint32_t chunk,
-                            uint32_t *size, uint64_t *offset, float *g);
+srm_error srm_decoder_segment(const srm_decoder *dec, uint32_t segment, srm_segment_info *out);
+
+/* Size of chunk `chunk` (its layer) of a segment, its file offset, and the
+ * distortion G once chunks 0..chunk are decoded. The chunk's entry must be
+ * held (chunk < num_chunks of srm_segment_info). */
+srm_error srm_decoder_chunk(const srm_decoder *dec, uint32_t segment, uint32_t chunk, uint32_t *size,
+                            uint64_t *offset, float *g);
+
+typedef struct srm_status {
+    uint32_t parts_held;          /* index parts held, 1..layers */
+    uint64_t next_part_offset;    /* the next index part (0, 0 when all are held) */
+    uint64_t next_part_size;
+    uint64_t bytes_held;          /* head, parts and chunks held */
+    uint64_t prefix_held;         /* length of the longest prefix of the file held */
+    uint32_t chunks_held;         /* non-empty chunks held */
+} srm_status;
+
+srm_error srm_decoder_status(const srm_decoder *dec, srm_status *out);
 
 typedef struct srm_mesh {
     uint32_t level;
@@ -261,31 +301,35 @@ srm_error srm_decoder_reconstruct(srm_decoder *dec, srm_mesh *out);
 /* ------------------------------------------------------------------------ */
 
 /* The tables allocation reads. A decoder provides them (srm_decoder_tables);
- * a server or a test may fill one itself. Per tree k: chunks n_k, the index
- * of its first chunk in the per-chunk arrays, G with no chunk, the segment
- * normal N^k, C_k, a bounding sphere of the segment (grid-independent float
- * units, as the decoded positions), and the offset of its first chunk from
- * streams_offset. Per chunk: size in bytes and G once decoded. */
+ * a server or a test may fill one itself. Per segment s: the chunks whose
+ * entries are known, n_s, and the index of its first chunk in the per-chunk
+ * arrays (its chunks are the n_s entries from there; sum of n_s at most
+ * num_chunks), G with no chunk, the segment normal N, C, a bounding sphere
+ * of the segment (float units, as the decoded positions), and the spread of
+ * its support's normals. Per chunk: size in bytes (0: an empty chunk, which
+ * leaves G as it is), file offset, and G once decoded. */
 typedef struct srm_tables {
-    uint32_t num_trees, num_chunks;
-    const uint32_t *tree_chunks;
-    const uint32_t *tree_first;
-    const float *tree_g0;
-    const float *tree_normal;   /* 3 per tree, unit (or 0 for a degenerate segment) */
-    const float *tree_c;
-    const float *tree_center;   /* 3 per tree */
-    const float *tree_radius;
-    const float *tree_spread;   /* sine of the half-angle of the normal cone of
-                                   the segment's support, in [0, 1] (NULL: all 0) */
-    const uint32_t *tree_offset;
-    const uint32_t *tree_held;  /* chunks held (may be NULL: none) */
+    uint32_t num_segments, num_chunks;
+    const uint32_t *seg_chunks;
+    const uint32_t *seg_first;
+    const float *seg_g0;
+    const float *seg_normal;   /* 3 per segment, unit (or 0 for a degenerate segment) */
+    const float *seg_c;
+    const float *seg_center;   /* 3 per segment */
+    const float *seg_radius;
+    const float *seg_spread;   /* sine of the half-angle of the normal cone of
+                                  the segment's support, in [0, 1] (NULL: all 0) */
+    const uint32_t *seg_held;  /* chunks held (may be NULL: none) */
+    const uint8_t *seg_open;   /* 1 where the segment has chunks beyond the n_s
+                                  known, whose entries are in index parts not
+                                  held yet (may be NULL: none) */
     const uint32_t *chunk_size;
+    const uint32_t *chunk_offset;
     const float *chunk_g;
-    uint64_t streams_offset;    /* file offset of tree 0's first chunk */
 } srm_tables;
 
-/* The decoder's tables; valid while the decoder lives (tree_held follows
- * what it is fed). */
+/* The decoder's tables; valid while the decoder lives (they follow what it
+ * is fed: seg_chunks grows as index parts arrive). */
 srm_error srm_decoder_tables(const srm_decoder *dec, srm_tables *out);
 
 typedef enum srm_mode {
@@ -315,11 +359,11 @@ typedef struct srm_view {
     float lambda;          /* weight of the screen-space term, >= 0 (paper: 0.5) */
 } srm_view;
 
-/* Per-tree weights F_k of the distortion model D_k = F_k G_k (container
+/* Per-segment weights F_s of the distortion model D_s = F_s G_s (container
  * spec, section 9), each finite and >= 0: SRM_E_INVALID_ARGUMENT for a NaN,
  * infinite or zero-length vector, a field of view or aspect out of range, a
  * negative lambda or material value, m < 1, or tables with a non-finite
- * normal, centre or radius or a negative C_k or radius. */
+ * normal, centre or radius or a negative C or radius. */
 srm_error srm_weights(const srm_tables *t, const srm_view *view, float *weights);
 
 typedef struct srm_range {
@@ -328,19 +372,20 @@ typedef struct srm_range {
 } srm_range;
 
 /* Workspace bytes for srm_select() on tables of these counts. */
-size_t srm_select_workspace_size(uint32_t num_trees, uint32_t num_chunks);
+size_t srm_select_workspace_size(uint32_t num_segments, uint32_t num_chunks);
 
-/* Picks, for every tree, how many chunks to hold (target[k] >= held[k]) so
- * that sum_k weights[k] * G_k drops the most while the new chunks take at
- * most `budget` bytes. weights NULL: all 1. held NULL: the tables' held
+/* Picks, for every segment, how many chunks to hold (target[s] >= held[s])
+ * so that sum_s weights[s] * G_s drops the most while the new chunks take
+ * at most `budget` bytes. weights NULL: all 1. held NULL: the tables' held
  * counts (none if those are NULL too). *spent (may be NULL) receives the
- * bytes chosen. Greedy over each tree's lower convex hull, O((trees +
- * chunks) log trees); it never asks for a chunk already held. Reentrant. */
+ * bytes chosen. Greedy over each segment's lower convex hull, O((segments +
+ * chunks) log segments); it never asks for a chunk already held, and only
+ * for chunks whose entries the tables hold. Reentrant. */
 srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *held, uint64_t budget,
                      void *workspace, size_t workspace_size, uint32_t *target, uint64_t *spent);
 
-/* The byte ranges that bring every tree from held[k] (NULL as above) to
- * target[k] chunks, in file order, adjacent ranges merged. Writes at most
+/* The byte ranges that bring every segment from held[s] (NULL as above) to
+ * target[s] chunks, in file order, adjacent ranges merged. Writes at most
  * max_ranges; *num_ranges is the number needed (SRM_E_WORKSPACE_TOO_SMALL if
  * more than max_ranges). */
 srm_error srm_select_ranges(const srm_tables *t, const uint32_t *held, const uint32_t *target,

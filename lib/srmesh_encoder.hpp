@@ -106,7 +106,8 @@ struct EncodeOptions {
     int grid_bits = 14;          // integer grid bits per axis, 8..20
     int dir_bits = 12;           // direction bits per axis at most, 1..12
     bool scaled = true;          // scale wavelets by sqrt(W_l) (paper Eq. 6)
-    int min_chunk_bytes = 16;    // merge passes until a chunk has this many
+    int segment_trees = 0;       // trees (base edges) per segment, 1..255 (0: automatic)
+    double layer_ratio = 0;      // each layer ends where the file is this many times longer (0: sqrt 2)
     bool keep_mesh = false;      // return the fitted mesh in EncodeReport::grid_positions
     int repair_passes = 20;      // most passes that move vertices of flipped faces (0: none)
     // New vertices where the normal through their butterfly prediction
@@ -125,8 +126,11 @@ struct EncodeReport {
     std::string cleaning;                          // what cleaning changed
     size_t base_vertices = 0, base_faces = 0, levels = 0;
     size_t vertices = 0, faces = 0;                // semi-regular, level L
-    size_t trees = 0, chunks = 0;
-    size_t file_bytes = 0, base_bytes = 0, index_bytes = 0, stream_bytes = 0;
+    size_t trees = 0, segments = 0, segment_trees = 0, layers = 0, chunks = 0;
+    size_t file_bytes = 0, header_bytes = 0, base_bytes = 0, part0_bytes = 0;
+    size_t head_bytes = 0;                         // header + base + index part 0
+    size_t index_bytes = 0;                        // all index parts
+    size_t stream_bytes = 0;                       // all chunks
     std::vector<double> wavelet_energy;            // per level 1..L: sum |w|^2, grid units
     std::vector<size_t> wavelets_nonzero;          // per level 1..L
     std::vector<double> wavelet_tangential;        // per level 1..L: the part of wavelet_energy along the surface

@@ -10,8 +10,9 @@ static const char kHelp[] =
     "\n"
     "Turns a mesh (OBJ, PLY, STL, OFF, .m, glTF, GLB) into an srmesh container:\n"
     "a Draco base mesh, a semi-regular mesh fitted to the input, its wavelets\n"
-    "coded as one progressive SPIHT stream per base edge, and an index of\n"
-    "chunks with exact distortions. Progress goes to stderr.\n"
+    "coded as one progressive SPIHT stream per segment (a few base edges), cut\n"
+    "into quality layers, each with an index part of exact distortions before\n"
+    "its chunks. Progress goes to stderr.\n"
     "\n"
     "options:\n"
     "  -o FILE            output container (required)\n"
@@ -21,7 +22,9 @@ static const char kHelp[] =
     "  --grid-bits B      integer grid bits 8..20 (default 14)\n"
     "  --dir-bits B       direction bits per axis at most, 1..12 (default 12)\n"
     "  --no-scaling       do not scale wavelets by sqrt(W_l) (the paper's ref. [9] baseline)\n"
-    "  --chunk-bytes N    smallest chunk, merging passes below it (default 16)\n"
+    "  --segment-trees N  trees (base edges) per segment, 1..255 (default: automatic)\n"
+    "  --layer-ratio R    each layer ends where the file is R times as long as at the\n"
+    "                     end of the one before, the first R times the head (default 1.414)\n"
     "  --repair N         at most N passes moving vertices of flipped faces (default 20)\n"
     "  --placement P      where new vertices go: normal (where the normal through their\n"
     "                     prediction meets the surface; default) or midpoint (their parents'\n"
@@ -45,7 +48,8 @@ int cmd_encode(Args args) {
     o.grid_bits = static_cast<int>(args.integer("--grid-bits", 14, 8, 20));
     o.dir_bits = static_cast<int>(args.integer("--dir-bits", 12, 1, 12));
     o.scaled = !args.has("--no-scaling");
-    o.min_chunk_bytes = static_cast<int>(args.integer("--chunk-bytes", 16, 1, 65535));
+    o.segment_trees = static_cast<int>(args.integer("--segment-trees", 0, 1, 255));
+    o.layer_ratio = args.number("--layer-ratio", 0, 1.01, 100);
     o.repair_passes = static_cast<int>(args.integer("--repair", 20, 0, 1000));
     o.relax_passes = static_cast<int>(args.integer("--relax", 0, 0, 100));
     const std::string placement = args.value("--placement", "normal");
@@ -77,9 +81,13 @@ int cmd_encode(Args args) {
         std::printf("level %zu      %zu non-zero wavelets, energy %.4g (grid units^2), %.0f %% along the surface\n", l + 1,
                     r.wavelets_nonzero[l], r.wavelet_energy[l],
                     r.wavelet_energy[l] > 0 ? 100 * r.wavelet_tangential[l] / r.wavelet_energy[l] : 0.0);
-    std::printf("container    %zu bytes: base %zu (%.1f%%), index %zu (%.1f%%), streams %zu; %zu trees, %zu chunks\n",
-                r.file_bytes, r.base_bytes, 100.0 * r.base_bytes / r.file_bytes, r.index_bytes,
-                100.0 * r.index_bytes / r.file_bytes, r.stream_bytes, r.trees, r.chunks);
+    std::printf("container    %zu bytes: head %zu (header %zu, base %zu, index part 0 %zu), index %zu (%.1f%%), "
+                "chunks %zu\n",
+                r.file_bytes, r.head_bytes, r.header_bytes, r.base_bytes, r.part0_bytes, r.index_bytes,
+                100.0 * r.index_bytes / r.file_bytes, r.stream_bytes);
+    std::printf("segments     %zu of %zu trees each (%zu trees), %zu layers, %zu chunks\n", r.segments, r.segment_trees,
+                r.trees, r.layers, r.chunks);
+    std::printf("head         %.3f bits per input vertex\n", 8.0 * r.head_bytes / r.input_vertices);
     std::printf("rate         %.2f bits per input vertex at full rate\n", 8.0 * r.file_bytes / r.input_vertices);
     std::printf("time         %.2f s\n", r.seconds);
     std::printf("written      %s\n", out.c_str());

@@ -1,4 +1,4 @@
-// cmd_info.cpp - "srmesh info": what a container holds.
+// cmd_info.cpp - "srmesh info": what a container (or a prefix of it) holds.
 #include <algorithm>
 #include <cstdio>
 
@@ -8,11 +8,13 @@
 namespace cli {
 
 static const char kHelp[] =
-    "usage: srmesh info FILE.srm [--trees] [--input MESH]\n"
+    "usage: srmesh info FILE.srm [--segments] [--input MESH]\n"
     "\n"
-    "Prints the header, the base mesh, the share of head and streams in the\n"
-    "file, per-level sizes, wavelet energy and chunk statistics. --trees lists\n"
-    "every tree. --input compares the full-rate mesh with the mesh it was made\n"
+    "Prints the header, the head's parts (header, base mesh, index part 0), the\n"
+    "layers and their index parts, per-level sizes, wavelet energy and chunk\n"
+    "statistics. FILE may be a prefix of a container: then it says what the\n"
+    "prefix holds and how much of the file that is. --segments lists every\n"
+    "segment. --input compares the full-rate mesh with the mesh it was made\n"
     "from: surface distance, faces facing against it, degenerate faces and\n"
     "topology.\n";
 
@@ -21,54 +23,75 @@ int cmd_info(Args args) {
         std::fputs(kHelp, stdout);
         return 0;
     }
-    const bool trees = args.has("--trees");
+    const bool segments = args.has("--segments");
     const std::string input = args.value("--input", "");
     std::vector<std::string> pos = args.positional();
     if (pos.size() != 1) throw UsageError("give one container file");
     Session s(pos[0], 0xFFFFFFFFu);
+    s.fetch_all();
     const srm_info &i = s.info();
     const double f = double(i.file_size);
+    srm_status st;
+    srm_decoder_status(s.decoder(), &st);
     std::printf("container  version %u, base-mesh profile %u, %s wavelets, direction bits <= %u\n", i.version,
                 i.profile, (i.flags & SRM_FLAG_SCALED) ? "scaled (Eq. 6)" : "unscaled", i.dir_bits);
     std::printf("grid       %u bits, origin (%g, %g, %g), range %g\n", i.grid.bits, i.grid.origin[0],
                 i.grid.origin[1], i.grid.origin[2], i.grid.range);
     std::printf("base mesh  %u vertices, %u faces, %u edges (= trees)\n", i.num_base_vertices, i.num_base_faces,
                 i.num_trees);
+    std::printf("segments   %u of up to %u trees each, %u layers\n", i.num_segments, i.segment_trees, i.layers);
     for (uint32_t l = 0; l <= i.levels; ++l)
         std::printf("level %u    %llu vertices, %llu faces\n", l, (unsigned long long)srm_level_vertices(&i, l),
                     (unsigned long long)srm_level_faces(&i, l));
-    std::printf("file       %llu bytes: header %u, base %u (%.1f%%), index %u (%.1f%%), streams %u (%.1f%%)\n",
-                (unsigned long long)i.file_size, SRM_HEADER_SIZE, i.base_size, 100 * i.base_size / f, i.index_size,
-                100 * i.index_size / f, i.streams_size, 100 * i.streams_size / f);
+    std::printf("file       %llu bytes\n", (unsigned long long)i.file_size);
+    std::printf("head       %llu bytes (%.1f%%): header %u, base mesh %u, index part 0 %u\n",
+                (unsigned long long)i.head_size, 100 * double(i.head_size) / f, i.header_size, i.base_size,
+                i.part0_size);
+    if (s.is_prefix())
+        std::printf("prefix     %zu of %llu bytes (%.1f%%): index parts %u of %u, %u chunks, %llu bytes usable\n",
+                    s.file().size(), (unsigned long long)i.file_size, 100.0 * double(s.file().size()) / f,
+                    st.parts_held, i.layers, st.chunks_held, (unsigned long long)st.prefix_held);
+    // Parts and layers, as far as the index parts held go.
+    srm_tables t;
+    srm_decoder_tables(s.decoder(), &t);
+    uint64_t index = i.part0_size, chunk_bytes = 0;
     std::vector<uint32_t> sizes;
-    uint32_t empty = 0, most = 0;
+    uint32_t empty = 0;
     double g0 = 0;
-    for (uint32_t k = 0; k < i.num_trees; ++k) {
-        srm_tree_info t;
-        srm_decoder_tree(s.decoder(), k, &t);
-        g0 += t.g0;
-        empty += t.num_chunks == 0;
-        most = std::max(most, t.num_chunks);
-        for (uint32_t j = 0; j < t.num_chunks; ++j) {
+    for (uint32_t g = 0; g < i.num_segments; ++g) {
+        srm_segment_info si;
+        srm_decoder_segment(s.decoder(), g, &si);
+        g0 += si.g0;
+        empty += si.g0 == 0;
+        for (uint32_t j = 0; j < si.num_chunks; ++j) {
             uint32_t sz;
-            srm_decoder_chunk(s.decoder(), k, j, &sz, nullptr, nullptr);
-            sizes.push_back(sz);
+            srm_decoder_chunk(s.decoder(), g, j, &sz, nullptr, nullptr);
+            if (sz) sizes.push_back(sz);
+            chunk_bytes += sz;
         }
-        if (trees)
-            std::printf("tree %-6u chunks %-3u bytes %-7u N (%+.3f %+.3f %+.3f) C %.3f G0 %.4g\n", k, t.num_chunks,
-                        t.size, t.normal[0], t.normal[1], t.normal[2], t.c, t.g0);
+        if (segments)
+            std::printf("segment %-5u trees %u..%u chunks %-3u bytes %-7llu N (%+.3f %+.3f %+.3f) C %.3f G0 %.4g\n",
+                        g, si.first_tree, si.first_tree + si.num_trees - 1, si.num_chunks,
+                        (unsigned long long)si.bytes, si.normal[0], si.normal[1], si.normal[2], si.c, si.g0);
     }
+    // The parts after the first: what is neither head nor chunk.
+    index = st.parts_held == i.layers ? i.file_size - i.head_size - chunk_bytes + i.part0_size : 0;
+    if (st.parts_held == i.layers)
+        std::printf("index      %llu bytes in %u parts (%.2f%% of the file)\n", (unsigned long long)index, i.layers,
+                    100 * double(index) / f);
     std::sort(sizes.begin(), sizes.end());
-    std::printf("chunks     %u: %u trees without any, at most %u in a tree\n", i.num_chunks, empty, most);
+    std::printf("chunks     %zu non-empty, %llu bytes; %u segments without wavelets\n", sizes.size(),
+                (unsigned long long)chunk_bytes, empty);
     if (!sizes.empty())
         std::printf("chunk size min %u, median %u, max %u bytes\n", sizes.front(), sizes[sizes.size() / 2],
                     sizes.back());
-    std::printf("distortion G0 summed over trees %.6g (grid units^2, weighted by W_l)\n", g0);
-    s.fetch_all();
+    std::printf("distortion G0 summed over segments %.6g (grid units^2, weighted by W_l)\n", g0);
     const srm_mesh full = s.reconstruct();
     for (uint32_t l = 1; l <= full.level; ++l)
-        std::printf("level %u    wavelet energy %.6g (grid units^2, full rate)\n", l, full.wavelet_energy[l - 1]);
+        std::printf("level %u    wavelet energy %.6g (grid units^2, %s)\n", l, full.wavelet_energy[l - 1],
+                    s.is_prefix() ? "from the prefix" : "full rate");
     if (!input.empty()) {
+        if (s.is_prefix()) std::printf("(the comparison below is of what the prefix rebuilds)\n");
         const srm::SurfaceComparison c = srm::compare_surfaces(Session::to_mesh(full), srm::load_mesh(input));
         std::printf("fit        RMS %.4g (%.1f dB), Hausdorff %.4g (%.1f dB) over diagonal %.4g\n", c.rms, c.psnr_rms,
                     c.hausdorff, c.psnr_hausdorff, c.diagonal);

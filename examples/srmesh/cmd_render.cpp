@@ -141,7 +141,10 @@ int cmd_render(Args args) {
             Session s(pos[0], level < 0 ? 0xFFFFFFFFu : uint32_t(level));
             const srm_info &info = s.info();
             file_size = info.file_size;
-            if (!have.empty()) s.feed_state(read_state(have, info.num_trees));
+            if (!have.empty()) {
+                const State st = read_state(have, info.num_segments);
+                s.feed_state(st.parts, st.held);
+            }
             used = s.spend(budget_s, view);
             const srm_mesh m = s.reconstruct();
             out_level = m.level;

@@ -18,86 +18,132 @@ Session::Session(const std::string &path, uint32_t level) : file_(srm::read_file
     if (level > info_.levels)
         throw srm::Error("the container has " + std::to_string(info_.levels) + " levels; --level " +
                          std::to_string(level) + " is beyond them");
-    if (file_.size() < info_.file_size) throw srm::Error(path + ": the file is shorter than its header says");
+    if (file_.size() < info_.head_size)
+        throw srm::Error(path + ": " + std::to_string(file_.size()) + " bytes, fewer than the head (header, base mesh, "
+                         "index part 0) of " + std::to_string(info_.head_size) + ": nothing to rebuild yet");
     if (file_.size() > info_.file_size) throw srm::Error(path + ": bytes after the end of the container");
     ws_.resize(srm_decoder_workspace_size(&info_, level));
     if (ws_.empty()) throw srm::Error("the mesh at that level is too large for this machine");
     check(srm_decoder_init(&dec_, ws_.data(), ws_.size(), file_.data(), file_.size(), level), path.c_str());
+    info_ = *srm_decoder_info(dec_);
+}
+
+// Fetches a range from the "server": the file, which may be a prefix.
+static void need(const std::vector<uint8_t> &file, uint64_t offset, uint64_t size) {
+    if (offset + size > file.size())
+        throw srm::Error("the choice needs bytes " + std::to_string(offset) + ".." + std::to_string(offset + size) +
+                         ", past the end of this prefix of the file (" + std::to_string(file.size()) + " bytes)");
 }
 
 Session::Choice Session::choose(uint64_t budget, const srm_view &view) {
-    srm_tables t;
-    check(srm_decoder_tables(dec_, &t), "tables");
-    std::vector<float> w(info_.num_trees);
-    check(srm_weights(&t, &view, w.data()), "weights");
-    std::vector<uint8_t> ws(srm_select_workspace_size(info_.num_trees, info_.num_chunks));
     Choice c;
-    c.target.resize(info_.num_trees);
-    check(srm_select(&t, w.data(), nullptr, budget, ws.data(), ws.size(), c.target.data(), &c.bytes), "select");
-    uint32_t n = 0;
-    srm_select_ranges(&t, nullptr, c.target.data(), nullptr, 0, &n);
-    c.ranges.resize(n);
-    check(srm_select_ranges(&t, nullptr, c.target.data(), c.ranges.data(), n, &n), "ranges");
-    c.ranges.resize(n);
-    return c;
+    std::vector<float> w(info_.num_segments);
+    std::vector<uint8_t> ws(srm_select_workspace_size(info_.num_segments, info_.num_segments * info_.layers));
+    c.target.resize(info_.num_segments);
+    // Choose among the chunks whose entries are held. The next index part
+    // is worth its bytes once the budget is more than every known chunk of
+    // weight would take: then fetch it, and look again.
+    for (;;) {
+        srm_tables t;
+        srm_status st;
+        check(srm_decoder_tables(dec_, &t), "tables");
+        check(srm_decoder_status(dec_, &st), "status");
+        check(srm_weights(&t, &view, w.data()), "weights");
+        uint64_t known = 0;
+        bool more = false;  // a segment of weight has chunks beyond the known ones
+        for (uint32_t s = 0; s < t.num_segments; ++s) {
+            if (!(w[s] > 0)) continue;
+            for (uint32_t j = t.seg_held[s]; j < t.seg_chunks[s]; ++j) known += t.chunk_size[t.seg_first[s] + j];
+            more = more || t.seg_open[s];
+        }
+        // A prefix of the file may not hold the next part: then this is all.
+        if (!more || st.next_part_size == 0 || budget < known + st.next_part_size ||
+            st.next_part_offset + st.next_part_size > file_.size()) {
+            uint64_t spent = 0;
+            check(srm_select(&t, w.data(), nullptr, budget, ws.data(), ws.size(), c.target.data(), &spent), "select");
+            uint32_t n = 0;
+            srm_select_ranges(&t, nullptr, c.target.data(), nullptr, 0, &n);
+            c.ranges.resize(n);
+            check(srm_select_ranges(&t, nullptr, c.target.data(), c.ranges.data(), n, &n), "ranges");
+            c.bytes += spent;
+            return c;
+        }
+        check(srm_decoder_feed(dec_, st.next_part_offset, file_.data() + st.next_part_offset, st.next_part_size),
+              "index part");
+        c.parts.push_back({st.next_part_offset, st.next_part_size});
+        c.bytes += st.next_part_size;
+        budget -= st.next_part_size;
+    }
 }
 
 void Session::feed(const std::vector<srm_range> &ranges) {
-    for (const srm_range &r : ranges) check(srm_decoder_feed(dec_, r.offset, file_.data() + r.offset, r.size), "feed");
+    for (const srm_range &r : ranges) {
+        need(file_, r.offset, r.size);
+        check(srm_decoder_feed(dec_, r.offset, file_.data() + r.offset, size_t(r.size)), "feed");
+    }
 }
 
-void Session::feed_state(const std::vector<uint32_t> &held) {
-    for (uint32_t k = 0; k < info_.num_trees; ++k) {
-        srm_tree_info t;
-        check(srm_decoder_tree(dec_, k, &t), "tree");
-        if (held[k] > t.num_chunks)
-            throw srm::Error("the state holds " + std::to_string(held[k]) + " chunks of tree " + std::to_string(k) +
-                             ", which has " + std::to_string(t.num_chunks));
-        uint64_t bytes = 0;
-        for (uint32_t j = 0; j < held[k]; ++j) {
+uint32_t Session::parts_held() const {
+    srm_status st;
+    srm_decoder_status(dec_, &st);
+    return st.parts_held;
+}
+
+void Session::feed_state(uint32_t parts, const std::vector<uint32_t> &held) {
+    if (parts < 1 || parts > info_.layers)
+        throw srm::Error("the state holds " + std::to_string(parts) + " index parts; the container has " +
+                         std::to_string(info_.layers));
+    while (parts_held() < parts) {
+        srm_status st;
+        check(srm_decoder_status(dec_, &st), "status");
+        need(file_, st.next_part_offset, st.next_part_size);
+        check(srm_decoder_feed(dec_, st.next_part_offset, file_.data() + st.next_part_offset, st.next_part_size),
+              "index part");
+    }
+    for (uint32_t s = 0; s < info_.num_segments; ++s) {
+        srm_segment_info g;
+        check(srm_decoder_segment(dec_, s, &g), "segment");
+        if (held[s] > g.num_chunks)
+            throw srm::Error("the state holds " + std::to_string(held[s]) + " chunks of segment " + std::to_string(s) +
+                             ", whose index parts held describe " + std::to_string(g.num_chunks));
+        for (uint32_t j = g.held; j < held[s]; ++j) {
             uint32_t size;
-            check(srm_decoder_chunk(dec_, k, j, &size, nullptr, nullptr), "chunk");
-            bytes += size;
+            uint64_t off;
+            check(srm_decoder_chunk(dec_, s, j, &size, &off, nullptr), "chunk");
+            if (!size) continue;
+            need(file_, off, size);
+            check(srm_decoder_feed(dec_, off, file_.data() + off, size), "feed");
         }
-        if (bytes) check(srm_decoder_feed(dec_, t.offset, file_.data() + t.offset, bytes), "feed");
     }
 }
 
 double Session::model_distortion(const std::vector<uint32_t> &target, const srm_view &view) {
     srm_tables t;
     check(srm_decoder_tables(dec_, &t), "tables");
-    std::vector<float> w(info_.num_trees);
+    std::vector<float> w(info_.num_segments);
     check(srm_weights(&t, &view, w.data()), "weights");
     double d = 0;
-    for (uint32_t k = 0; k < info_.num_trees; ++k) {
-        const uint32_t r = target[k];
-        d += double(w[k]) * (r ? t.chunk_g[t.tree_first[k] + r - 1] : t.tree_g0[k]);
+    for (uint32_t s = 0; s < info_.num_segments; ++s) {
+        const uint32_t r = target[s];
+        d += double(w[s]) * (r ? t.chunk_g[t.seg_first[s] + r - 1] : t.seg_g0[s]);
     }
     return d;
 }
 
 std::vector<uint32_t> Session::held() const {
-    std::vector<uint32_t> h(info_.num_trees);
-    for (uint32_t k = 0; k < info_.num_trees; ++k) {
-        srm_tree_info t;
-        srm_decoder_tree(dec_, k, &t);
-        h[k] = t.held;
+    std::vector<uint32_t> h(info_.num_segments);
+    for (uint32_t s = 0; s < info_.num_segments; ++s) {
+        srm_segment_info g;
+        srm_decoder_segment(dec_, s, &g);
+        h[s] = g.held;
     }
     return h;
 }
 
 uint64_t Session::held_bytes() const {
-    uint64_t b = 0;
-    for (uint32_t k = 0; k < info_.num_trees; ++k) {
-        srm_tree_info t;
-        srm_decoder_tree(dec_, k, &t);
-        for (uint32_t j = 0; j < t.held; ++j) {
-            uint32_t size;
-            srm_decoder_chunk(dec_, k, j, &size, nullptr, nullptr);
-            b += size;
-        }
-    }
-    return b;
+    srm_status st;
+    srm_decoder_status(dec_, &st);
+    return st.bytes_held;
 }
 
 uint64_t Session::fetch(uint64_t budget) {
@@ -108,25 +154,27 @@ uint64_t Session::fetch(uint64_t budget) {
     return c.bytes;
 }
 
+uint64_t Session::fetch_prefix(uint64_t bytes) {
+    bytes = std::min<uint64_t>(bytes, file_.size());
+    uint64_t taken = 0;
+    check(srm_decoder_feed_stream(dec_, 0, file_.data(), size_t(bytes), &taken), "feed");
+    return taken;
+}
+
+uint64_t Session::fetch_all() { return fetch_prefix(file_.size()); }
+
 uint64_t Session::spend(const std::string &budget, const srm_view &view) {
-    uint64_t used = info_.head_size + held_bytes();
-    if (budget.empty()) {
-        fetch_all();
-        return info_.file_size;
-    }
+    const uint64_t used = held_bytes();
+    if (budget.empty()) return fetch_all();
     char *end = nullptr;
     const unsigned long long b = std::strtoull(budget.c_str(), &end, 10);
     if (*end || budget[0] == '-') throw UsageError("--budget takes a byte count");
     if (b < used)
-        throw srm::Error("the budget is below the head (header, base mesh, index) and the chunks held: " +
+        throw srm::Error("the budget is below the head (header, base mesh, index part 0) and what is held: " +
                          std::to_string(used) + " bytes");
     const Choice c = choose(b - used, view);
     feed(c.ranges);
     return used + c.bytes;
-}
-
-void Session::fetch_all() {
-    check(srm_decoder_feed(dec_, info_.head_size, file_.data() + info_.head_size, info_.streams_size), "feed");
 }
 
 srm_mesh Session::reconstruct() {

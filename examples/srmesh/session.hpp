@@ -1,5 +1,6 @@
 // session.hpp - a decoder over a container file held in memory, as the
-// commands use it (a real client would fetch the ranges it selects).
+// commands use it: a client that fetches from the file what a real one
+// would fetch from a server, by the same rules.
 #ifndef SRMESH_SESSION_HPP
 #define SRMESH_SESSION_HPP
 
@@ -13,30 +14,42 @@ namespace cli {
 
 class Session {
 public:
-    Session(const std::string &path, uint32_t level);  // level: 0xFFFFFFFF = finest
+    // level: 0xFFFFFFFF = finest. The file may be a prefix of a container
+    // (what a download has so far) as long as it holds the head.
+    Session(const std::string &path, uint32_t level);
     const srm_info &info() const { return info_; }
     srm_decoder *decoder() { return dec_; }
     const std::vector<uint8_t> &file() const { return file_; }
-    // What a choice of chunks for `budget` more bytes under `view` asks for.
+    bool is_prefix() const { return file_.size() < info_.file_size; }
+    // What `budget` more bytes buy under `view`: the index parts fetched on
+    // the way (fed as they come, as a client must before it can choose
+    // among their chunks) and the chunks chosen (not fed yet).
     struct Choice {
-        std::vector<uint32_t> target;  // chunks per tree after it
+        std::vector<srm_range> parts;
+        std::vector<uint32_t> target;  // chunks per segment after it
         std::vector<srm_range> ranges;
-        uint64_t bytes = 0;
+        uint64_t bytes = 0;            // parts and chunks
     };
     Choice choose(uint64_t budget, const srm_view &view);
     void feed(const std::vector<srm_range> &ranges);
-    // Feeds each tree's first held[k] chunks (a state from elsewhere).
-    void feed_state(const std::vector<uint32_t> &held);
+    // Feeds index parts up to `parts` and each segment's first held[s]
+    // chunks (a state from elsewhere).
+    void feed_state(uint32_t parts, const std::vector<uint32_t> &held);
     std::vector<uint32_t> held() const;
-    // sum_k F_k G_k(target[k]) with the weights of `view` (its mode).
+    uint32_t parts_held() const;
+    // sum_s F_s G_s(target[s]) with the weights of `view` (its mode).
     double model_distortion(const std::vector<uint32_t> &target, const srm_view &view);
-    uint64_t held_bytes() const;
+    uint64_t held_bytes() const;  // head, parts and chunks
     // choose() + feed() with uniform weights; returns the bytes fed.
     uint64_t fetch(uint64_t budget);
-    void fetch_all();
-    // Feeds what a total of `budget` bytes (a decimal count; head and the
-    // chunks held included; empty: everything) buys under `view`, and
-    // returns the bytes used so. Errors if it does not cover the head.
+    // Everything the file holds, front to back; returns the bytes taken.
+    uint64_t fetch_all();
+    // The first `bytes` bytes of the file, as a front-to-back read has
+    // them; returns the bytes of the whole units among them.
+    uint64_t fetch_prefix(uint64_t bytes);
+    // Feeds what a total of `budget` bytes (a decimal count; head and what
+    // is held included; empty: everything) buys under `view`, and returns
+    // the bytes used so. Errors if it does not cover the head.
     uint64_t spend(const std::string &budget, const srm_view &view);
     srm_mesh reconstruct();
     static srm::Mesh to_mesh(const srm_mesh &m);

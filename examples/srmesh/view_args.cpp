@@ -20,7 +20,7 @@ const char kViewHelp[] =
     "                       light with --light, view with a view, else uniform\n"
     "  --lambda L           weight of the screen-space term (default 0.5)\n"
     "  --material IA,ID,IS,KA,KD,KS,M   Blinn-Phong (default 1,1,1,0.2,0.8,1,10)\n"
-    "  --have FILE          chunks already held (a state file written by --save)\n";
+    "  --have FILE          index parts and chunks already held (a state file written by --save)\n";
 
 static std::vector<float> floats(const std::string &opt, const std::string &v, size_t n) {
     std::vector<float> out;
@@ -84,28 +84,32 @@ srm_view parse_view(Args &args) {
     return v;
 }
 
-std::vector<uint32_t> read_state(const std::string &path, uint32_t num_trees) {
+// "srmesh-held 2 S P", then S counts: index parts and chunks held per
+// segment.
+State read_state(const std::string &path, uint32_t num_segments) {
     std::ifstream f(path);
     if (!f) throw srm::Error("cannot open state file '" + path + "'");
     std::string magic;
     int version = 0;
     uint32_t n = 0;
-    if (!(f >> magic >> version >> n) || magic != "srmesh-held" || version != 1)
-        throw srm::Error(path + ": not a state file (it should start with 'srmesh-held 1')");
-    if (n != num_trees)
-        throw srm::Error(path + ": state for " + std::to_string(n) + " trees, the container has " +
-                         std::to_string(num_trees));
-    std::vector<uint32_t> held(n);
-    for (uint32_t &h : held)
+    State st;
+    if (!(f >> magic >> version >> n >> st.parts) || magic != "srmesh-held" || version != 2)
+        throw srm::Error(path + ": not a state file (it should start with 'srmesh-held 2')");
+    if (n != num_segments)
+        throw srm::Error(path + ": state for " + std::to_string(n) + " segments, the container has " +
+                         std::to_string(num_segments));
+    st.held.resize(n);
+    for (uint32_t &h : st.held)
         if (!(f >> h)) throw srm::Error(path + ": the state ends early");
-    return held;
+    return st;
 }
 
-void write_state(const std::string &path, const std::vector<uint32_t> &held) {
+void write_state(const std::string &path, const State &st) {
     std::ofstream f(path);
     if (!f) throw srm::Error("cannot write state file '" + path + "'");
-    f << "srmesh-held 1 " << held.size() << "\n";
-    for (size_t k = 0; k < held.size(); ++k) f << held[k] << ((k + 1) % 32 == 0 || k + 1 == held.size() ? "\n" : " ");
+    f << "srmesh-held 2 " << st.held.size() << " " << st.parts << "\n";
+    for (size_t k = 0; k < st.held.size(); ++k)
+        f << st.held[k] << ((k + 1) % 32 == 0 || k + 1 == st.held.size() ? "\n" : " ");
     if (!f) throw srm::Error("error while writing '" + path + "'");
 }
 

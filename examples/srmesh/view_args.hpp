@@ -17,9 +17,13 @@ extern const char kViewHelp[];
 // --material. Throws UsageError with the reason when they do not make a view.
 srm_view parse_view(Args &args);
 
-// Chunks held per tree: "srmesh-held 1 T" and T counts.
-std::vector<uint32_t> read_state(const std::string &path, uint32_t num_trees);
-void write_state(const std::string &path, const std::vector<uint32_t> &held);
+// What a client holds: index parts, and chunks per segment.
+struct State {
+    uint32_t parts = 1;
+    std::vector<uint32_t> held;
+};
+State read_state(const std::string &path, uint32_t num_segments);
+void write_state(const std::string &path, const State &st);
 
 }  // namespace cli
 

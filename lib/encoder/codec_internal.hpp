@@ -48,14 +48,25 @@ struct Coef {
 // The best code for wavelet w under scale s (Q16) and direction cap.
 Coef quantize_wavelet(const int32_t w[3], uint32_t scale_q16, uint32_t max_dir_bits);
 
-// 6 * sum over the tree's nodes of W_l * |full - decoded|^2, decoding the
-// first `bytes` bytes of `stream` (the distortion G_k, times 6).
-double tree_distortion6(const srm_shape &s, uint32_t levels, bool scaled, uint32_t dir_bits,
-                        const std::vector<const Coef *> &nodes, const uint8_t *stream, size_t bytes);
+// A segment's forest (spec section 7) over the two tree shapes, and its
+// trees' coefficients: nodes[t * stride + i] is node i of tree t.
+struct Forest {
+    srm_forest f{};
+    std::vector<uint8_t> boundary;
+    Forest(const TreeShape shapes[2], const std::vector<uint8_t> &tree_boundary);
+    Forest(const Forest &) = delete;  // f points into boundary
+    Forest &operator=(const Forest &) = delete;
+    Forest(Forest &&) = default;      // a moved vector keeps its buffer
+};
 
-// The distortion code of the index: round(-64 log2(g / g0)) within 0..65534,
-// or 65535 for 0.
-uint16_t distortion_code(double g6, double g0_6);
+// 6 * sum over the segment's nodes of W_l * |full - decoded|^2, decoding the
+// first `bytes` bytes of `stream` (the distortion G of the segment, times 6).
+double segment_distortion6(const srm_forest &f, uint32_t levels, bool scaled, uint32_t dir_bits,
+                           const std::vector<const Coef *> &nodes, const uint8_t *stream, size_t bytes);
+
+// The distortion code of the index (section 3.3): round(8 log2(g_max / g))
+// within 0..4095.
+uint32_t distortion_code(double g, double g_max);
 
 }  // namespace srm
 

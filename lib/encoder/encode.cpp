@@ -14,34 +14,15 @@
 #include <cstring>
 
 #include "codec_internal.hpp"
-#include "draco/compression/entropy/symbol_encoding.h"
-#include "draco/core/encoder_buffer.h"
 #include "geometry.hpp"
 #include "parameterize.hpp"
 #include "remesh.hpp"
-#include "tree_writer.hpp"
+#include "container_writer.hpp"
 
 namespace srm {
 namespace {
 
-const uint8_t kMagic[8] = {0x89, 'S', 'R', 'M', 0x0D, 0x0A, 0x1A, 0x0A};
 constexpr int32_t kPositionLimit = 1 << 29;  // as the decoder clamps
-
-void put16(std::vector<uint8_t> &b, uint32_t v) {
-    b.push_back(uint8_t(v));
-    b.push_back(uint8_t(v >> 8));
-}
-void put32(std::vector<uint8_t> &b, uint32_t v) {
-    for (int i = 0; i < 4; ++i) b.push_back(uint8_t(v >> (8 * i)));
-}
-void putf(std::vector<uint8_t> &b, float f) {
-    uint32_t u;
-    std::memcpy(&u, &f, 4);
-    put32(b, u);
-}
-void set32(std::vector<uint8_t> &b, size_t at, uint32_t v) {
-    for (int i = 0; i < 4; ++i) b[at + i] = uint8_t(v >> (8 * i));
-}
 
 struct Progress {
     const EncodeOptions &o;
@@ -72,58 +53,6 @@ struct EdgeList {
     }
 };
 
-// Unit normal of a triangle of float positions (zero if degenerate), area,
-// and its three edge lengths.
-struct Tri {
-    double n[3] = {0, 0, 0}, area = 0, inv_len_sum = 0;
-};
-Tri triangle(const std::vector<float> &x, uint32_t a, uint32_t b, uint32_t c) {
-    Tri t;
-    double u[3], v[3], w[3];
-    for (int k = 0; k < 3; ++k) {
-        u[k] = double(x[3 * b + k]) - x[3 * a + k];
-        v[k] = double(x[3 * c + k]) - x[3 * a + k];
-        w[k] = double(x[3 * c + k]) - x[3 * b + k];
-    }
-    const double cr[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    const double len = std::sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
-    t.area = len / 2;
-    if (len > 0)
-        for (int k = 0; k < 3; ++k) t.n[k] = cr[k] / len;
-    for (const double *e : {u, v, w}) {
-        const double l = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-        if (l > 0) t.inv_len_sum += 1 / l;
-    }
-    return t;
-}
-
-// Octahedral code of a direction, 8 bits per axis (spec 3.3).
-void octahedral_code(const double n[3], uint32_t *u, uint32_t *v) {
-    const double l1 = std::abs(n[0]) + std::abs(n[1]) + std::abs(n[2]);
-    double x = l1 > 0 ? n[0] / l1 : 0, y = l1 > 0 ? n[1] / l1 : 0;
-    if (l1 > 0 && n[2] < 0) {
-        const double ox = x;
-        x = (1 - std::abs(y)) * (ox < 0 ? -1 : 1);
-        y = (1 - std::abs(ox)) * (y < 0 ? -1 : 1);
-    }
-    *u = uint32_t(std::lround((x + 1) / 2 * 255));
-    *v = uint32_t(std::lround((y + 1) / 2 * 255));
-}
-
-// C_k as 16 codes per octave, 128 for 1, 0 for 0 (spec 3.4).
-uint32_t c_code(double c) {
-    if (!(c > 0)) return 0;
-    const long q = std::lround(16 * std::log2(c)) + 128;
-    return uint32_t(std::max(1L, std::min(255L, q)));
-}
-
-void put_symbols(std::vector<uint8_t> &out, const std::vector<uint32_t> &values, int components) {
-    draco::EncoderBuffer buf;
-    if (!values.empty() && !draco::EncodeSymbols(values.data(), int(values.size()), components, nullptr, &buf))
-        throw Error("libdraco cannot code an index array");
-    out.insert(out.end(), buf.data(), buf.data() + buf.size());
-}
-
 // Base mesh in floats (positions and faces), as a decoder has it.
 Mesh basef_of(const srm_grid &grid, const srm_draco_mesh &dm) {
     Mesh b;
@@ -148,7 +77,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     if (o.grid_bits < 8 || o.grid_bits > 20) throw Error("grid bits must be 8..20");
     if (o.dir_bits < 1 || o.dir_bits > SRM_MAX_DIR_BITS) throw Error("direction bits must be 1..12");
     if (o.levels < 0 || o.levels > SRM_MAX_LEVELS) throw Error("levels must be 1..8");
-    if (o.min_chunk_bytes < 1) throw Error("the smallest chunk must have at least 1 byte");
+    if (o.segment_trees < 0 || o.segment_trees > SRM_MAX_SEGMENT_TREES) throw Error("trees per segment must be 1..255");
 
     // 1. Clean.
     CleanReport cr;
@@ -376,102 +305,55 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
                      rep.wavelets_nonzero[l - 1]);
     }
 
-    // 5. Trees.
+    // 5. Segments: groups of consecutive trees (base edges), each coded as
+    // one SPIHT stream over its trees.
     TreeShape shapes[2];
     shapes[0].build(L, false);
     shapes[1].build(L, true);
     const uint32_t T = topo.num_edges;
-    std::vector<TreeStream> streams(T);
+    const uint32_t G = std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(o.segment_trees > 0 ? o.segment_trees : 1), T));
+    const uint32_t S = (T + G - 1) / G;
+    std::vector<SegmentStream> segments(S);
     std::vector<uint8_t> scratch(srm_tree_scratch_size(&shapes[0].shape, L));
     std::vector<uint32_t> vids(shapes[0].shape.count);
-    size_t chunks = 0, stream_bytes = 0;
-    for (uint32_t k = 0; k < T; ++k) {
-        const bool boundary = topo.twin[topo.edge_he[k]] < 0;
-        const srm_shape &s = shapes[boundary].shape;
-        srm_tree_vids(&topo, k, &s, L, scratch.data(), vids.data());
-        std::vector<const Coef *> nodes(s.count);
-        for (uint32_t i = 0; i < s.count; ++i) nodes[i] = &coef[vids[i]];
-        streams[k] = write_tree(s, L, o.scaled, uint32_t(o.dir_bits), nodes, size_t(o.min_chunk_bytes));
-        chunks += streams[k].chunk_ends.size();
-        stream_bytes += streams[k].bytes.size();
-        if (streams[k].chunk_ends.size() > 65535) throw Error("a tree has more than 65535 chunks");
-        if ((k + 1) % 1000 == 0 || k + 1 == T) progress.say("trees: %u of %u coded, %zu bytes", k + 1, T, stream_bytes);
-    }
-    if (stream_bytes > 0xFFFFFFFFu) throw Error("the streams exceed 4 GiB");
-
-    // 6. Index (spec 3): the largest G0, then symbol arrays coded as the
-    // base mesh's are: chunks per tree, G0 codes, normals N^k, C_k codes,
-    // chunk sizes, and distortion codes as rises.
-    std::vector<float> basef(3 * size_t(V0));
-    srm_grid_to_float(&grid, dm.positions, V0, basef.data());
-    double gmax6 = 0;
-    for (const TreeStream &t : streams) gmax6 = std::max(gmax6, t.g0_6);
-    const float gmax = float(gmax6 / 6.0);
-    std::vector<uint32_t> counts, g0codes, normals, ccodes, sizes, rises;
-    for (uint32_t k = 0; k < T; ++k) {
-        const uint32_t h = topo.edge_he[k];
-        const int32_t tw = topo.twin[h];
-        const Tri t1 = triangle(basef, topo.faces[h - h % 3], topo.faces[h - h % 3 + 1], topo.faces[h - h % 3 + 2]);
-        Tri t2 = t1;  // a boundary edge has one triangle: it stands for both
-        if (tw >= 0) {
-            const uint32_t g = uint32_t(tw) - uint32_t(tw) % 3;
-            t2 = triangle(basef, topo.faces[g], topo.faces[g + 1], topo.faces[g + 2]);
+    const uint32_t stride = shapes[0].shape.count;
+    size_t stream_bytes = 0;
+    for (uint32_t sg = 0; sg < S; ++sg) {
+        const uint32_t k0 = sg * G, nt = std::min(G, T - k0);
+        std::vector<uint8_t> bnd(nt);
+        std::vector<const Coef *> nodes(size_t(nt) * stride, &coef[0]);
+        static const Coef zero{};
+        for (uint32_t t = 0; t < nt; ++t) {
+            const uint32_t k = k0 + t;
+            bnd[t] = topo.twin[topo.edge_he[k]] < 0;
+            const srm_shape &sh = shapes[bnd[t]].shape;
+            srm_tree_vids(&topo, k, &sh, L, scratch.data(), vids.data());
+            for (uint32_t i = 0; i < stride; ++i) nodes[size_t(t) * stride + i] = i < sh.count ? &coef[vids[i]] : &zero;
         }
-        const double nk[3] = {t1.n[0] + t2.n[0], t1.n[1] + t2.n[1], t1.n[2] + t2.n[2]};
-        uint32_t u, v;
-        octahedral_code(nk, &u, &v);
-        const TreeStream &ts = streams[k];
-        counts.push_back(uint32_t(ts.chunk_ends.size()));
-        g0codes.push_back(ts.g0_6 > 0 ? std::min<uint32_t>(65534, distortion_code(ts.g0_6, gmax6)) : 65535);
-        normals.push_back(u);
-        normals.push_back(v);
-        // C_k = S / E^2 of Eq. 21 with the product the brief corrects:
-        // (S1 + S2) (sum of 1/E over the six edges)^2 / 72.
-        const double inv = t1.inv_len_sum + t2.inv_len_sum;
-        ccodes.push_back(c_code((t1.area + t2.area) * inv * inv / 72.0));
-        size_t last = 0;
-        uint32_t prev = 0;
-        for (size_t j = 0; j < ts.chunk_ends.size(); ++j) {
-            sizes.push_back(uint32_t(ts.chunk_ends[j] - last - 1));
-            last = ts.chunk_ends[j];
-            if (j + 1 < ts.chunk_ends.size()) {
-                const uint32_t code = distortion_code(ts.chunk_g6[j], ts.g0_6);
-                rises.push_back(code - prev);
-                prev = code;
-            }
-        }
+        const Forest forest(shapes, bnd);
+        segments[sg] = write_segment(forest.f, L, o.scaled, uint32_t(o.dir_bits), nodes);
+        stream_bytes += segments[sg].bytes.size();
+        if ((sg + 1) % 250 == 0 || sg + 1 == S)
+            progress.say("segments: %u of %u coded, %zu bytes", sg + 1, S, stream_bytes);
     }
-    std::vector<uint8_t> index;
-    putf(index, gmax);
-    for (const std::vector<uint32_t> *a : {&counts, &g0codes, &normals, &ccodes, &sizes, &rises})
-        put_symbols(index, *a, a == &normals ? 2 : 1);
 
-    // 7. Header and file.
-    std::vector<uint8_t> file(kMagic, kMagic + 8);
-    put16(file, 1);  // version
-    put16(file, dopt.method == DracoOptions::Method::edgebreaker ? 2 : 1);  // base-mesh profile
-    put32(file, o.scaled ? SRM_FLAG_SCALED : 0);
-    file.push_back(uint8_t(L));
-    file.push_back(uint8_t(o.dir_bits));
-    file.push_back(uint8_t(grid.bits));
-    file.push_back(0);
-    for (int c = 0; c < 3; ++c) putf(file, grid.origin[c]);
-    putf(file, grid.range);
-    put32(file, V0);
-    put32(file, dm.info.num_faces);
-    put32(file, T);
-    put32(file, uint32_t(chunks));
-    put32(file, uint32_t(draco.size()));
-    put32(file, uint32_t(index.size()));
-    put32(file, uint32_t(stream_bytes));
-    put32(file, srm_crc32(0, draco.data(), draco.size()));
-    put32(file, srm_crc32(0, index.data(), index.size()));
-    put32(file, 0);
-    put32(file, 0);
-    set32(file, 76, srm_crc32(0, file.data(), 76));
-    file.insert(file.end(), draco.begin(), draco.end());
-    file.insert(file.end(), index.begin(), index.end());
-    for (const TreeStream &s : streams) file.insert(file.end(), s.bytes.begin(), s.bytes.end());
+    // 6. Layers, index parts, header (container_writer.cpp).
+    ContainerInput ci;
+    ci.base = &draco;
+    ci.profile = dopt.method == DracoOptions::Method::edgebreaker ? 2 : 1;
+    ci.scaled = o.scaled;
+    ci.levels = L;
+    ci.dir_bits = uint32_t(o.dir_bits);
+    ci.segment_trees = G;
+    ci.base_vertices = V0;
+    ci.base_faces = dm.info.num_faces;
+    ci.trees = T;
+    ci.segments = &segments;
+    if (o.layer_ratio > 1) ci.layer_ratio = o.layer_ratio;
+    ContainerLayout layout;
+    std::vector<uint8_t> file = write_container(ci, &layout);
+    progress.say("layers: %zu, head %zu bytes (header %zu, base %zu, index part 0 %zu), index %zu bytes in all",
+                 layout.part_bytes.size(), layout.head, layout.header, layout.base, layout.part_bytes[0], layout.index);
 
     // 8. The C99 decoder must rebuild exactly the mesh fitted here.
     {
@@ -481,7 +363,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         srm_decoder *dec = nullptr;
         srm_mesh out;
         srm_error e = srm_decoder_init(&dec, ws.data(), ws.size(), file.data(), file.size(), L);
-        if (e == SRM_OK) e = srm_decoder_feed(dec, info.head_size, file.data() + info.head_size, info.streams_size);
+        if (e == SRM_OK) e = srm_decoder_feed(dec, info.head_size, file.data() + info.head_size, size_t(info.file_size - info.head_size));
         if (e == SRM_OK) e = srm_decoder_reconstruct(dec, &out);
         if (e != SRM_OK) throw Error(std::string("internal: the container does not decode: ") + srm_error_string(e));
         if (out.num_vertices != V || std::memcmp(out.grid_positions, pos.data(), pos.size() * 4) != 0)
@@ -509,14 +391,20 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     rep.levels = L;
     rep.vertices = V;
     rep.trees = T;
-    rep.chunks = chunks;
+    rep.segments = S;
+    rep.segment_trees = G;
+    rep.layers = layout.part_bytes.size();
+    rep.chunks = layout.chunks;
     rep.file_bytes = file.size();
+    rep.header_bytes = layout.header;
+    rep.head_bytes = layout.head;
     rep.base_bytes = draco.size();
-    rep.index_bytes = index.size();
+    rep.index_bytes = layout.index;
+    rep.part0_bytes = layout.part_bytes[0];
     rep.stream_bytes = stream_bytes;
     if (o.keep_mesh) rep.grid_positions = pos;
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    progress.say("done: %zu bytes (base %zu, index %zu, streams %zu), fit %.1f dB", rep.file_bytes, rep.base_bytes,
+    progress.say("done: %zu bytes (head %zu, index %zu, streams %zu), fit %.1f dB", rep.file_bytes, rep.head_bytes,
                  rep.index_bytes, rep.stream_bytes, rep.fit_psnr);
     if (report) *report = rep;
     return file;
@@ -531,8 +419,10 @@ Mesh decode_full(const std::vector<uint8_t> &container, uint32_t level) {
     srm_decoder *dec = nullptr;
     srm_mesh out;
     e = srm_decoder_init(&dec, ws.data(), ws.size(), container.data(), container.size(), level);
-    if (e == SRM_OK && container.size() >= info.file_size)
-        e = srm_decoder_feed(dec, info.head_size, container.data() + info.head_size, info.streams_size);
+    uint64_t taken = 0;
+    if (e == SRM_OK)
+        e = srm_decoder_feed_stream(dec, info.head_size, container.data() + info.head_size,
+                                    container.size() - size_t(info.head_size), &taken);
     if (e == SRM_OK) e = srm_decoder_reconstruct(dec, &out);
     if (e != SRM_OK) throw Error(std::string("decode: ") + srm_error_string(e));
     Mesh m;

@@ -68,32 +68,44 @@ Coef quantize_wavelet(const int32_t w[3], uint32_t scale_q16, uint32_t max_dir_b
     return best;
 }
 
-double tree_distortion6(const srm_shape &s, uint32_t levels, bool scaled, uint32_t dir_bits,
-                        const std::vector<const Coef *> &nodes, const uint8_t *stream, size_t bytes) {
-    std::vector<srm_coef> coef(s.count);
-    std::vector<uint8_t> scratch(srm_spiht_scratch_size(&s));
-    srm_bit_reader br;
-    srm_bit_reader_init(&br, stream, bytes);
-    srm_spiht_io io{srm_bit_reader_symbol, &br};
-    if (srm_spiht_run(&s, dir_bits, &io, coef.data(), scratch.data()) != SRM_OK)
-        throw Error("internal: the decoder rejects a tree stream the encoder wrote");
+Forest::Forest(const TreeShape shapes[2], const std::vector<uint8_t> &tree_boundary) : boundary(tree_boundary) {
+    if (boundary.empty() || boundary.size() > SRM_MAX_SEGMENT_TREES) throw Error("internal: a segment of no trees or too many");
+    f.num_trees = uint32_t(boundary.size());
+    f.shapes[0] = &shapes[0].shape;
+    f.shapes[1] = &shapes[1].shape;
+    f.boundary = boundary.data();
+    f.stride = shapes[0].shape.count;
+}
+
+double segment_distortion6(const srm_forest &f, uint32_t levels, bool scaled, uint32_t dir_bits,
+                           const std::vector<const Coef *> &nodes, const uint8_t *stream, size_t bytes) {
+    std::vector<srm_coef> coef(size_t(f.num_trees) * f.stride);
+    std::vector<uint8_t> scratch(srm_spiht_scratch_size(f.num_trees, f.stride));
+    const srm_piece piece{stream, uint32_t(bytes)};
+    if (srm_spiht_decode(&f, dir_bits, &piece, bytes ? 1 : 0, coef.data(), scratch.data()) != SRM_OK)
+        throw Error("internal: the decoder rejects a segment stream the encoder wrote");
     double d6 = 0;
-    for (uint32_t i = 0; i < s.count; ++i) {
-        int32_t got[3] = {0, 0, 0};
-        if (coef[i].sig)
-            srm_wavelet_vector(srm_coef_magnitude(&coef[i]), coef[i].neg, coef[i].bits, coef[i].cx, coef[i].cy,
-                               srm_scale_q16(s.level[i], levels, scaled), got);
-        double e = 0;
-        for (int c = 0; c < 3; ++c) e += (double(nodes[i]->w[c]) - got[c]) * (double(nodes[i]->w[c]) - got[c]);
-        d6 += double(srm_weight6(s.level[i], levels)) * e;
+    for (uint32_t t = 0; t < f.num_trees; ++t) {
+        const srm_shape &s = *f.shapes[f.boundary[t]];
+        for (uint32_t i = 0; i < s.count; ++i) {
+            const srm_coef &c = coef[size_t(t) * f.stride + i];
+            const Coef &want = *nodes[size_t(t) * f.stride + i];
+            int32_t got[3] = {0, 0, 0};
+            if (c.sig)
+                srm_wavelet_vector(srm_coef_magnitude(&c), c.neg, c.bits, c.cx, c.cy,
+                                   srm_scale_q16(s.level[i], levels, scaled), got);
+            double e = 0;
+            for (int k = 0; k < 3; ++k) e += (double(want.w[k]) - got[k]) * (double(want.w[k]) - got[k]);
+            d6 += double(srm_weight6(s.level[i], levels)) * e;
+        }
     }
     return d6;
 }
 
-uint16_t distortion_code(double g6, double g0_6) {
-    if (g6 <= 0 || g0_6 <= 0) return 65535;
-    const double c = std::floor(-64.0 * std::log2(g6 / g0_6) + 0.5);
-    return static_cast<uint16_t>(c < 0 ? 0 : c > 65534 ? 65534 : c);
+uint32_t distortion_code(double g, double g_max) {
+    if (!(g > 0) || !(g_max > 0)) return 0;
+    const double c = std::floor(8.0 * std::log2(g_max / g) + 0.5);
+    return uint32_t(c < 0 ? 0 : c > 4095 ? 4095 : c);
 }
 
 }  // namespace srm

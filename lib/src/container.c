@@ -1,173 +1,29 @@
 /*
- * container.c - the srmesh container: header, index, chunk feeding and
- * reconstruction (spec/container.md; section numbers in comments refer to
- * it). The base mesh is decoded by draco.c, the wavelets by spiht.c.
+ * container.c - opening a container, feeding it index parts and chunks, and
+ * the tables a client chooses from (spec/container.md; section numbers in
+ * comments refer to it). The header is header.c, the index parts index.c,
+ * the rebuilding rebuild.c; the base mesh is decoded by draco.c.
  */
 #include <string.h>
 
 #include "arena.h"
 #include "container.h"
+#include "decoder.h"
 #include "draco_internal.h"
 #include "reader.h"
-#include "spiht.h"
-#include "symbols.h"
-#include "tree.h"
 
-#define POSITION_LIMIT (1 << 29) /* reconstructed coordinates are clamped here */
-
-static const uint8_t kMagic[8] = {0x89, 'S', 'R', 'M', 0x0D, 0x0A, 0x1A, 0x0A};
-
-struct srm_decoder {
-    srm_info info;
-    uint32_t level, n;          /* output level and its lattice size 2^level */
-    uint32_t num_vertices, num_faces;
-    uint32_t max_nodes;         /* nodes of the larger tree shape */
-    srm_topo topo;
-    uint32_t *base_faces;
-    int32_t *base_positions;
-    uint32_t *tree_offset;      /* per tree: offset of its stream in the streams */
-    uint32_t *tree_first;       /* per tree: its first chunk */
-    uint32_t *held;             /* per tree: chunks held */
-    uint32_t *tree_chunks;      /* per tree: chunks */
-    float *tree_g0, *tree_c;    /* per tree: G with no chunk, C_k */
-    float *tree_normal;         /* per tree: N^k, 3 floats */
-    float *tree_center;         /* per tree: segment centre, 3 floats */
-    float *tree_radius;         /* per tree: radius of a sphere holding the segment */
-    float *tree_spread;         /* per tree: sine of its support's normal cone half-angle */
-    uint32_t *chunk_bytes;      /* per chunk, trees in order */
-    float *chunk_g;             /* per chunk: G once it is decoded */
-    uint8_t *streams;           /* streams_size bytes, filled as chunks come */
-    srm_shape shape[2];         /* 0: interior base edge, 1: boundary */
-    srm_coef *coef;
-    void *spiht_scratch;
-    void *tree_scratch;
-    void *predict_scratch;
-    uint32_t *vids;
-    int32_t *positions;
-    float *floats;
-    uint32_t *indices;
-};
-
-static uint16_t le16(const uint8_t *p) { return (uint16_t)(p[0] | p[1] << 8); }
 static uint32_t le32(const uint8_t *p)
 {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
-static float lef32(const uint8_t *p)
-{
-    const uint32_t u = le32(p);
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return f;
-}
 
-/* 2: the fixed header. */
-srm_error srm_read_header(const void *src, size_t size, srm_info *info)
-{
-    const uint8_t *p = (const uint8_t *)src;
-    int c;
-    if (!info || (!src && size)) return SRM_E_INVALID_ARGUMENT;
-    memset(info, 0, sizeof *info);
-    if (memcmp(p, kMagic, size < 8 ? size : 8) != 0) return SRM_E_MAGIC;
-    if (size < SRM_HEADER_SIZE) return SRM_E_TRUNCATED;
-    if (srm_crc32(0, p, SRM_HEADER_SIZE - 4) != le32(p + 76)) return SRM_E_CRC;
-    info->version = le16(p + 8);
-    info->profile = le16(p + 10);
-    if (info->version != 1 || (info->profile != 1 && info->profile != 2)) return SRM_E_VERSION;
-    info->flags = le32(p + 12);
-    info->levels = p[16];
-    info->dir_bits = p[17];
-    info->grid.bits = p[18];
-    for (c = 0; c < 3; ++c) info->grid.origin[c] = lef32(p + 20 + 4 * c);
-    info->grid.range = lef32(p + 32);
-    info->num_base_vertices = le32(p + 36);
-    info->num_base_faces = le32(p + 40);
-    info->num_trees = le32(p + 44);
-    info->num_chunks = le32(p + 48);
-    info->base_size = le32(p + 52);
-    info->index_size = le32(p + 56);
-    info->streams_size = le32(p + 60);
-    if (info->flags & ~SRM_FLAG_SCALED) return SRM_E_CORRUPT;
-    if (p[19] != 0 || le32(p + 72) != 0) return SRM_E_CORRUPT;
-    if (info->levels < 1 || info->levels > SRM_MAX_LEVELS) return SRM_E_CORRUPT;
-    if (info->dir_bits < 1 || info->dir_bits > SRM_MAX_DIR_BITS) return SRM_E_CORRUPT;
-    if (info->grid.bits < 8 || info->grid.bits > 20) return SRM_E_CORRUPT;
-    if (info->num_base_faces == 0 || info->num_base_vertices < 3) return SRM_E_CORRUPT;
-    if (info->num_base_faces > 0x0FFFFFFFu || info->num_trees > 3u * info->num_base_faces)
-        return SRM_E_CORRUPT;
-    /* The index holds at least its 4-byte largest G0; chunks need bytes. */
-    if (info->index_size < 4 || info->num_chunks > info->streams_size) return SRM_E_CORRUPT;
-    info->head_size = (uint64_t)SRM_HEADER_SIZE + info->base_size + info->index_size;
-    info->file_size = info->head_size + info->streams_size;
-    return SRM_OK;
-}
-
-uint64_t srm_level_vertices(const srm_info *info, uint32_t level)
-{
-    const uint64_t n = (uint64_t)1 << level;
-    return info->num_base_vertices + (uint64_t)info->num_trees * (n - 1) +
-           (uint64_t)info->num_base_faces * ((n - 1) * (n - 2) / 2);
-}
-
-uint64_t srm_level_faces(const srm_info *info, uint32_t level)
-{
-    return (uint64_t)info->num_base_faces << (2 * level);
-}
-
-static size_t index_scratch_size(const srm_info *info);
-
-/* Room for a base of either method: the profile field names the lowest
- * profile that decodes the base, and a decoder of profile 2 decodes every
- * base (container.md, section 2). */
-static size_t draco_size(const srm_info *info)
-{
-    return srm_draco_workspace_bound(info->num_base_faces, info->num_base_vertices);
-}
-
-size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
-{
-    uint64_t v, f;
-    size_t w, scratch;
-    uint32_t nodes;
-    if (!info || level > info->levels) return 0;
-    v = srm_level_vertices(info, level);
-    f = srm_level_faces(info, level);
-    if (v > 0x7FFFFFFFu || f > 0x7FFFFFFFu / 3) return 0;
-    nodes = srm_shape_count(info->levels, 0);
-    if (nodes == 0) return 0;
-    w = srm_ws_array(1, sizeof(srm_decoder));
-    w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 4u, sizeof(uint32_t)));
-    w = srm_ws_add(w, srm_ws_array((size_t)info->num_trees * 10u, sizeof(float)));
-    w = srm_ws_add(w, srm_ws_array(info->num_chunks, sizeof(uint32_t)));
-    w = srm_ws_add(w, srm_ws_array(info->num_chunks, sizeof(float)));
-    w = srm_ws_add(w, srm_ws_array(info->streams_size, 1));
-    w = srm_ws_add(w, srm_ws_array((size_t)info->num_base_faces * 3u, sizeof(uint32_t)));
-    w = srm_ws_add(w, srm_ws_array((size_t)v * 3u, sizeof(int32_t)));
-    w = srm_ws_add(w, srm_ws_array((size_t)v * 3u, sizeof(float)));
-    w = srm_ws_add(w, srm_ws_array((size_t)f * 3u, sizeof(uint32_t)));
-    w = srm_ws_add(w, srm_ws_array(nodes, sizeof(srm_coef)));
-    w = srm_ws_add(w, srm_ws_array(nodes, sizeof(uint32_t)));
-    w = srm_ws_add(w, srm_shape_workspace_size(info->levels, 0));
-    w = srm_ws_add(w, srm_shape_workspace_size(info->levels, 1));
-    /* Scratch sized for the interior shape, the larger of the two. */
-    w = srm_ws_add(w, srm_ws_array((size_t)nodes * 4u, sizeof(uint32_t)));
-    w = srm_ws_add(w, srm_ws_array(nodes, 2 * sizeof(srm_pt)));
-    w = srm_ws_add(w, srm_predict_scratch_size(1u << level, info->num_base_faces, info->num_base_vertices));
-    /* The base mesh is decoded in temporary space, then the topology is
-     * built; count both, they do not overlap in time but this is simpler. */
-    scratch = srm_ws_add(draco_size(info), srm_topo_workspace_size(info->num_base_vertices,
-                                                                     info->num_base_faces));
-    scratch = srm_ws_add(scratch, index_scratch_size(info));
-    w = srm_ws_add(w, scratch);
-    return srm_ws_add(w, SRM_ALIGN);
-}
-
-/* 4.1: the base mesh section, checked against the header. */
+/* 8.1: the base mesh section, checked against the header. */
 static srm_error init_base(srm_decoder *d, const uint8_t *base, srm_arena *ws)
 {
     srm_draco_mesh m;
     srm_draco_info probe;
-    size_t mark = srm_arena_mark(ws), need = draco_size(&d->info);
+    size_t mark = srm_arena_mark(ws), need = srm_draco_workspace_bound(d->info.num_base_faces,
+                                                                         d->info.num_base_vertices);
     void *tmp = srm_arena_alloc(ws, need);
     srm_error e;
     if (!tmp) return SRM_E_WORKSPACE_TOO_SMALL;
@@ -176,10 +32,9 @@ static srm_error init_base(srm_decoder *d, const uint8_t *base, srm_arena *ws)
     if (srm_draco_workspace_size(&probe) > need) return SRM_E_CORRUPT;
     e = srm_draco_decode(base, d->info.base_size, tmp, need, &m);
     if (e != SRM_OK) return e;
-    if (m.info.num_faces != d->info.num_base_faces || m.info.num_points != d->info.num_base_vertices ||
-        m.grid.bits != d->info.grid.bits || memcmp(m.grid.origin, d->info.grid.origin, sizeof m.grid.origin) ||
-        memcmp(&m.grid.range, &d->info.grid.range, sizeof m.grid.range))
+    if (m.info.num_faces != d->info.num_base_faces || m.info.num_points != d->info.num_base_vertices)
         return SRM_E_CORRUPT;
+    d->info.grid = m.grid;
     memcpy(d->base_faces, m.indices, (size_t)m.info.num_faces * 3u * sizeof(uint32_t));
     memcpy(d->base_positions, m.positions, (size_t)m.info.num_points * 3u * sizeof(int32_t));
     srm_arena_reset(ws, mark);
@@ -190,42 +45,10 @@ static srm_error init_base(srm_decoder *d, const uint8_t *base, srm_arena *ws)
     return SRM_OK;
 }
 
-/* 3.2: codes of the index. */
-#define C_CODE_ONE 128 /* C_k code of 1; 16 codes per octave */
-#define NORMAL_MAX 255
-
-/* x * 2^(-code / 64) by squaring, without libm; code 65535 is 0. */
-static float scale_down(float x, uint32_t code)
-{
-    float f = 0.989228013f; /* 2^(-1/64) */
-    if (code >= 65535u) return 0.0f;
-    while (code) {
-        if (code & 1u) x *= f;
-        f *= f;
-        code >>= 1;
-    }
-    return x;
-}
-
-float srm_g_from_code(float g0, uint32_t code) { return scale_down(g0, code); }
-
-/* C_k = 2^((code - 128) / 16), code 0 meaning 0. */
-static float c_from_code(uint32_t code)
-{
-    float c = 0.00390625f, f = 1.044273782f; /* 2^-8, 2^(1/16) */
-    if (code == 0) return 0.0f;
-    while (code) {
-        if (code & 1u) c *= f;
-        f *= f;
-        code >>= 1;
-    }
-    return c;
-}
-
 /* sqrt by 40 steps of Newton's method, for a normal's length (no libm).
  * Each step is a function of the last value only, so once the values repeat
  * (one value, or two in turn) the 40th is known without the steps left. */
-static float sqrt_f(float v)
+float srm_sqrt_f(float v)
 {
     float r = v > 1.0f ? v : 1.0f, prev = 0.0f;
     int i;
@@ -240,200 +63,127 @@ static float sqrt_f(float v)
     return r;
 }
 
-/* Octahedral normal of two 8-bit codes. */
-static void normal_from_code(uint32_t u, uint32_t v, float out[3])
+static void base_point(const srm_decoder *d, uint32_t v, float out[3])
 {
-    float x = (float)u / NORMAL_MAX * 2.0f - 1.0f, y = (float)v / NORMAL_MAX * 2.0f - 1.0f;
-    float z = 1.0f - (x < 0 ? -x : x) - (y < 0 ? -y : y), len;
-    if (z < 0.0f) { /* the lower half is folded over the diagonals */
-        const float ox = x;
-        x = (1.0f - (y < 0 ? -y : y)) * (ox < 0 ? -1.0f : 1.0f);
-        y = (1.0f - (ox < 0 ? -ox : ox)) * (y < 0 ? -1.0f : 1.0f);
-    }
-    len = sqrt_f(x * x + y * y + z * z);
-    out[0] = len > 0 ? x / len : 0.0f;
-    out[1] = len > 0 ? y / len : 0.0f;
-    out[2] = len > 0 ? z / len : 0.0f;
+    srm_grid_to_float(&d->info.grid, d->base_positions + 3 * (size_t)v, 1, out);
 }
 
-static size_t index_scratch_size(const srm_info *info)
+/* A face's unit normal (0 if degenerate), its area and the sum of 1/length
+ * of its edges. */
+static void face_frame(const srm_decoder *d, uint32_t f, float n[3], float *area, float *inv_len)
 {
-    const uint32_t most = info->num_chunks > 2 * info->num_trees ? info->num_chunks : 2 * info->num_trees;
-    return srm_ws_add(srm_ws_array(most ? most : 1, sizeof(uint32_t)), srm_symbols_workspace_size(most));
+    float p[3][3], e[3][3], len;
+    int i, c;
+    for (i = 0; i < 3; ++i) base_point(d, d->topo.faces[3 * (size_t)f + (size_t)i], p[i]);
+    for (i = 0; i < 3; ++i)
+        for (c = 0; c < 3; ++c) e[i][c] = p[(i + 1) % 3][c] - p[i][c];
+    n[0] = e[0][1] * -e[2][2] - e[0][2] * -e[2][1];
+    n[1] = e[0][2] * -e[2][0] - e[0][0] * -e[2][2];
+    n[2] = e[0][0] * -e[2][1] - e[0][1] * -e[2][0];
+    len = srm_sqrt_f(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    *area = 0.5f * len;
+    for (c = 0; c < 3; ++c) n[c] = len > 0.0f ? n[c] / len : 0.0f;
+    *inv_len = 0.0f;
+    for (i = 0; i < 3; ++i) {
+        const float l = srm_sqrt_f(e[i][0] * e[i][0] + e[i][1] * e[i][1] + e[i][2] * e[i][2]);
+        if (l > 0.0f) *inv_len += 1.0f / l;
+    }
 }
 
-/* 3: the index: the largest G0, then six symbol arrays. */
-static srm_error init_index(srm_decoder *d, const uint8_t *index, srm_arena *ws)
-{
-    const uint32_t T = d->info.num_trees, C = d->info.num_chunks;
-    const uint32_t most = C > 2 * T ? C : 2 * T;
-    size_t mark = srm_arena_mark(ws);
-    uint32_t *sym = (uint32_t *)srm_arena_alloc(ws, (size_t)(most ? most : 1) * sizeof(uint32_t));
-    uint32_t k, j, first = 0, coded = 0, nonempty = 0;
-    uint64_t offset = 0;
-    float gmax;
-    uint8_t coding;
-    srm_rd r;
-    srm_error e;
-    if (!sym) return SRM_E_WORKSPACE_TOO_SMALL;
-    srm_rd_init(&r, index, d->info.index_size);
-    if ((e = srm_rd_f32(&r, &gmax)) != SRM_OK) return e;
-    if (!srm_f32_is_finite(gmax) || gmax < 0.0f) return SRM_E_CORRUPT;
-    /* 3.1: chunks per tree. */
-    if ((e = srm_symbols_decode(&r, T, 1, sym, ws, &coding)) != SRM_OK) return e;
-    for (k = 0; k < T; ++k) {
-        if (sym[k] > 65535u || sym[k] > C - first) return SRM_E_CORRUPT;
-        d->tree_chunks[k] = sym[k];
-        d->tree_first[k] = first;
-        d->held[k] = 0;
-        first += sym[k];
-        nonempty += sym[k] > 0;
-    }
-    if (first != C) return SRM_E_CORRUPT;
-    /* 3.2: G0 per tree, as a code below the largest. */
-    if ((e = srm_symbols_decode(&r, T, 1, sym, ws, &coding)) != SRM_OK) return e;
-    for (k = 0; k < T; ++k) {
-        if (sym[k] > 65535u) return SRM_E_CORRUPT;
-        d->tree_g0[k] = scale_down(gmax, sym[k]);
-    }
-    /* 3.3: segment normals, two octahedral codes each. */
-    if ((e = srm_symbols_decode(&r, 2 * T, 2, sym, ws, &coding)) != SRM_OK) return e;
-    for (k = 0; k < T; ++k) {
-        if (sym[2 * k] > NORMAL_MAX || sym[2 * k + 1] > NORMAL_MAX) return SRM_E_CORRUPT;
-        normal_from_code(sym[2 * k], sym[2 * k + 1], d->tree_normal + 3 * (size_t)k);
-    }
-    /* 3.4: C_k. */
-    if ((e = srm_symbols_decode(&r, T, 1, sym, ws, &coding)) != SRM_OK) return e;
-    for (k = 0; k < T; ++k) {
-        if (sym[k] > 255u) return SRM_E_CORRUPT;
-        d->tree_c[k] = c_from_code(sym[k]);
-    }
-    /* 3.5: chunk sizes minus one, trees in order. */
-    if ((e = srm_symbols_decode(&r, C, 1, sym, ws, &coding)) != SRM_OK) return e;
-    for (k = 0; k < T; ++k) {
-        d->tree_offset[k] = (uint32_t)offset;
-        for (j = 0; j < d->tree_chunks[k]; ++j) {
-            const uint32_t size = sym[d->tree_first[k] + j];
-            if (size > 65534u) return SRM_E_CORRUPT;
-            d->chunk_bytes[d->tree_first[k] + j] = size + 1;
-            offset += size + 1;
-        }
-        if (offset > d->info.streams_size) return SRM_E_CORRUPT;
-    }
-    if (offset != d->info.streams_size) return SRM_E_CORRUPT;
-    /* 3.6: distortion codes as rises over the previous chunk's (0 before the
-     * first), for every chunk but each tree's last, whose G is 0. */
-    if ((e = srm_symbols_decode(&r, C - nonempty, 1, sym, ws, &coding)) != SRM_OK) return e;
-    for (k = 0; k < T; ++k) {
-        uint32_t code = 0;
-        for (j = 0; j < d->tree_chunks[k]; ++j) {
-            if (j + 1 == d->tree_chunks[k]) {
-                code = 65535u;
-            } else {
-                if (sym[coded] > 65534u - code) return SRM_E_CORRUPT;
-                code += sym[coded++];
-            }
-            d->chunk_g[d->tree_first[k] + j] = scale_down(d->tree_g0[k], code);
-        }
-    }
-    if (srm_rd_left(&r) != 0) return SRM_E_CORRUPT;
-    srm_arena_reset(ws, mark);
-    return SRM_OK;
-}
-
-/* The sine of the half-angle of the narrowest cone around N^k that holds
- * the normals of the segment's support: the faces beside its base edge and
- * the faces across their other edges. A tree's wavelets move the surface
- * over all of them (the butterfly stencils of its vertices reach that far),
- * so a segment whose own normal faces away may still move visible surface
- * or a silhouette (spec 9). 1 once a normal is 90 degrees or more off N^k,
- * or when N^k is zero. */
-static float support_spread(const srm_decoder *d, uint32_t k)
-{
-    const srm_topo *t = &d->topo;
-    const float *N = d->tree_normal + 3 * (size_t)k;
-    const uint32_t h = t->edge_he[k];
-    uint32_t face[8], nf = 0, n0, i, j;
-    float most = 0.0f;
-    if (N[0] == 0.0f && N[1] == 0.0f && N[2] == 0.0f) return 1.0f;
-    face[nf++] = h / 3;
-    if (t->twin[h] >= 0) face[nf++] = (uint32_t)t->twin[h] / 3;
-    n0 = nf;
-    for (i = 0; i < n0; ++i)
-        for (j = 0; j < 3; ++j) {
-            const int32_t o = t->twin[3 * (size_t)face[i] + j];
-            uint32_t g, m;
-            if (o < 0) continue;
-            g = (uint32_t)o / 3;
-            for (m = 0; m < nf && face[m] != g; ++m) {}
-            if (m == nf) face[nf++] = g;
-        }
-    for (i = 0; i < nf; ++i) {
-        float p[3][3], u[3], v[3], n[3], len, c, x[3];
-        for (j = 0; j < 3; ++j)
-            srm_grid_to_float(&d->info.grid, d->base_positions + 3 * (size_t)t->faces[3 * (size_t)face[i] + j], 1, p[j]);
-        for (j = 0; j < 3; ++j) {
-            u[j] = p[1][j] - p[0][j];
-            v[j] = p[2][j] - p[0][j];
-        }
-        n[0] = u[1] * v[2] - u[2] * v[1];
-        n[1] = u[2] * v[0] - u[0] * v[2];
-        n[2] = u[0] * v[1] - u[1] * v[0];
-        len = sqrt_f(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        if (!(len > 0.0f)) continue; /* a degenerate face has no normal to hold */
-        for (j = 0; j < 3; ++j) n[j] /= len;
-        c = N[0] * n[0] + N[1] * n[1] + N[2] * n[2];
-        if (c <= 0.0f) return 1.0f;
-        x[0] = N[1] * n[2] - N[2] * n[1];
-        x[1] = N[2] * n[0] - N[0] * n[2];
-        x[2] = N[0] * n[1] - N[1] * n[0];
-        c = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-        if (c > most) most = c;
-    }
-    most = sqrt_f(most);
-    return most < 1.0f ? most : 1.0f;
-}
-
-/* Each segment's centre (its base edge's midpoint), a radius that holds
- * the two triangles beside it, in decoded float units, for view culling;
- * and the spread of its support's normals. */
+/* Section 9 (not normative): each segment's normal, C, bounding sphere and
+ * the spread of its support's normals, from the base mesh. A tree's
+ * segment normal is the sum of the unit normals of the faces beside its
+ * base edge (a boundary edge's one face counted twice); a segment's, the
+ * normalised sum over its trees. C is the mean over the trees of the
+ * paper's Eq. 21 with the product the design corrects. */
 static void init_segments(srm_decoder *d)
 {
     const srm_topo *t = &d->topo;
-    uint32_t k;
-    for (k = 0; k < d->info.num_trees; ++k) {
-        const uint32_t h = t->edge_he[k];
-        uint32_t v[4], nv = 3, i;
-        float p[4][3], *c = d->tree_center + 3 * (size_t)k, r2 = 0;
-        v[0] = t->faces[h];
-        v[1] = t->faces[h - h % 3 + (h % 3 + 1) % 3];
-        v[2] = t->faces[h - h % 3 + (h % 3 + 2) % 3];
-        if (t->twin[h] >= 0) {
-            const uint32_t g = (uint32_t)t->twin[h];
-            v[3] = t->faces[g - g % 3 + (g % 3 + 2) % 3];
-            nv = 4;
+    const uint32_t G = d->info.segment_trees;
+    uint32_t s;
+    for (s = 0; s < d->S; ++s) {
+        const uint32_t k0 = s * G, k1 = k0 + G < t->num_edges ? k0 + G : t->num_edges;
+        float *N = d->seg_normal + 3 * (size_t)s, *C = d->seg_center + 3 * (size_t)s;
+        float sum[3] = {0, 0, 0}, cen[3] = {0, 0, 0}, len, radius = 0, most = 0, cs = 0;
+        int away = 0;
+        uint32_t k, i, c;
+        for (k = k0; k < k1; ++k) {
+            const uint32_t h = t->edge_he[k];
+            float n1[3], n2[3], a1, a2, i1, i2, p[2][3];
+            face_frame(d, h / 3, n1, &a1, &i1);
+            if (t->twin[h] >= 0) {
+                face_frame(d, (uint32_t)t->twin[h] / 3, n2, &a2, &i2);
+                cs += (a1 + a2) * (i1 + i2) * (i1 + i2) / 72.0f;
+            } else {
+                memcpy(n2, n1, sizeof n2);
+                cs += a1 * i1 * i1 / 9.0f;
+            }
+            for (c = 0; c < 3; ++c) sum[c] += n1[c] + n2[c];
+            base_point(d, srm_he_tail(t, h), p[0]);
+            base_point(d, srm_he_head(t, h), p[1]);
+            for (c = 0; c < 3; ++c) cen[c] += 0.5f * (p[0][c] + p[1][c]);
         }
-        for (i = 0; i < nv; ++i) srm_grid_to_float(&d->info.grid, d->base_positions + 3 * (size_t)v[i], 1, p[i]);
-        for (i = 0; i < 3; ++i) c[i] = 0.5f * (p[0][i] + p[1][i]);
-        for (i = 0; i < nv; ++i) {
-            const float dx = p[i][0] - c[0], dy = p[i][1] - c[1], dz = p[i][2] - c[2];
-            const float q = dx * dx + dy * dy + dz * dz;
-            if (q > r2) r2 = q;
+        len = srm_sqrt_f(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+        for (c = 0; c < 3; ++c) {
+            N[c] = len > 0.0f ? sum[c] / len : 0.0f;
+            C[c] = cen[c] / (float)(k1 - k0);
         }
-        d->tree_radius[k] = sqrt_f(r2);
-        d->tree_spread[k] = support_spread(d, k);
+        d->seg_c[s] = cs / (float)(k1 - k0);
+        /* The sphere holds the faces beside every base edge; the support
+         * (those faces and the faces across their other edges) sets the
+         * spread. */
+        for (k = k0; k < k1; ++k) {
+            const uint32_t h = t->edge_he[k];
+            uint32_t faces[8], nf = 0, m;
+            faces[nf++] = h / 3;
+            if (t->twin[h] >= 0) faces[nf++] = (uint32_t)t->twin[h] / 3;
+            for (i = 0, m = nf; i < m; ++i)
+                for (c = 0; c < 3; ++c) {
+                    const int32_t o = t->twin[3 * faces[i] + c];
+                    uint32_t g, q;
+                    if (o < 0) continue;
+                    g = (uint32_t)o / 3;
+                    for (q = 0; q < nf && faces[q] != g; ++q) {}
+                    if (q == nf) faces[nf++] = g;
+                }
+            for (i = 0; i < nf; ++i) {
+                float n[3], a, il, x[3], dot;
+                for (c = 0; c < 3; ++c) {
+                    float p[3], dx, dy, dz, r;
+                    base_point(d, t->faces[3 * (size_t)faces[i] + c], p);
+                    dx = p[0] - C[0];
+                    dy = p[1] - C[1];
+                    dz = p[2] - C[2];
+                    r = srm_sqrt_f(dx * dx + dy * dy + dz * dz);
+                    if (i < 2 && r > radius) radius = r;
+                }
+                face_frame(d, faces[i], n, &a, &il);
+                if (!(a > 0.0f)) continue; /* a degenerate face has no normal to hold */
+                dot = N[0] * n[0] + N[1] * n[1] + N[2] * n[2];
+                if (dot <= 0.0f) away = 1;
+                x[0] = N[1] * n[2] - N[2] * n[1];
+                x[1] = N[2] * n[0] - N[0] * n[2];
+                x[2] = N[0] * n[1] - N[1] * n[0];
+                dot = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+                if (dot > most) most = dot;
+            }
+        }
+        d->seg_radius[s] = radius;
+        most = srm_sqrt_f(most);
+        d->seg_spread[s] = away || !(len > 0.0f) ? 1.0f : most < 1.0f ? most : 1.0f;
     }
 }
 
-srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_size,
-                           const void *head, size_t head_size, uint32_t level)
+srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_size, const void *head,
+                           size_t head_size, uint32_t level)
 {
     const uint8_t *h = (const uint8_t *)head;
     srm_arena ws;
     srm_decoder *d;
     srm_info info;
     srm_error e;
-    uint32_t nodes;
+    uint32_t S, J, G, k;
+    size_t chunks, part0;
     if (!out) return SRM_E_INVALID_ARGUMENT;
     *out = 0;
     if ((e = srm_read_header(head, head_size, &info)) != SRM_OK) return e;
@@ -441,271 +191,299 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     if (head_size < info.head_size) return SRM_E_TRUNCATED;
     if (workspace_size < srm_decoder_workspace_size(&info, level)) return SRM_E_WORKSPACE_TOO_SMALL;
     if ((e = srm_arena_init(&ws, workspace, workspace_size)) != SRM_OK) return e;
-    if (srm_crc32(0, h + SRM_HEADER_SIZE, info.base_size) != le32(h + 64)) return SRM_E_CRC;
-    if (srm_crc32(0, h + SRM_HEADER_SIZE + info.base_size, info.index_size) != le32(h + 68)) return SRM_E_CRC;
+    /* 3.1: part 0's CRC covers the base mesh and the part. */
+    part0 = (size_t)info.header_size + info.base_size;
+    if (srm_crc32(0, h + info.header_size, (size_t)info.base_size + info.part0_size - 4) !=
+        le32(h + part0 + info.part0_size - 4))
+        return SRM_E_CRC;
 
+    S = info.num_segments;
+    J = info.layers;
+    G = info.segment_trees < info.num_trees ? info.segment_trees : info.num_trees;
+    chunks = (size_t)S * J;
     d = (srm_decoder *)srm_arena_alloc(&ws, sizeof *d);
     if (!d) return SRM_E_WORKSPACE_TOO_SMALL;
     memset(d, 0, sizeof *d);
     d->info = info;
     d->level = level;
     d->n = 1u << level;
+    d->S = S;
+    d->J = J;
     d->num_vertices = (uint32_t)srm_level_vertices(&info, level);
     d->num_faces = (uint32_t)srm_level_faces(&info, level);
-    nodes = srm_shape_count(info.levels, 0);
-    d->max_nodes = nodes;
-    d->tree_offset = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_trees * 4u * sizeof(uint32_t));
-    d->tree_g0 = (float *)srm_arena_alloc(&ws, (size_t)info.num_trees * 10u * sizeof(float));
-    d->chunk_bytes = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_chunks * sizeof(uint32_t));
-    d->chunk_g = (float *)srm_arena_alloc(&ws, (size_t)info.num_chunks * sizeof(float));
-    d->streams = (uint8_t *)srm_arena_alloc(&ws, info.streams_size);
+    d->stride = srm_shape_count(info.levels, 0);
+    d->seg_g0 = (float *)srm_arena_alloc(&ws, (size_t)S * 10u * sizeof(float));
+    d->seg_first = (uint32_t *)srm_arena_alloc(&ws, (size_t)S * 3u * sizeof(uint32_t));
+    d->seg_code = (uint16_t *)srm_arena_alloc(&ws, (size_t)S * 3u * sizeof(uint16_t));
+    d->seg_state = (uint8_t *)srm_arena_alloc(&ws, (size_t)S * 3u);
+    d->chunk_size = (uint32_t *)srm_arena_alloc(&ws, chunks * 2u * sizeof(uint32_t));
+    d->chunk_g = (float *)srm_arena_alloc(&ws, chunks * sizeof(float));
+    d->store = (uint8_t *)srm_arena_alloc(&ws, (size_t)(info.file_size - info.head_size));
     d->base_faces = (uint32_t *)srm_arena_alloc(&ws, (size_t)info.num_base_faces * 3u * sizeof(uint32_t));
     d->positions = (int32_t *)srm_arena_alloc(&ws, (size_t)d->num_vertices * 3u * sizeof(int32_t));
     d->floats = (float *)srm_arena_alloc(&ws, (size_t)d->num_vertices * 3u * sizeof(float));
     d->indices = (uint32_t *)srm_arena_alloc(&ws, (size_t)d->num_faces * 3u * sizeof(uint32_t));
-    d->coef = (srm_coef *)srm_arena_alloc(&ws, (size_t)nodes * sizeof(srm_coef));
-    d->vids = (uint32_t *)srm_arena_alloc(&ws, (size_t)nodes * sizeof(uint32_t));
-    if (!d->tree_offset || !d->tree_g0 || !d->chunk_bytes || !d->chunk_g || !d->streams || !d->base_faces ||
-        !d->positions || !d->floats || !d->indices || !d->coef || !d->vids)
+    d->tree_boundary = (uint8_t *)srm_arena_alloc(&ws, info.num_trees);
+    d->coef = (srm_coef *)srm_arena_alloc(&ws, (size_t)G * d->stride * sizeof(srm_coef));
+    d->pieces = (srm_piece *)srm_arena_alloc(&ws, (size_t)J * sizeof(srm_piece));
+    d->vids = (uint32_t *)srm_arena_alloc(&ws, (size_t)d->stride * sizeof(uint32_t));
+    if (!d->seg_g0 || !d->seg_first || !d->seg_code || !d->seg_state || !d->chunk_size || !d->chunk_g ||
+        (!d->store && info.file_size > info.head_size) || !d->base_faces || !d->positions || !d->floats ||
+        !d->indices || !d->tree_boundary || !d->coef || !d->pieces || !d->vids)
         return SRM_E_WORKSPACE_TOO_SMALL;
-    d->tree_first = d->tree_offset + info.num_trees;
-    d->held = d->tree_first + info.num_trees;
-    d->tree_chunks = d->held + info.num_trees;
-    d->tree_c = d->tree_g0 + info.num_trees;
-    d->tree_normal = d->tree_c + info.num_trees;
-    d->tree_center = d->tree_normal + 3 * (size_t)info.num_trees;
-    d->tree_radius = d->tree_center + 3 * (size_t)info.num_trees;
-    d->tree_spread = d->tree_radius + info.num_trees;
+    d->seg_c = d->seg_g0 + S;
+    d->seg_radius = d->seg_c + S;
+    d->seg_spread = d->seg_radius + S;
+    d->seg_normal = d->seg_spread + S;
+    d->seg_center = d->seg_normal + 3 * (size_t)S;
+    d->seg_chunks = d->seg_first + S;
+    d->seg_held = d->seg_chunks + S;
+    /* index.c's scratch: S entries past the codes and past the states. */
+    d->seg_g0_code = d->seg_code + 2 * (size_t)S;
+    d->seg_open = d->seg_state + 2 * (size_t)S;
+    d->chunk_offset = d->chunk_size + chunks;
     d->base_positions = d->positions; /* base vertices come first */
-    if ((e = init_index(d, h + SRM_HEADER_SIZE + info.base_size, &ws)) != SRM_OK) return e;
+    for (k = 0; k < S; ++k) {
+        d->seg_first[k] = k * J;
+        d->seg_chunks[k] = d->seg_held[k] = 0;
+        d->seg_state[k] = SEG_EMPTY;
+        d->seg_open[k] = 0;
+    }
     if ((e = srm_shape_build(&d->shape[0], info.levels, 0, &ws)) != SRM_OK) return e;
     if ((e = srm_shape_build(&d->shape[1], info.levels, 1, &ws)) != SRM_OK) return e;
-    d->spiht_scratch = srm_arena_alloc(&ws, (size_t)nodes * 4u * sizeof(uint32_t));
-    d->tree_scratch = srm_arena_alloc(&ws, (size_t)nodes * 2u * sizeof(srm_pt));
-    d->predict_scratch =
-        srm_arena_alloc(&ws, srm_predict_scratch_size(d->n, info.num_base_faces, info.num_base_vertices));
+    d->spiht_scratch = srm_arena_alloc(&ws, srm_spiht_scratch_size(G, d->stride));
+    d->tree_scratch = srm_arena_alloc(&ws, (size_t)d->stride * 2u * sizeof(srm_pt));
+    d->predict_scratch = srm_arena_alloc(&ws, srm_predict_scratch_size(d->n, info.num_base_faces,
+                                                                       info.num_base_vertices));
     if (!d->spiht_scratch || !d->tree_scratch || !d->predict_scratch) return SRM_E_WORKSPACE_TOO_SMALL;
-    if ((e = init_base(d, h + SRM_HEADER_SIZE, &ws)) != SRM_OK) return e;
+    if ((e = init_base(d, h + info.header_size, &ws)) != SRM_OK) return e;
+    for (k = 0; k < info.num_trees; ++k) d->tree_boundary[k] = d->topo.twin[d->topo.edge_he[k]] < 0;
     init_segments(d);
+    d->part_offset[0] = part0;
+    d->part_size[0] = info.part0_size;
+    srm_index_ctx_init(&d->ctx);
+    if ((e = srm_index_part(d, 0, h + part0, (size_t)info.part0_size - 4)) != SRM_OK) return e;
+    d->held_bytes = info.head_size;
     *out = d;
     return SRM_OK;
 }
 
 const srm_info *srm_decoder_info(const srm_decoder *dec) { return dec ? &dec->info : 0; }
 
-static uint32_t chunk_size(const srm_decoder *d, uint32_t chunk) { return d->chunk_bytes[chunk]; }
+/* ---- 8.2: feeding ------------------------------------------------------- */
 
-static uint32_t tree_chunks(const srm_decoder *d, uint32_t k) { return d->tree_chunks[k]; }
+enum { UNIT_PART = 0, UNIT_CHUNK = 1 };
 
-/* The tree whose stream holds streams offset `off`: the last tree starting
- * at or before it (an empty tree starts where the next one does, so the last
- * is never an empty one, unless it is the very last tree). */
-static uint32_t tree_at(const srm_decoder *d, uint32_t off)
+typedef struct unit {
+    int kind;
+    uint32_t layer, segment;
+    uint64_t size;
+} unit;
+
+/* The non-empty chunk of layer j that starts at `at` (layer j's part held):
+ * the first segment whose chunk starts at or after it. */
+static int chunk_at(const srm_decoder *d, uint32_t j, uint64_t at, unit *u)
 {
-    uint32_t lo = 0, hi = d->info.num_trees;
-    while (hi - lo > 1) {
+    uint32_t lo = 0, hi = d->S, s;
+    while (lo < hi) { /* first s with offset >= at */
         const uint32_t mid = lo + (hi - lo) / 2;
-        if (d->tree_offset[mid] <= off) lo = mid; else hi = mid;
+        if (d->chunk_offset[mid * d->J + j] < at) lo = mid + 1;
+        else hi = mid;
     }
-    return lo;
+    for (s = lo; s < d->S && d->chunk_offset[s * d->J + j] == at; ++s)
+        if (d->chunk_size[s * d->J + j]) {
+            u->kind = UNIT_CHUNK;
+            u->layer = j;
+            u->segment = s;
+            u->size = d->chunk_size[s * d->J + j];
+            return 1;
+        }
+    return 0; /* inside a chunk */
 }
 
-/* 8.2: walks the chunks of [off, off + size) of the streams; with apply 0
- * only checks that they are acceptable, with apply 1 takes them. */
-static srm_error feed_walk(srm_decoder *d, uint32_t off, const uint8_t *bytes, uint32_t size, int apply)
+/* The unit that starts at file offset `at`, among those the decoder can
+ * place: parts up to the next one it needs, chunks of layers whose part it
+ * holds. 0 if none starts there. */
+static int locate(const srm_decoder *d, uint64_t at, unit *u)
 {
-    uint32_t pos = 0, prev_tree = 0xFFFFFFFFu, prev_j = 0;
+    uint32_t j;
+    for (j = 1; j <= d->parts_held && j < d->J; ++j)
+        if (at == d->part_offset[j]) {
+            u->kind = UNIT_PART;
+            u->layer = j;
+            u->segment = 0;
+            u->size = d->part_size[j];
+            return 1;
+        }
+    for (j = 0; j < d->parts_held; ++j)
+        if (at >= d->part_offset[j] + d->part_size[j] && at < d->layer_end[j]) return chunk_at(d, j, at, u);
+    return 0;
+}
+
+/* A held chunk, or the next one its segment needs: every chunk between
+ * the ones held and it is empty. */
+static int chunk_fits(const srm_decoder *d, uint32_t s, uint32_t j)
+{
+    uint32_t i;
+    for (i = d->seg_held[s]; i < j; ++i)
+        if (d->chunk_size[s * d->J + i]) return 0;
+    return 1;
+}
+
+static srm_error take_part(srm_decoder *d, uint32_t j, const uint8_t *p, uint64_t size)
+{
+    if (srm_crc32(0, p, (size_t)size - 4) != le32(p + size - 4)) return SRM_E_CRC;
+    return srm_index_part(d, j, p, (size_t)size - 4);
+}
+
+/* Walks the units of [off, off + size) in order, taking each. With `stream`
+ * set, a unit that does not fit in the range ends the walk without an
+ * error. *taken: the bytes of the units walked. */
+static srm_error walk(srm_decoder *d, uint64_t off, const uint8_t *bytes, uint64_t size, int stream,
+                      uint64_t *taken)
+{
+    uint64_t pos = 0;
+    srm_error e = SRM_OK;
     while (pos < size) {
-        const uint32_t at = off + pos;
-        uint32_t k, j, sz = 0;
-        if (prev_tree != 0xFFFFFFFFu && prev_j + 1 < tree_chunks(d, prev_tree)) {
-            /* The chunk after the last one, which ended at `at`. */
-            k = prev_tree;
-            j = prev_j + 1;
-            sz = chunk_size(d, d->tree_first[k] + j);
+        unit u;
+        if (!locate(d, off + pos, &u)) {
+            e = SRM_E_CHUNK_ORDER;
+            break;
+        }
+        if (u.size > size - pos) {
+            if (!stream) e = SRM_E_CHUNK_ORDER;
+            break;
+        }
+        if (u.kind == UNIT_PART) {
+            if (u.layer == d->parts_held && (e = take_part(d, u.layer, bytes + pos, u.size)) != SRM_OK) break;
         } else {
-            const uint32_t count = tree_chunks(d, k = tree_at(d, at));
-            uint32_t start = d->tree_offset[k];
-            for (j = 0; j < count; ++j) {
-                sz = chunk_size(d, d->tree_first[k] + j);
-                if (start == at) break;
-                start += sz;
-                if (start > at) return SRM_E_CHUNK_ORDER; /* not on a chunk boundary */
+            const uint32_t s = u.segment, j = u.layer;
+            if (j >= d->seg_held[s]) {
+                if (!chunk_fits(d, s, j)) {
+                    e = SRM_E_CHUNK_ORDER;
+                    break;
+                }
+                memcpy(d->store + (d->chunk_offset[s * d->J + j] - d->info.head_size), bytes + pos, (size_t)u.size);
+                d->seg_held[s] = j + 1;
+                d->held_bytes += u.size;
+                ++d->chunks_held;
             }
-            if (j == count) return SRM_E_CHUNK_ORDER;
         }
-        if (sz > size - pos) return SRM_E_CHUNK_ORDER;
-        /* A range holds a tree's chunks in sequence, so only its first chunk
-         * of each tree must not leave a gap. */
-        if (k != prev_tree && j > d->held[k]) return SRM_E_CHUNK_ORDER;
-        if (apply && j == d->held[k]) {
-            memcpy(d->streams + at, bytes + pos, sz);
-            d->held[k] = j + 1;
-        }
-        prev_tree = k;
-        prev_j = j;
-        pos += sz;
+        pos += u.size;
     }
-    return SRM_OK;
+    if (taken) *taken = pos;
+    return e;
 }
 
 srm_error srm_decoder_feed(srm_decoder *dec, uint64_t file_offset, const void *bytes, size_t size)
 {
-    uint64_t off;
-    srm_error e;
     if (!dec || (!bytes && size)) return SRM_E_INVALID_ARGUMENT;
-    if (file_offset < dec->info.head_size) return SRM_E_CHUNK_ORDER;
-    off = file_offset - dec->info.head_size;
-    if (off > dec->info.streams_size || size > dec->info.streams_size - off) return SRM_E_CHUNK_ORDER;
-    if ((e = feed_walk(dec, (uint32_t)off, (const uint8_t *)bytes, (uint32_t)size, 0)) != SRM_OK) return e;
-    return feed_walk(dec, (uint32_t)off, (const uint8_t *)bytes, (uint32_t)size, 1);
+    if (file_offset > dec->info.file_size || size > dec->info.file_size - file_offset) return SRM_E_CHUNK_ORDER;
+    return walk(dec, file_offset, (const uint8_t *)bytes, size, 0, 0);
 }
 
-srm_error srm_decoder_tree(const srm_decoder *dec, uint32_t tree, srm_tree_info *out)
+srm_error srm_decoder_feed_stream(srm_decoder *dec, uint64_t file_offset, const void *bytes, size_t size,
+                                  uint64_t *taken)
 {
+    uint64_t n = size;
+    if (taken) *taken = 0;
+    if (!dec || !taken || (!bytes && size)) return SRM_E_INVALID_ARGUMENT;
+    if (file_offset > dec->info.file_size) return SRM_E_CHUNK_ORDER;
+    if (n > dec->info.file_size - file_offset) n = dec->info.file_size - file_offset;
+    if (file_offset < dec->info.head_size) { /* the head: the decoder has it */
+        const uint64_t skip = dec->info.head_size - file_offset;
+        srm_error e;
+        if (n <= skip) {
+            *taken = n;
+            return SRM_OK;
+        }
+        e = walk(dec, dec->info.head_size, (const uint8_t *)bytes + skip, n - skip, 1, taken);
+        *taken += skip;
+        return e;
+    }
+    return walk(dec, file_offset, (const uint8_t *)bytes, n, 1, taken);
+}
+
+/* ---- what the decoder holds --------------------------------------------- */
+
+srm_error srm_decoder_segment(const srm_decoder *dec, uint32_t segment, srm_segment_info *out)
+{
+    const uint32_t G = dec ? dec->info.segment_trees : 0;
     uint32_t j;
-    if (!dec || !out || tree >= dec->info.num_trees) return SRM_E_INVALID_ARGUMENT;
-    memcpy(out->normal, dec->tree_normal + 3 * (size_t)tree, sizeof out->normal);
-    out->num_chunks = dec->tree_chunks[tree];
-    out->c = dec->tree_c[tree];
-    out->g0 = dec->tree_g0[tree];
-    out->held = dec->held[tree];
-    out->offset = dec->info.head_size + dec->tree_offset[tree];
-    out->size = 0;
-    for (j = 0; j < out->num_chunks; ++j) out->size += chunk_size(dec, dec->tree_first[tree] + j);
+    if (!dec || !out || segment >= dec->S) return SRM_E_INVALID_ARGUMENT;
+    memset(out, 0, sizeof *out);
+    out->first_tree = segment * G;
+    out->num_trees = dec->info.num_trees - out->first_tree < G ? dec->info.num_trees - out->first_tree : G;
+    memcpy(out->normal, dec->seg_normal + 3 * (size_t)segment, sizeof out->normal);
+    out->c = dec->seg_c[segment];
+    out->g0 = dec->seg_g0[segment];
+    out->num_chunks = dec->seg_chunks[segment];
+    out->held = dec->seg_held[segment];
+    out->complete = dec->seg_state[segment] != SEG_OPEN;
+    for (j = 0; j < out->num_chunks; ++j) out->bytes += dec->chunk_size[segment * dec->J + j];
     return SRM_OK;
 }
 
-srm_error srm_decoder_chunk(const srm_decoder *dec, uint32_t tree, uint32_t chunk, uint32_t *size,
+srm_error srm_decoder_chunk(const srm_decoder *dec, uint32_t segment, uint32_t chunk, uint32_t *size,
                             uint64_t *offset, float *g)
 {
-    uint32_t j, rec;
-    uint64_t off;
-    if (!dec || tree >= dec->info.num_trees || chunk >= tree_chunks(dec, tree)) return SRM_E_INVALID_ARGUMENT;
-    rec = dec->tree_first[tree] + chunk;
-    if (size) *size = chunk_size(dec, rec);
-    if (offset) {
-        off = dec->info.head_size + dec->tree_offset[tree];
-        for (j = 0; j < chunk; ++j) off += chunk_size(dec, dec->tree_first[tree] + j);
-        *offset = off;
-    }
-    if (g) *g = srm_dec_g(dec, tree, chunk + 1);
+    uint32_t c;
+    if (!dec || segment >= dec->S || chunk >= dec->seg_chunks[segment]) return SRM_E_INVALID_ARGUMENT;
+    c = segment * dec->J + chunk;
+    if (size) *size = dec->chunk_size[c];
+    if (offset) *offset = dec->chunk_offset[c];
+    if (g) *g = dec->chunk_g[c];
     return SRM_OK;
 }
 
-uint32_t srm_dec_tree_chunks(const srm_decoder *d, uint32_t tree) { return tree_chunks(d, tree); }
-
-uint32_t srm_dec_chunk_size(const srm_decoder *d, uint32_t tree, uint32_t chunk)
+srm_error srm_decoder_status(const srm_decoder *dec, srm_status *out)
 {
-    return chunk_size(d, d->tree_first[tree] + chunk);
-}
-
-uint64_t srm_dec_tree_offset(const srm_decoder *d, uint32_t tree)
-{
-    return d->info.head_size + d->tree_offset[tree];
-}
-
-uint32_t srm_dec_held(const srm_decoder *d, uint32_t tree) { return d->held[tree]; }
-
-float srm_dec_g(const srm_decoder *d, uint32_t tree, uint32_t r)
-{
-    if (r == 0) return d->tree_g0[tree];
-    return d->chunk_g[d->tree_first[tree] + r - 1];
+    uint64_t at;
+    uint32_t j, s;
+    if (!dec || !out) return SRM_E_INVALID_ARGUMENT;
+    memset(out, 0, sizeof *out);
+    out->parts_held = dec->parts_held;
+    if (dec->parts_held < dec->J) {
+        out->next_part_offset = dec->part_offset[dec->parts_held];
+        out->next_part_size = dec->part_size[dec->parts_held];
+    }
+    out->bytes_held = dec->held_bytes;
+    out->chunks_held = dec->chunks_held;
+    /* The longest prefix: the head, then layer after layer while every
+     * chunk of it is held, and the part after it. */
+    at = dec->info.head_size;
+    for (j = 0; j < dec->parts_held; ++j) {
+        if (j > 0) at = dec->part_offset[j] + dec->part_size[j];
+        for (s = 0; s < dec->S; ++s) {
+            const uint32_t c = s * dec->J + j;
+            if (dec->chunk_size[c] && dec->seg_held[s] <= j) {
+                out->prefix_held = dec->chunk_offset[c];
+                return SRM_OK;
+            }
+        }
+        at = dec->layer_end[j];
+    }
+    out->prefix_held = at;
+    return SRM_OK;
 }
 
 srm_error srm_decoder_tables(const srm_decoder *dec, srm_tables *out)
 {
     if (!dec || !out) return SRM_E_INVALID_ARGUMENT;
-    out->num_trees = dec->info.num_trees;
-    out->num_chunks = dec->info.num_chunks;
-    out->tree_chunks = dec->tree_chunks;
-    out->tree_first = dec->tree_first;
-    out->tree_g0 = dec->tree_g0;
-    out->tree_normal = dec->tree_normal;
-    out->tree_c = dec->tree_c;
-    out->tree_center = dec->tree_center;
-    out->tree_radius = dec->tree_radius;
-    out->tree_spread = dec->tree_spread;
-    out->tree_offset = dec->tree_offset;
-    out->tree_held = dec->held;
-    out->chunk_size = dec->chunk_bytes;
+    out->num_segments = dec->S;
+    out->num_chunks = dec->S * dec->J;
+    out->seg_chunks = dec->seg_chunks;
+    out->seg_first = dec->seg_first;
+    out->seg_g0 = dec->seg_g0;
+    out->seg_normal = dec->seg_normal;
+    out->seg_c = dec->seg_c;
+    out->seg_center = dec->seg_center;
+    out->seg_radius = dec->seg_radius;
+    out->seg_spread = dec->seg_spread;
+    out->seg_held = dec->seg_held;
+    out->seg_open = dec->seg_open;
+    out->chunk_size = dec->chunk_size;
+    out->chunk_offset = dec->chunk_offset;
     out->chunk_g = dec->chunk_g;
-    out->streams_offset = dec->info.head_size;
-    return SRM_OK;
-}
-
-/* 7 and 6: every tree's held prefix to wavelet vectors, stored at their
- * vertices (base vertices excepted). */
-srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
-{
-    uint32_t k, i;
-    for (k = 0; k < d->info.num_trees; ++k) {
-        const srm_shape *s = &d->shape[d->topo.twin[d->topo.edge_he[k]] < 0 ? 1 : 0];
-        const uint32_t count = s->through[d->level];
-        uint32_t size = 0, j;
-        srm_error e;
-        for (j = 0; j < d->held[k]; ++j) size += chunk_size(d, d->tree_first[k] + j);
-        e = srm_spiht_decode(s, d->info.dir_bits, d->streams + d->tree_offset[k], size, d->coef, d->spiht_scratch);
-        if (e != SRM_OK) return e;
-        srm_tree_vids(&d->topo, k, s, d->level, d->tree_scratch, d->vids);
-        for (i = 0; i < count; ++i) {
-            const srm_coef *c = &d->coef[i];
-            int32_t *out = w + 3 * (size_t)d->vids[i];
-            if (c->sig) {
-                srm_wavelet_vector(srm_coef_magnitude(c), c->neg, c->bits, c->cx, c->cy,
-                                   srm_scale_q16(s->level[i], d->info.levels, d->info.flags & SRM_FLAG_SCALED),
-                                   out);
-            } else {
-                out[0] = out[1] = out[2] = 0;
-            }
-        }
-    }
-    return SRM_OK;
-}
-
-typedef struct rebuild_ctx {
-    srm_decoder *d;
-    double *energy; /* of the level being rebuilt */
-} rebuild_ctx;
-
-static int32_t clamp_position(int64_t v)
-{
-    return (int32_t)(v > POSITION_LIMIT ? POSITION_LIMIT : v < -POSITION_LIMIT ? -POSITION_LIMIT : v);
-}
-
-/* 4.4: a new vertex is its prediction plus its wavelet (stored there). */
-static void rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3])
-{
-    rebuild_ctx *r = (rebuild_ctx *)ctx;
-    int32_t *x = r->d->positions + 3 * (size_t)vid;
-    int c;
-    for (c = 0; c < 3; ++c) {
-        *r->energy += (double)x[c] * (double)x[c];
-        x[c] = clamp_position((int64_t)pred[c] + x[c]);
-    }
-}
-
-srm_error srm_decoder_reconstruct(srm_decoder *dec, srm_mesh *out)
-{
-    rebuild_ctx ctx;
-    uint32_t l;
-    srm_error e;
-    if (!dec || !out) return SRM_E_INVALID_ARGUMENT;
-    memset(out, 0, sizeof *out);
-    if ((e = srm_decoder_wavelets(dec, dec->positions)) != SRM_OK) return e;
-    ctx.d = dec;
-    for (l = 1; l <= dec->level; ++l) {
-        ctx.energy = &out->wavelet_energy[l - 1];
-        srm_predict_level(&dec->topo, dec->n, 1u << (dec->level - l + 1), dec->positions, rebuild_vertex, &ctx,
-                          dec->predict_scratch);
-    }
-    srm_grid_to_float(&dec->info.grid, dec->positions, dec->num_vertices, dec->floats);
-    srm_lattice_triangles(&dec->topo, dec->n, dec->indices);
-    out->level = dec->level;
-    out->num_vertices = dec->num_vertices;
-    out->num_faces = dec->num_faces;
-    out->grid_positions = dec->positions;
-    out->positions = dec->floats;
-    out->indices = dec->indices;
     return SRM_OK;
 }

@@ -17,17 +17,8 @@ extern "C" {
  * are left alone. */
 srm_error srm_decoder_wavelets(srm_decoder *dec, int32_t *w);
 
-/* G = g0 * 2^(-code / 64); code 65535 is exactly 0. */
-float srm_g_from_code(float g0, uint32_t code);
-
-/* Index access without bounds checks (the caller checked tree and chunk):
- * chunks of a tree, size of one, file offset of the tree's first chunk,
- * chunks held, and G_k after r chunks (r = 0: g0). */
-uint32_t srm_dec_tree_chunks(const srm_decoder *d, uint32_t tree);
-uint32_t srm_dec_chunk_size(const srm_decoder *d, uint32_t tree, uint32_t chunk);
-uint64_t srm_dec_tree_offset(const srm_decoder *d, uint32_t tree);
-uint32_t srm_dec_held(const srm_decoder *d, uint32_t tree);
-float srm_dec_g(const srm_decoder *d, uint32_t tree, uint32_t r);
+/* G = g_max * 2^(-code / 16) (section 3.3), as the decoder computes it. */
+float srm_g_from_code(float g_max, uint32_t code);
 
 #ifdef __cplusplus
 }

@@ -45,17 +45,17 @@ typedef struct selector {
     uint32_t heap_size;
 } selector;
 
-size_t srm_select_workspace_size(uint32_t num_trees, uint32_t num_chunks)
+size_t srm_select_workspace_size(uint32_t num_segments, uint32_t num_chunks)
 {
-    size_t w = srm_ws_array((size_t)num_chunks + num_trees, sizeof(hull_pt));
-    w = srm_ws_add(w, srm_ws_array((size_t)num_trees * 4u, sizeof(uint32_t)));
-    w = srm_ws_add(w, srm_ws_array(num_trees, sizeof(heap_item)));
+    size_t w = srm_ws_array((size_t)num_chunks + num_segments, sizeof(hull_pt));
+    w = srm_ws_add(w, srm_ws_array((size_t)num_segments * 4u, sizeof(uint32_t)));
+    w = srm_ws_add(w, srm_ws_array(num_segments, sizeof(heap_item)));
     return srm_ws_add(w, SRM_ALIGN);
 }
 
 static float g_at(const srm_tables *t, uint32_t k, uint32_t r)
 {
-    return r ? t->chunk_g[t->tree_first[k] + r - 1] : t->tree_g0[k];
+    return r ? t->chunk_g[t->seg_first[k] + r - 1] : t->seg_g0[k];
 }
 
 /* Lower hull (monotone chain) of the points from..to of tree k, keeping only
@@ -63,7 +63,7 @@ static float g_at(const srm_tables *t, uint32_t k, uint32_t r)
 static void build_hull(selector *s, uint32_t k, uint32_t from, uint32_t to)
 {
     hull_pt *h = s->pts + s->at[k];
-    const uint32_t *size = s->t->chunk_size + s->t->tree_first[k];
+    const uint32_t *size = s->t->chunk_size + s->t->seg_first[k];
     uint32_t n = 0, r, bytes = 0;
     for (r = from; r <= to; ++r) {
         hull_pt p;
@@ -92,7 +92,7 @@ static void build_hull(selector *s, uint32_t k, uint32_t from, uint32_t to)
 static void scan_next(selector *s, uint32_t k, uint32_t from, uint32_t to)
 {
     hull_pt *h = s->pts + s->at[k];
-    const uint32_t *size = s->t->chunk_size + s->t->tree_first[k];
+    const uint32_t *size = s->t->chunk_size + s->t->seg_first[k];
     const float g0 = g_at(s->t, k, from);
     uint32_t r, bytes = 0;
     h[0].r = from;
@@ -100,7 +100,7 @@ static void scan_next(selector *s, uint32_t k, uint32_t from, uint32_t to)
     h[0].g = g0;
     h[1] = h[0];
     for (r = from + 1; r <= to; ++r) {
-        const float gr = s->t->chunk_g[s->t->tree_first[k] + r - 1];
+        const float gr = s->t->chunk_g[s->t->seg_first[k] + r - 1];
         bytes += size[r - 1];
         /* (gr - g0) / bytes <= (best - g0) / best_bytes, without dividing */
         if (gr < g0 && (h[1].r == from || (gr - g0) * (float)h[1].bytes <= (h[1].g - g0) * (float)bytes)) {
@@ -129,7 +129,7 @@ static heap_item segment(const selector *s, uint32_t k)
     it.key = s->weights ? s->weights[k] * drop : drop;
     it.tree = k;
     it.cost = h[i].bytes - h[i - 1].bytes;
-    it.first = s->t->chunk_size[s->t->tree_first[k] + h[i - 1].r];
+    it.first = s->t->chunk_size[s->t->seg_first[k] + h[i - 1].r];
     return it;
 }
 
@@ -169,23 +169,26 @@ static void heap_pop(selector *s)
     if (s->heap_size) sift_down(s, 0);
 }
 
-/* The tables must be self-consistent before any index becomes a pointer. */
+/* The tables must be self-consistent before any index becomes a pointer:
+ * every segment's chunks inside the per-chunk arrays, and no more hull
+ * points in all than the workspace holds. */
 static srm_error check_tables(const srm_tables *t)
 {
-    uint32_t k, first = 0;
-    if (!t || !t->tree_chunks || !t->tree_first || !t->tree_g0 || !t->tree_offset || !t->chunk_size ||
-        !t->chunk_g)
+    uint32_t k;
+    uint64_t sum = 0;
+    if (!t || !t->seg_chunks || !t->seg_first || !t->seg_g0 || !t->chunk_size || !t->chunk_g)
         return SRM_E_INVALID_ARGUMENT;
-    for (k = 0; k < t->num_trees; ++k) {
-        if (t->tree_first[k] != first || t->tree_chunks[k] > t->num_chunks - first) return SRM_E_INVALID_ARGUMENT;
-        first += t->tree_chunks[k];
+    for (k = 0; k < t->num_segments; ++k) {
+        if (t->seg_first[k] > t->num_chunks || t->seg_chunks[k] > t->num_chunks - t->seg_first[k])
+            return SRM_E_INVALID_ARGUMENT;
+        sum += t->seg_chunks[k];
     }
-    return first == t->num_chunks ? SRM_OK : SRM_E_INVALID_ARGUMENT;
+    return sum <= t->num_chunks ? SRM_OK : SRM_E_INVALID_ARGUMENT;
 }
 
 static uint32_t held_of(const srm_tables *t, const uint32_t *held, uint32_t k)
 {
-    return held ? held[k] : t->tree_held ? t->tree_held[k] : 0;
+    return held ? held[k] : t->seg_held ? t->seg_held[k] : 0;
 }
 
 srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *held, uint64_t budget,
@@ -198,32 +201,32 @@ srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *
     srm_error e;
     if (!target) return SRM_E_INVALID_ARGUMENT;
     if ((e = check_tables(t)) != SRM_OK) return e;
-    if (workspace_size < srm_select_workspace_size(t->num_trees, t->num_chunks)) return SRM_E_WORKSPACE_TOO_SMALL;
+    if (workspace_size < srm_select_workspace_size(t->num_segments, t->num_chunks)) return SRM_E_WORKSPACE_TOO_SMALL;
     if ((e = srm_arena_init(&ws, workspace, workspace_size)) != SRM_OK) return e;
     memset(&s, 0, sizeof s);
     s.t = t;
     s.weights = weights;
-    s.pts = (hull_pt *)srm_arena_alloc(&ws, ((size_t)t->num_chunks + t->num_trees) * sizeof(hull_pt));
-    s.at = (uint32_t *)srm_arena_alloc(&ws, (size_t)t->num_trees * 4u * sizeof(uint32_t));
-    s.heap = (heap_item *)srm_arena_alloc(&ws, (size_t)t->num_trees * sizeof(heap_item));
+    s.pts = (hull_pt *)srm_arena_alloc(&ws, ((size_t)t->num_chunks + t->num_segments) * sizeof(hull_pt));
+    s.at = (uint32_t *)srm_arena_alloc(&ws, (size_t)t->num_segments * 4u * sizeof(uint32_t));
+    s.heap = (heap_item *)srm_arena_alloc(&ws, (size_t)t->num_segments * sizeof(heap_item));
     if (!s.pts || !s.at || !s.heap) return SRM_E_WORKSPACE_TOO_SMALL;
-    s.len = s.at + t->num_trees;
-    s.next = s.len + t->num_trees;
-    s.limit = s.next + t->num_trees;
-    for (k = 0; k < t->num_trees; ++k) {
+    s.len = s.at + t->num_segments;
+    s.next = s.len + t->num_segments;
+    s.limit = s.next + t->num_segments;
+    for (k = 0; k < t->num_segments; ++k) {
         const uint32_t h = held_of(t, held, k);
-        if (h > t->tree_chunks[k]) return SRM_E_INVALID_ARGUMENT;
+        if (h > t->seg_chunks[k]) return SRM_E_INVALID_ARGUMENT;
         if (weights && !(weights[k] >= 0.0f && weights[k] <= 3.4e38f)) return SRM_E_INVALID_ARGUMENT;
         target[k] = h;
         s.at[k] = at;
-        at += t->tree_chunks[k] + 1; /* a hull has at most the tree's points */
+        at += t->seg_chunks[k] + 1; /* a hull has at most the tree's points */
     }
     for (k = 0; k < t->num_chunks; ++k)
         if (t->chunk_size[k] < smallest) smallest = t->chunk_size[k];
     /* Every tree's first segment, then one heapify: O(trees + chunks). */
-    for (k = 0; k < t->num_trees; ++k) {
-        if (target[k] == t->tree_chunks[k] || (weights && weights[k] == 0.0f)) continue;
-        next_points(&s, k, target[k], t->tree_chunks[k]);
+    for (k = 0; k < t->num_segments; ++k) {
+        if (target[k] == t->seg_chunks[k] || (weights && weights[k] == 0.0f)) continue;
+        next_points(&s, k, target[k], t->seg_chunks[k]);
         if (s.len[k] >= 2) s.heap[s.heap_size++] = segment(&s, k);
     }
     for (k = s.heap_size; k-- > 0;) sift_down(&s, k);
@@ -245,12 +248,12 @@ srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *
         } else {
             /* Too big: rebuild over the points that still fit, unless not
              * even the tree's next chunk does. */
-            const uint32_t *size = t->chunk_size + t->tree_first[tr];
+            const uint32_t *size = t->chunk_size + t->seg_first[tr];
             uint32_t last = target[tr];
             uint64_t bytes = 0;
             heap_pop(&s);
             if (it.first > budget - used) continue;
-            while (last < t->tree_chunks[tr] && bytes + size[last] <= budget - used) bytes += size[last++];
+            while (last < t->seg_chunks[tr] && bytes + size[last] <= budget - used) bytes += size[last++];
             next_points(&s, tr, target[tr], last);
             if (s.len[tr] >= 2) heap_push(&s, segment(&s, tr));
         }
@@ -262,32 +265,35 @@ srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *
 srm_error srm_select_ranges(const srm_tables *t, const uint32_t *held, const uint32_t *target,
                             srm_range *ranges, uint32_t max_ranges, uint32_t *num_ranges)
 {
-    uint32_t k, n = 0;
+    uint32_t k, j, n = 0, most = 0;
     uint64_t last_end = 0;
     srm_error e;
     if (!target || !num_ranges || (max_ranges && !ranges)) return SRM_E_INVALID_ARGUMENT;
     if ((e = check_tables(t)) != SRM_OK) return e;
-    for (k = 0; k < t->num_trees; ++k) {
-        const uint32_t h = held_of(t, held, k);
-        const uint32_t *size = t->chunk_size + t->tree_first[k];
-        uint64_t from = t->streams_offset + t->tree_offset[k], to;
-        uint32_t j;
-        if (target[k] > t->tree_chunks[k] || target[k] < h) return SRM_E_INVALID_ARGUMENT;
-        if (target[k] == h) continue;
-        for (j = 0; j < h; ++j) from += size[j];
-        to = from;
-        for (j = h; j < target[k]; ++j) to += size[j];
-        if (n > 0 && last_end == from) { /* adjacent: one request */
-            if (n <= max_ranges) ranges[n - 1].size += to - from;
-        } else {
-            if (n < max_ranges) {
-                ranges[n].offset = from;
-                ranges[n].size = to - from;
-            }
-            ++n;
-        }
-        last_end = to;
+    if (!t->chunk_offset) return SRM_E_INVALID_ARGUMENT;
+    for (k = 0; k < t->num_segments; ++k) {
+        if (target[k] > t->seg_chunks[k] || target[k] < held_of(t, held, k)) return SRM_E_INVALID_ARGUMENT;
+        if (target[k] > most) most = target[k];
     }
+    /* Chunk j of every segment, then chunk j + 1: the file's order when
+     * layers are laid out one after another, as a container's are. */
+    for (j = 0; j < most; ++j)
+        for (k = 0; k < t->num_segments; ++k) {
+            const uint32_t c = t->seg_first[k] + j;
+            uint64_t from;
+            if (j < held_of(t, held, k) || j >= target[k] || t->chunk_size[c] == 0) continue;
+            from = t->chunk_offset[c];
+            if (n > 0 && last_end == from) { /* adjacent: one request */
+                if (n <= max_ranges) ranges[n - 1].size += t->chunk_size[c];
+            } else {
+                if (n < max_ranges) {
+                    ranges[n].offset = from;
+                    ranges[n].size = t->chunk_size[c];
+                }
+                ++n;
+            }
+            last_end = from + t->chunk_size[c];
+        }
     *num_ranges = n;
     return n <= max_ranges ? SRM_OK : SRM_E_WORKSPACE_TOO_SMALL;
 }

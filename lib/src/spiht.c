@@ -5,11 +5,11 @@
 
 #define TYPE_B 0x80000000u /* LIS entry for L(i) rather than D(i) */
 
-size_t srm_spiht_scratch_size(const srm_shape *s)
+size_t srm_spiht_scratch_size(uint32_t num_trees, uint32_t stride)
 {
     /* LIP and LSP hold each node at most once; the LIS can see up to twice
      * the nodes in one pass because removed entries are compacted lazily. */
-    return srm_ws_array((size_t)s->count * 4u, sizeof(uint32_t));
+    return srm_ws_array((size_t)num_trees * stride * 4u, sizeof(uint32_t));
 }
 
 uint32_t srm_coef_magnitude(const srm_coef *c)
@@ -18,11 +18,38 @@ uint32_t srm_coef_magnitude(const srm_coef *c)
     return c->mag + (c->plane > 0 ? 1u << (c->plane - 1) : 0u);
 }
 
-void srm_bit_reader_init(srm_bit_reader *r, const void *data, size_t size)
+/* Moves to the next non-empty piece; 0 when there is none. */
+static int next_piece(srm_bit_reader *r)
 {
-    r->data = (const uint8_t *)data;
-    r->bits = (uint64_t)size * 8u;
-    r->pos = 0;
+    while (r->next < r->num_pieces) {
+        const srm_piece *q = &r->pieces[r->next++];
+        if (q->size) {
+            r->p = q->data;
+            r->end = q->data + q->size;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+void srm_bit_reader_init(srm_bit_reader *r, const srm_piece *pieces, uint32_t num_pieces)
+{
+    r->pieces = pieces;
+    r->num_pieces = num_pieces;
+    r->next = 0;
+    r->p = r->end = 0;
+    r->buf = 0;
+    r->nbits = 0;
+}
+
+/* Tops the buffer up to at least 57 bits, or to all that is left. */
+static void refill(srm_bit_reader *r)
+{
+    while (r->nbits <= 56) {
+        if (r->p == r->end && !next_piece(r)) return;
+        r->buf |= (uint64_t)*r->p++ << (56 - r->nbits);
+        r->nbits += 8;
+    }
 }
 
 /* Always inlined where the compiler allows it: the decoder's SPIHT below
@@ -36,33 +63,25 @@ void srm_bit_reader_init(srm_bit_reader *r, const void *data, size_t size)
 SRM_ALWAYS_INLINE int32_t read_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits)
 {
     srm_bit_reader *r = (srm_bit_reader *)ctx;
-    uint32_t n, v = 0, i;
-    uint64_t pos = r->pos;
+    uint32_t n, v;
     (void)node;
     (void)plane;
     if (kind == SRM_SYM_PASS_END) return 0;
     n = kind == SRM_SYM_TOP ? 5u : (kind == SRM_SYM_DIR_X || kind == SRM_SYM_DIR_Y) ? bits : 1u;
-    if (r->bits - pos < n) {
-        r->pos = r->bits;
-        return -1;
+    if (r->nbits < n) {
+        refill(r);
+        if (r->nbits < n) { /* the stream ends: nothing more is read */
+            r->nbits = 0;
+            r->buf = 0;
+            r->p = r->end;
+            r->next = r->num_pieces;
+            return -1;
+        }
     }
-    if (n == 1) {
-        v = (r->data[pos >> 3] >> (7 - (pos & 7))) & 1u;
-    } else if (n == 0) {
-        v = 0;
-    } else if (n <= 25) {
-        /* The bytes that hold bits [pos, pos + n), at most four, all inside
-         * the stream; then the n bits from their top. */
-        const uint64_t first = pos >> 3, last = (pos + n - 1) >> 3;
-        uint64_t b;
-        uint32_t w = 0;
-        for (b = first; b <= last; ++b) w = (w << 8) | r->data[b];
-        v = (w >> ((uint32_t)(last - first + 1) * 8u - (uint32_t)(pos & 7) - n)) & ((1u << n) - 1u);
-    } else {
-        uint64_t q = pos;
-        for (i = 0; i < n; ++i, ++q) v = (v << 1) | ((r->data[q >> 3] >> (7 - (q & 7))) & 1u);
-    }
-    r->pos = pos + n;
+    if (n == 0) return 0;
+    v = (uint32_t)(r->buf >> (64 - n));
+    r->buf <<= n;
+    r->nbits -= n;
     return (int32_t)v;
 }
 
@@ -76,7 +95,7 @@ typedef int32_t (*symbol_fn)(void *ctx, int kind, uint32_t node, uint32_t plane,
 /* Reads sign and direction of a node found significant at `plane`.
  * Returns 0 when the stream ended (the node stays insignificant). */
 SRM_ALWAYS_INLINE int make_significant(symbol_fn symbol, void *ctx, srm_coef *c, uint32_t node,
-                                     uint32_t plane, uint32_t max_dir_bits)
+                                       uint32_t plane, uint32_t max_dir_bits)
 {
     const uint32_t bits = srm_direction_bits(plane, max_dir_bits);
     int32_t sign, x, y;
@@ -93,19 +112,24 @@ SRM_ALWAYS_INLINE int make_significant(symbol_fn symbol, void *ctx, srm_coef *c,
     return 1;
 }
 
+#define SHAPE(f, n) ((f)->shapes[(f)->boundary[SRM_NODE_TREE(n)]])
+#define COEF(f, coef, n) (&(coef)[(size_t)SRM_NODE_TREE(n) * (f)->stride + SRM_NODE_INDEX(n)])
+
 /* The one implementation of the passes; inlined into both entry points, so
  * that the decoder's calls to read_symbol are direct. */
-SRM_ALWAYS_INLINE srm_error spiht(const srm_shape *s, uint32_t max_dir_bits, symbol_fn symbol, void *ctx,
+SRM_ALWAYS_INLINE srm_error spiht(const srm_forest *f, uint32_t max_dir_bits, symbol_fn symbol, void *ctx,
                                   srm_coef *coef, void *scratch)
 {
-    uint32_t *lip = (uint32_t *)scratch, *lsp = lip + s->count, *lis = lsp + s->count;
-    uint32_t nlip = 0, nlsp = 0, nlis = 0;
+    const uint32_t count = f->num_trees * f->stride;
+    uint32_t *lip = (uint32_t *)scratch, *lsp = lip + count, *lis = lsp + count;
+    uint32_t nlip = 0, nlsp = 0, nlis = 0, t;
     int32_t top, plane;
-    memset(coef, 0, (size_t)s->count * sizeof *coef);
+    memset(coef, 0, (size_t)count * sizeof *coef);
     if ((top = symbol(ctx, SRM_SYM_TOP, 0, 0, 5)) < 0) return SRM_OK;
     if (top > SRM_MAX_PLANE) return SRM_E_CORRUPT;
-    lip[nlip++] = 0;
-    if (s->num_children[0]) lis[nlis++] = 0;
+    for (t = 0; t < f->num_trees; ++t) lip[nlip++] = SRM_NODE(t, 0);
+    for (t = 0; t < f->num_trees; ++t)
+        if (f->shapes[f->boundary[t]]->num_children[0]) lis[nlis++] = SRM_NODE(t, 0);
     for (plane = top; plane >= 0; --plane) {
         const uint32_t p = (uint32_t)plane, refine = nlsp;
         uint32_t r, w;
@@ -115,7 +139,7 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_shape *s, uint32_t max_dir_bits, sym
             const uint32_t i = lip[r];
             if ((bit = symbol(ctx, SRM_SYM_COEF, i, p, 1)) < 0) return SRM_OK;
             if (bit) {
-                if (!make_significant(symbol, ctx, &coef[i], i, p, max_dir_bits)) return SRM_OK;
+                if (!make_significant(symbol, ctx, COEF(f, coef, i), i, p, max_dir_bits)) return SRM_OK;
                 lsp[nlsp++] = i;
             } else {
                 lip[w++] = i;
@@ -125,8 +149,9 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_shape *s, uint32_t max_dir_bits, sym
         /* Sorting pass, 2: sets. Entries appended here are visited in this
          * same pass, after the ones already listed. */
         for (r = w = 0; r < nlis; ++r) {
-            const uint32_t e = lis[r], i = e & ~TYPE_B;
-            const uint32_t c0 = s->first_child[i], nc = s->num_children[i];
+            const uint32_t e = lis[r], i = e & ~TYPE_B, tree = i & ~0xFFFFu;
+            const srm_shape *s = SHAPE(f, i);
+            const uint32_t c0 = s->first_child[SRM_NODE_INDEX(i)], nc = s->num_children[SRM_NODE_INDEX(i)];
             uint32_t c;
             if (!(e & TYPE_B)) {
                 if ((bit = symbol(ctx, SRM_SYM_DESC, i, p, 1)) < 0) return SRM_OK;
@@ -135,12 +160,14 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_shape *s, uint32_t max_dir_bits, sym
                     continue;
                 }
                 for (c = c0; c < c0 + nc; ++c) {
-                    if ((bit = symbol(ctx, SRM_SYM_COEF, c, p, 1)) < 0) return SRM_OK;
+                    const uint32_t node = tree | c;
+                    if ((bit = symbol(ctx, SRM_SYM_COEF, node, p, 1)) < 0) return SRM_OK;
                     if (bit) {
-                        if (!make_significant(symbol, ctx, &coef[c], c, p, max_dir_bits)) return SRM_OK;
-                        lsp[nlsp++] = c;
+                        if (!make_significant(symbol, ctx, COEF(f, coef, node), node, p, max_dir_bits))
+                            return SRM_OK;
+                        lsp[nlsp++] = node;
                     } else {
-                        lip[nlip++] = c;
+                        lip[nlip++] = node;
                     }
                 }
                 /* L(i) is not empty when the children have children. */
@@ -152,7 +179,7 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_shape *s, uint32_t max_dir_bits, sym
                     continue;
                 }
                 for (c = c0; c < c0 + nc; ++c)
-                    if (s->num_children[c]) lis[nlis++] = c;
+                    if (s->num_children[c]) lis[nlis++] = tree | c;
             }
         }
         /* Compact: the kept entries are at [0, w), appended ones were moved
@@ -161,7 +188,7 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_shape *s, uint32_t max_dir_bits, sym
         symbol(ctx, SRM_SYM_PASS_END, 0, p, 0);
         /* Refinement pass: coefficients significant before this plane. */
         for (r = 0; r < refine; ++r) {
-            srm_coef *c = &coef[lsp[r]];
+            srm_coef *c = COEF(f, coef, lsp[r]);
             if ((bit = symbol(ctx, SRM_SYM_REFINE, lsp[r], p, 1)) < 0) return SRM_OK;
             c->mag |= (uint32_t)bit << p;
             c->plane = (uint8_t)p;
@@ -171,16 +198,16 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_shape *s, uint32_t max_dir_bits, sym
     return SRM_OK;
 }
 
-srm_error srm_spiht_run(const srm_shape *s, uint32_t max_dir_bits, const srm_spiht_io *io,
-                        srm_coef *coef, void *scratch)
+srm_error srm_spiht_run(const srm_forest *f, uint32_t max_dir_bits, const srm_spiht_io *io, srm_coef *coef,
+                        void *scratch)
 {
-    return spiht(s, max_dir_bits, io->symbol, io->ctx, coef, scratch);
+    return spiht(f, max_dir_bits, io->symbol, io->ctx, coef, scratch);
 }
 
-srm_error srm_spiht_decode(const srm_shape *s, uint32_t max_dir_bits, const void *data, size_t size,
-                           srm_coef *coef, void *scratch)
+srm_error srm_spiht_decode(const srm_forest *f, uint32_t max_dir_bits, const srm_piece *pieces,
+                           uint32_t num_pieces, srm_coef *coef, void *scratch)
 {
     srm_bit_reader r;
-    srm_bit_reader_init(&r, data, size);
-    return spiht(s, max_dir_bits, read_symbol, &r, coef, scratch);
+    srm_bit_reader_init(&r, pieces, num_pieces);
+    return spiht(f, max_dir_bits, read_symbol, &r, coef, scratch);
 }

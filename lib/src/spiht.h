@@ -1,17 +1,27 @@
 /*
- * spiht.h - SPIHT on one edge-based tree (container spec, section 7).
+ * spiht.h - SPIHT over one segment: a forest of edge-based trees (container
+ * spec, section 7).
  *
  * One implementation of the set-partitioning logic serves both sides: it
  * asks a `srm_spiht_io` for every symbol in stream order. The decoder's io
  * reads bits; the encoder's io knows the coefficients, answers with the
  * right symbol and writes it. The lists and their order are thus identical
  * on both sides by construction.
+ *
+ * A node is named by the tree it is in (its place in the segment, t) and
+ * its number in that tree's shape (i), packed as SRM_NODE(t, i); its
+ * coefficient is coef[t * stride + i].
  */
 #ifndef SRM_SPIHT_H
 #define SRM_SPIHT_H
 
 #include "tree.h"
 #include "wavelet.h"
+
+#define SRM_NODE(t, i) ((uint32_t)(t) << 16 | (uint32_t)(i))
+#define SRM_NODE_TREE(n) (((n) >> 16) & 0x7FFFu)
+#define SRM_NODE_INDEX(n) ((n) & 0xFFFFu)
+#define SRM_MAX_SEGMENT_TREES 255
 
 /* What a symbol is, for the encoder's io. */
 enum {
@@ -41,29 +51,48 @@ typedef struct srm_coef {
     uint16_t cx, cy;
 } srm_coef;
 
-size_t srm_spiht_scratch_size(const srm_shape *s);
+/* The trees of one segment: tree t has shape shapes[boundary[t]]. */
+typedef struct srm_forest {
+    uint32_t num_trees;           /* 1..SRM_MAX_SEGMENT_TREES */
+    const srm_shape *shapes[2];   /* 0: interior base edge, 1: boundary */
+    const uint8_t *boundary;      /* per tree */
+    uint32_t stride;              /* coefficients per tree: the larger count */
+} srm_forest;
 
-/* Runs SPIHT over a tree of shape s, filling coef (s->count entries).
+/* Scratch for the lists of a forest of n trees of `stride` nodes at most. */
+size_t srm_spiht_scratch_size(uint32_t num_trees, uint32_t stride);
+
+/* Runs SPIHT over the forest, filling coef (num_trees * stride entries).
  * Returns SRM_E_CORRUPT for a top plane above SRM_MAX_PLANE, else SRM_OK,
  * also when the stream ends early (a prefix is a valid stream). */
-srm_error srm_spiht_run(const srm_shape *s, uint32_t max_dir_bits, const srm_spiht_io *io,
-                        srm_coef *coef, void *scratch);
+srm_error srm_spiht_run(const srm_forest *f, uint32_t max_dir_bits, const srm_spiht_io *io, srm_coef *coef,
+                        void *scratch);
 
-/* srm_spiht_run() with the bit reader below over data[0, size): the same
+/* A stream in pieces (a segment's chunks, each where it was stored). */
+typedef struct srm_piece {
+    const uint8_t *data;
+    uint32_t size;
+} srm_piece;
+
+/* srm_spiht_run() with the bit reader below over the pieces: the same
  * result, faster. */
-srm_error srm_spiht_decode(const srm_shape *s, uint32_t max_dir_bits, const void *data, size_t size,
-                           srm_coef *coef, void *scratch);
+srm_error srm_spiht_decode(const srm_forest *f, uint32_t max_dir_bits, const srm_piece *pieces,
+                           uint32_t num_pieces, srm_coef *coef, void *scratch);
 
 /* The reconstruction magnitude of a coefficient (0 if not significant):
  * its known bits plus half the step below the lowest known plane. */
 uint32_t srm_coef_magnitude(const srm_coef *c);
 
-/* MSB-first bit reader over a stream prefix, as an srm_spiht_io. */
+/* MSB-first bit reader over the concatenation of pieces, as an srm_spiht_io.
+ * Once a read finds too few bits left, it and every later read return -1. */
 typedef struct srm_bit_reader {
-    const uint8_t *data;
-    uint64_t bits, pos;
+    const srm_piece *pieces;
+    uint32_t num_pieces, next;  /* next piece to load */
+    const uint8_t *p, *end;     /* unread bytes of the current piece */
+    uint64_t buf;               /* bits not yet returned, from the top */
+    uint32_t nbits;
 } srm_bit_reader;
-void srm_bit_reader_init(srm_bit_reader *r, const void *data, size_t size);
+void srm_bit_reader_init(srm_bit_reader *r, const srm_piece *pieces, uint32_t num_pieces);
 int32_t srm_bit_reader_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits);
 
 #endif

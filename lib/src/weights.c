@@ -6,7 +6,7 @@
  * viewer), L (towards the light) and H = (L + V) / |L + V|:
  *   screen  = a |N x V|^2,                a = 1 if N.V > 0 else 0   (Eq. 19)
  *   widened to the segment's support: with s the sine of the half-angle
- *   alpha of its normal cone (tree_spread), 0 when the whole cone faces
+ *   alpha of its normal cone (seg_spread), 0 when the whole cone faces
  *   away (N.V <= -s), 1 when the cone holds a direction at right angles to
  *   V (a silhouette may cross it, N.V <= s), else sin^2(angle(N, V) + alpha);
  *   s = 0 gives Eq. 19.
@@ -73,9 +73,9 @@ srm_error srm_weights(const srm_tables *t, const srm_view *view, float *weights)
     double right[3] = {1, 0, 0};
     double tan_y = 0, tan_x = 0, c1, lambda;
     uint32_t k;
-    if (!t || !view || !weights || (t->num_trees && (!t->tree_normal || !t->tree_c))) return SRM_E_INVALID_ARGUMENT;
+    if (!t || !view || !weights || (t->num_segments && (!t->seg_normal || !t->seg_c))) return SRM_E_INVALID_ARGUMENT;
     if (view->mode == SRM_MODE_UNIFORM) {
-        for (k = 0; k < t->num_trees; ++k) weights[k] = 1.0f;
+        for (k = 0; k < t->num_segments; ++k) weights[k] = 1.0f;
         return SRM_OK;
     }
     if (view->mode != SRM_MODE_VIEW && view->mode != SRM_MODE_VIEW_LIGHT) return SRM_E_INVALID_ARGUMENT;
@@ -114,24 +114,24 @@ srm_error srm_weights(const srm_tables *t, const srm_view *view, float *weights)
     } else if (!unit(view->view, V)) {
         return SRM_E_INVALID_ARGUMENT;
     }
-    if (t->num_trees && view->perspective && (!t->tree_center || !t->tree_radius)) return SRM_E_INVALID_ARGUMENT;
+    if (t->num_segments && view->perspective && (!t->seg_center || !t->seg_radius)) return SRM_E_INVALID_ARGUMENT;
     c1 = (double)mat.id * mat.kd;
     /* Tables a caller fills itself must make sense too. */
-    for (k = 0; k < t->num_trees; ++k) {
-        if (!finite3(t->tree_normal + 3 * (size_t)k) || !isfinite(t->tree_c[k]) || t->tree_c[k] < 0)
+    for (k = 0; k < t->num_segments; ++k) {
+        if (!finite3(t->seg_normal + 3 * (size_t)k) || !isfinite(t->seg_c[k]) || t->seg_c[k] < 0)
             return SRM_E_INVALID_ARGUMENT;
-        if (t->tree_spread && !(t->tree_spread[k] >= 0.0f && t->tree_spread[k] <= 1.0f)) return SRM_E_INVALID_ARGUMENT;
-        if (view->perspective && (!finite3(t->tree_center + 3 * (size_t)k) || !isfinite(t->tree_radius[k]) ||
-                                  t->tree_radius[k] < 0))
+        if (t->seg_spread && !(t->seg_spread[k] >= 0.0f && t->seg_spread[k] <= 1.0f)) return SRM_E_INVALID_ARGUMENT;
+        if (view->perspective && (!finite3(t->seg_center + 3 * (size_t)k) || !isfinite(t->seg_radius[k]) ||
+                                  t->seg_radius[k] < 0))
             return SRM_E_INVALID_ARGUMENT;
     }
-    for (k = 0; k < t->num_trees; ++k) {
-        const float *nf = t->tree_normal + 3 * (size_t)k;
+    for (k = 0; k < t->num_segments; ++k) {
+        const float *nf = t->seg_normal + 3 * (size_t)k;
         const double N[3] = {nf[0], nf[1], nf[2]};
         double scale = 1.0, screen, light = 0.0, nv, nn;
         if (view->perspective) {
-            const float *cf = t->tree_center + 3 * (size_t)k;
-            const double r = t->tree_radius[k];
+            const float *cf = t->seg_center + 3 * (size_t)k;
+            const double r = t->seg_radius[k];
             const double q[3] = {cf[0] - eye[0], cf[1] - eye[1], cf[2] - eye[2]};
             const double z = dot(q, fwd), x = dot(q, right), y = dot(q, up), d = sqrt(dot(q, q));
             const double sx = sqrt(1 + tan_x * tan_x), sy = sqrt(1 + tan_y * tan_y);
@@ -163,7 +163,7 @@ srm_error srm_weights(const srm_tables *t, const srm_view *view, float *weights)
         if (nn < 1e-12) { /* a degenerate segment: no orientation, count it as a silhouette */
             screen = 1.0;
         } else {
-            const double sa = t->tree_spread ? t->tree_spread[k] : 0.0, ca = sqrt(1.0 - sa * sa);
+            const double sa = t->seg_spread ? t->seg_spread[k] : 0.0, ca = sqrt(1.0 - sa * sa);
             if (nv <= -sa && sa < 1.0) {
                 screen = 0.0; /* every normal of the support faces away */
             } else if (nv <= sa) {
@@ -192,7 +192,7 @@ srm_error srm_weights(const srm_tables *t, const srm_view *view, float *weights)
                 nh = dot(N, H);
                 c2 = nh > 0 ? (double)mat.is * mat.ks * mat.m * power(nh, (double)mat.m - 1.0) : 0.0;
                 s = c1 * nl + c2 * (nh > 0 ? nh : 0.0);
-                light = nv * t->tree_c[k] * s * s;
+                light = nv * t->seg_c[k] * s * s;
             }
         }
         {

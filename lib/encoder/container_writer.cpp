@@ -1,0 +1,324 @@
+// container_writer.cpp - layers, index parts and the file (spec sections 1
+// to 3).
+//
+// Layers follow JPEG 2000's post-compression rate-distortion choice: a
+// layer ends every segment's stream at the cut that buys the most
+// distortion drop at a slope lambda, lambda chosen so that the file up to
+// the layer's end has its target length. A front-to-back read of the file
+// is then, at every layer's end, the view-independent optimum for its
+// length, and in between within a layer's step of it.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <cstdio>
+#include <cstdlib>
+
+#include "container_writer.hpp"
+#include "range_encoder.hpp"
+
+extern "C" {
+#include "../src/decoder.h"
+}
+
+namespace srm {
+namespace {
+
+const uint8_t kMagic[4] = {0x89, 'S', 'R', 'M'};
+constexpr double kEntryBytes = 1.25;  // what an index entry costs, about
+constexpr double kPartBytes = 5;      // a part's CRC and link, about
+
+void put32(std::vector<uint8_t> &b, uint32_t v) {
+    for (int i = 0; i < 4; ++i) b.push_back(uint8_t(v >> (8 * i)));
+}
+void putvar(std::vector<uint8_t> &b, uint64_t v) {
+    if (v > 0xFFFFFFFFu) throw Error("the container would exceed 4 GiB");
+    do {
+        b.push_back(uint8_t((v & 0x7F) | (v > 0x7F ? 0x80 : 0)));
+        v >>= 7;
+    } while (v);
+}
+
+uint32_t bit_length(uint32_t v) {
+    uint32_t b = 0;
+    for (; v; v >>= 1) ++b;
+    return b;
+}
+
+// The cut each segment's stream reaches in each layer: -1 before its first.
+struct Plan {
+    std::vector<std::vector<int>> cut;  // [layer][segment]
+};
+
+// The furthest-reaching choice at slope lambda from cut `from`: the cut i
+// that maximises drop - lambda (bytes + entry), staying put at 0.
+int best_cut(const SegmentStream &s, int from, double lambda) {
+    const double g0 = from < 0 ? s.g0 : s.cut_g[size_t(from)];
+    const double r0 = from < 0 ? 0.0 : double(s.cut_bytes[size_t(from)]);
+    int best = from;
+    double gain = 0;
+    for (size_t i = size_t(from + 1); i < s.cut_bytes.size(); ++i) {
+        const double v = (g0 - s.cut_g[i]) - lambda * (double(s.cut_bytes[i]) - r0 + kEntryBytes);
+        if (v > gain) {
+            gain = v;
+            best = int(i);
+        }
+    }
+    return best;
+}
+
+Plan plan_layers(const std::vector<SegmentStream> &segs, double head, double ratio) {
+    Plan p;
+    std::vector<int> at(segs.size(), -1);
+    double total = head;  // everything: what the last layer reaches
+    for (const SegmentStream &s : segs) total += double(s.bytes.size()) + kEntryBytes * double(s.cut_bytes.size());
+    double target = head, before = head;  // `before`: the file through the last layer, parts and entries included
+    for (int j = 0; j < SRM_MAX_LAYERS; ++j) {
+        target *= ratio;
+        std::vector<int> next(segs.size());
+        if (target >= total || j + 1 == SRM_MAX_LAYERS) {
+            for (size_t s = 0; s < segs.size(); ++s) next[s] = int(segs[s].cut_bytes.size()) - 1;
+            p.cut.push_back(next);
+            break;
+        }
+        // The file through this layer at slope lambda.
+        auto length = [&](double lambda, std::vector<int> &out) {
+            double bytes = before + kPartBytes;
+            for (size_t s = 0; s < segs.size(); ++s) {
+                out[s] = best_cut(segs[s], at[s], lambda);
+                if (out[s] == at[s]) continue;
+                const double from = at[s] < 0 ? 0.0 : double(segs[s].cut_bytes[size_t(at[s])]);
+                bytes += double(segs[s].cut_bytes[size_t(out[s])]) - from + kEntryBytes;
+            }
+            return bytes;
+        };
+        // Bisection on log2 lambda for the longest file within the target.
+        double lo = -100, hi = 100;
+        std::vector<int> cand(segs.size());
+        for (int it = 0; it < 64; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            if (length(std::exp2(mid), cand) > target) lo = mid;
+            else hi = mid;
+        }
+        before = length(std::exp2(hi), next);
+        p.cut.push_back(next);
+        at = next;
+    }
+    return p;
+}
+
+}  // namespace
+
+std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *layout) {
+    const std::vector<SegmentStream> &segs = *in.segments;
+    const uint32_t S = uint32_t(segs.size());
+    if (S == 0 || S != (in.trees + in.segment_trees - 1) / in.segment_trees)
+        throw Error("internal: segments do not match the trees");
+    // The head's length before part 0 is coded: header and base, and about
+    // two bytes a segment.
+    const double head_guess = 40 + double(in.base->size()) + 2.0 * S;
+    const Plan plan = plan_layers(segs, head_guess, in.layer_ratio);
+    const uint32_t J = uint32_t(plan.cut.size());
+
+    // Index parts (section 3), contexts carried from part to part.
+    double g_max = 0;
+    for (const SegmentStream &s : segs) g_max = std::max(g_max, s.g0);
+    const float g_max_f = float(g_max);
+    srm_index_ctx ctx;
+    srm_index_ctx_init(&ctx);
+    std::vector<RangeEncoder> enc(J);
+    std::vector<uint32_t> code(S, 0);
+    std::vector<int> prev(S, -1);
+    std::vector<std::vector<uint32_t>> sizes(J, std::vector<uint32_t>(S, 0));
+    int32_t prev_g0 = 0, slope = 0;
+    size_t chunks = 0;
+    double stat[6] = {0, 0, 0, 0, 0, 0};
+    for (uint32_t j = 0; j < J; ++j) {
+        RangeEncoder &e = enc[j];
+        // This layer's chunks: whether each ends its stream, its rise and its
+        // size in the units it is coded in.
+        struct Entry {
+            bool chunk = false, last = false;
+            uint32_t rise = 0, u = 0, size = 0, code = 0;
+        };
+        std::vector<Entry> en(S);
+        std::vector<uint32_t> c0(S, 0);
+        for (uint32_t s = 0; s < S; ++s) {
+            const SegmentStream &g = segs[s];
+            if (g.cut_bytes.empty() || (prev[s] >= 0 && size_t(prev[s]) + 1 == g.cut_bytes.size())) continue;
+            if (j == 0) code[s] = distortion_code(g.g0, g_max_f);
+            const int to = plan.cut[j][s];
+            if (to == prev[s]) continue;
+            Entry &x = en[s];
+            const size_t from_b = prev[s] < 0 ? 0 : g.cut_bytes[size_t(prev[s])];
+            x.chunk = true;
+            x.size = uint32_t(g.cut_bytes[size_t(to)] - from_b);
+            x.last = size_t(to) + 1 == g.cut_bytes.size();
+            if (j + 1 == J && !x.last) throw Error("internal: a stream does not end in the last layer");
+            if (!x.last) {
+                if (x.size % SRM_CHUNK_UNIT) throw Error("internal: a chunk is not a whole number of units");
+                x.code = std::max(code[s], distortion_code(g.cut_g[size_t(to)], g_max_f));
+                x.rise = x.code - code[s];
+            }
+            x.u = x.last ? x.size : x.size / SRM_CHUNK_UNIT;
+        }
+        // The slope code: the one whose predictions miss the sizes least.
+        {
+            std::vector<double> want;
+            for (uint32_t s = 0; s < S; ++s)
+                if (en[s].chunk)
+                    want.push_back(8 * std::log2(double(en[s].u)) + code[s] -
+                                   (en[s].last ? 0 : double(int32_t(srm_index_predict_length(0, 0, 0, en[s].rise)) - 1) * 0));
+            int32_t best = slope;
+            long best_miss = -1;
+            auto miss = [&](int32_t a) {
+                long m = 0;
+                for (uint32_t s = 0; s < S; ++s)
+                    if (en[s].chunk)
+                        m += std::labs(long(bit_length(en[s].u)) -
+                                       long(srm_index_predict_length(a, code[s], en[s].last, en[s].rise)));
+                return m;
+            };
+            for (int32_t a = -2048; a <= 4095 + 512; a += 8) {
+                const long m = miss(a);
+                if (best_miss < 0 || m < best_miss) {
+                    best_miss = m;
+                    best = a;
+                }
+            }
+            for (int32_t a = best - 8; a <= best + 8; ++a) {
+                const long m = miss(a);
+                if (m < best_miss) {
+                    best_miss = m;
+                    best = a;
+                }
+            }
+            (void)want;
+            double c = e.cost;
+            e.sint(ctx.slope, best - slope);
+            stat[5] += e.cost - c;
+            slope = best;
+        }
+        for (uint32_t s = 0; s < S; ++s) {
+            const SegmentStream &g = segs[s];
+            if (j == 0) {
+                const bool empty = g.cut_bytes.empty();
+                e.bit(ctx.empty, empty);
+                if (empty) continue;
+                double cg = e.cost;
+                e.sint(ctx.g0, int32_t(code[s]) - prev_g0);
+                stat[4] += e.cost - cg;
+                prev_g0 = int32_t(code[s]);
+            }
+            if (g.cut_bytes.empty() || (prev[s] >= 0 && size_t(prev[s]) + 1 == g.cut_bytes.size())) continue;
+            const Entry &x = en[s];
+            double c1 = e.cost;
+            if (j + 1 < J) e.bit(ctx.chunk, x.chunk);
+            if (!x.chunk) {
+                stat[2] += e.cost - c1;
+                continue;
+            }
+            if (j + 1 < J) e.bit(ctx.last, x.last);
+            stat[2] += e.cost - c1;
+            c1 = e.cost;
+            if (!x.last) e.uint(ctx.rise, x.rise);
+            stat[3] += e.cost - c1;
+            c1 = e.cost;
+            const uint32_t b = bit_length(x.u);
+            e.sint(ctx.length[x.last], int32_t(b) - int32_t(srm_index_predict_length(slope, code[s], x.last, x.rise)));
+            stat[0] += e.cost - c1;
+            c1 = e.cost;
+            for (int i = int(b) - 2; i >= 0; --i) e.bypass((x.u >> i) & 1u);
+            stat[1] += e.cost - c1;
+            sizes[j][s] = x.size;
+            ++chunks;
+            if (!x.last) code[s] = x.code;
+            prev[s] = plan.cut[j][s];
+        }
+    }
+    if (getenv("SRM_INDEX_STATS"))
+        fprintf(stderr, "index bits: length %.0f, mantissa %.0f, chunk/last %.0f, rise %.0f, g0 %.0f, slope %.0f; chunks %zu, segments %u, layers %u\n",
+                stat[0], stat[1], stat[2], stat[3], stat[4], stat[5], chunks, S, J);
+    // Each part ends with the size of the next (bypass, so no context
+    // depends on it): finish them from the last.
+    std::vector<std::vector<uint8_t>> parts(J);
+    for (uint32_t j = J; j-- > 0;) {
+        if (j + 1 < J) enc[j].uint_bypass(uint32_t(parts[j + 1].size() - 4));
+        std::vector<uint8_t> payload = enc[j].finish();
+        std::vector<uint8_t> &part = parts[j];
+        if (j == 0) {
+            uint32_t u;
+            std::memcpy(&u, &g_max_f, 4);
+            put32(part, u);
+        }
+        part.insert(part.end(), payload.begin(), payload.end());
+        if (j > 0) put32(part, srm_crc32(0, part.data(), part.size()));
+    }
+    {  // part 0's CRC covers the base mesh too
+        uint32_t crc = srm_crc32(0, in.base->data(), in.base->size());
+        crc = srm_crc32(crc, parts[0].data(), parts[0].size());
+        put32(parts[0], crc);
+    }
+
+    // The file: header, base, then each part and its layer's chunks.
+    size_t body = in.base->size();
+    size_t stream_bytes = 0;
+    for (uint32_t j = 0; j < J; ++j) {
+        body += parts[j].size();
+        for (uint32_t s = 0; s < S; ++s) body += sizes[j][s];
+    }
+    for (uint32_t s = 0; s < S; ++s) stream_bytes += segs[s].bytes.size();
+    std::vector<uint8_t> header(kMagic, kMagic + 4);
+    header.push_back(2);  // version
+    header.push_back(uint8_t(in.profile));
+    header.push_back(in.scaled ? SRM_FLAG_SCALED : 0);
+    header.push_back(uint8_t(in.levels));
+    header.push_back(uint8_t(in.dir_bits));
+    header.push_back(uint8_t(in.segment_trees));
+    header.push_back(uint8_t(J));
+    header.push_back(0);
+    putvar(header, in.base_vertices);
+    putvar(header, in.base_faces);
+    putvar(header, in.trees);
+    putvar(header, in.base->size());
+    putvar(header, parts[0].size());
+    // The file size counts the header, whose length depends on it.
+    size_t file_size = 0;
+    for (size_t hl = header.size() + 5; ; ++hl) {
+        std::vector<uint8_t> t;
+        putvar(t, body + hl);
+        if (header.size() + t.size() + 4 == hl) {
+            file_size = body + hl;
+            break;
+        }
+        if (hl > header.size() + 9) throw Error("internal: header length");
+    }
+    putvar(header, file_size);
+    put32(header, srm_crc32(0, header.data(), header.size()));
+
+    std::vector<uint8_t> file = header;
+    file.insert(file.end(), in.base->begin(), in.base->end());
+    ContainerLayout lay;
+    lay.header = header.size();
+    lay.base = in.base->size();
+    std::vector<int> prev2(S, -1);
+    for (uint32_t j = 0; j < J; ++j) {
+        file.insert(file.end(), parts[j].begin(), parts[j].end());
+        lay.part_bytes.push_back(parts[j].size());
+        lay.index += parts[j].size();
+        if (j == 0) lay.head = file.size();
+        for (uint32_t s = 0; s < S; ++s) {
+            if (!sizes[j][s]) continue;
+            const size_t from = prev2[s] < 0 ? 0 : segs[s].cut_bytes[size_t(prev2[s])];
+            file.insert(file.end(), segs[s].bytes.begin() + long(from), segs[s].bytes.begin() + long(from + sizes[j][s]));
+            prev2[s] = plan.cut[j][s];
+        }
+        lay.layer_end.push_back(file.size());
+    }
+    if (file.size() != file_size) throw Error("internal: the file is not as long as its header says");
+    lay.chunks = chunks;
+    lay.stream_bytes = stream_bytes;
+    if (layout) *layout = lay;
+    return file;
+}
+
+}  // namespace srm

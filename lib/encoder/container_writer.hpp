@@ -1,0 +1,35 @@
+// container_writer.hpp - from segment streams to a container: quality
+// layers chosen by rate and distortion, index parts, header.
+#ifndef SRMESH_CONTAINER_WRITER_HPP
+#define SRMESH_CONTAINER_WRITER_HPP
+
+#include "segment_writer.hpp"
+
+namespace srm {
+
+struct ContainerInput {
+    const std::vector<uint8_t> *base = nullptr;  // the Draco stream
+    uint32_t profile = 2;                        // base-mesh profile it needs
+    bool scaled = true;
+    uint32_t levels = 0, dir_bits = 0, segment_trees = 1;
+    uint32_t base_vertices = 0, base_faces = 0, trees = 0;
+    const std::vector<SegmentStream> *segments = nullptr;
+    // Each layer ends where the file is this many times as long as at the
+    // end of the layer before (the first: as the head), the last at the end.
+    double layer_ratio = 1.4142135623730951;
+};
+
+struct ContainerLayout {
+    size_t header = 0, base = 0, head = 0;
+    size_t index = 0;       // all index parts
+    size_t chunks = 0;      // non-empty chunks
+    size_t stream_bytes = 0;
+    std::vector<size_t> part_bytes;  // per part
+    std::vector<size_t> layer_end;   // file offset where each layer's chunks end
+};
+
+std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *layout);
+
+}  // namespace srm
+
+#endif

@@ -1,0 +1,98 @@
+/*
+ * decoder.h - the container decoder's state, shared by the files that
+ * implement it: header.c (section 2), index.c (section 3), container.c
+ * (opening, feeding, tables) and rebuild.c (sections 6 to 8).
+ */
+#ifndef SRM_DECODER_H
+#define SRM_DECODER_H
+
+#include "container.h"
+#include "rangecoder.h"
+#include "spiht.h"
+#include "topology.h"
+#include "tree.h"
+
+#define SRM_CODE_MAX 4095u   /* largest distortion code (section 3.3) */
+#define SRM_CHUNK_UNIT 4u    /* chunks but a stream's last are multiples of this */
+
+/* Segment states. */
+enum { SEG_EMPTY = 0, SEG_OPEN = 1, SEG_COMPLETE = 2 };
+
+/* Range-coder contexts of the index, carried from part to part. */
+typedef struct srm_index_ctx {
+    srm_prob empty;      /* 3.3: a segment without wavelets */
+    srm_uctx g0;         /* 3.3: G0 code, difference to the segment before */
+    srm_uctx slope;      /* 3.4: the part's slope code, difference to the part before */
+    srm_prob chunk;      /* 3.4: the segment has a chunk in this layer */
+    srm_prob last;       /* 3.4: the chunk ends its segment's stream */
+    srm_uctx rise;       /* 3.4: distortion code rise */
+    srm_uctx length[2];  /* 3.4: size bit length against its prediction; 1: a last chunk */
+} srm_index_ctx;
+
+struct srm_decoder {
+    srm_info info;
+    uint32_t level, n;            /* output level and its lattice size 2^level */
+    uint32_t num_vertices, num_faces;
+    uint32_t S, J;                /* segments, layers */
+    uint32_t stride;              /* nodes of the larger tree shape */
+    srm_topo topo;
+    uint32_t *base_faces;
+    int32_t *base_positions;
+    /* Per segment. */
+    float *seg_g0, *seg_c, *seg_normal, *seg_center, *seg_radius, *seg_spread;
+    uint32_t *seg_first;          /* s * J: its chunks in the per-chunk arrays */
+    uint32_t *seg_chunks;         /* chunks whose entries are held */
+    uint32_t *seg_held;           /* chunks held */
+    uint16_t *seg_code;           /* distortion code after its last known chunk */
+    uint16_t *seg_g0_code;
+    uint8_t *seg_state;           /* SEG_* */
+    uint8_t *seg_open;            /* 1 while SEG_OPEN (srm_tables) */
+    /* Per chunk, s * J + j. */
+    uint32_t *chunk_size, *chunk_offset;
+    float *chunk_g;
+    /* Index parts. */
+    float g_max;
+    int32_t slope;                /* the last part's slope code */
+    uint32_t parts_held;          /* parts 0 .. parts_held - 1 are held */
+    uint64_t part_offset[SRM_MAX_LAYERS + 1]; /* for parts 0 .. parts_held (the next one) */
+    uint64_t part_size[SRM_MAX_LAYERS + 1];
+    uint64_t layer_end[SRM_MAX_LAYERS];      /* end of layer j's chunks, j < parts_held */
+    srm_index_ctx ctx;
+    /* Chunk bytes, stored at file offset - head_size. */
+    uint8_t *store;
+    uint64_t held_bytes;
+    uint32_t chunks_held;
+    /* Rebuilding. */
+    srm_shape shape[2];           /* 0: interior base edge, 1: boundary */
+    uint8_t *tree_boundary;       /* per tree */
+    srm_coef *coef;               /* segment_trees * stride */
+    srm_piece *pieces;            /* J */
+    void *spiht_scratch;
+    void *tree_scratch;
+    void *predict_scratch;
+    uint32_t *vids;               /* stride */
+    int32_t *positions;
+    float *floats;
+    uint32_t *indices;
+};
+
+/* 2: header fields, and the grid's floats from codes (no libm). */
+uint32_t srm_header_parse(const uint8_t *p, size_t size, srm_info *info, srm_error *err);
+
+/* The contexts before part 0: every probability 1/2. */
+void srm_index_ctx_init(srm_index_ctx *c);
+
+/* 3.4: the bit length a chunk's size is predicted to have, from the part's
+ * slope code, the segment's distortion code before the chunk, whether the
+ * chunk ends the stream and its rise. */
+uint32_t srm_index_predict_length(int32_t slope, uint32_t code, uint32_t last, uint32_t rise);
+
+/* 3: index part j (0: the one in the head) of `size` bytes at `part`,
+ * its CRC already checked. Fills the layer's chunk entries and locates the
+ * next part. */
+srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t size);
+
+/* sqrt by Newton's method (no libm), for lengths of normals. */
+float srm_sqrt_f(float v);
+
+#endif

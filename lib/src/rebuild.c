@@ -1,0 +1,105 @@
+/*
+ * rebuild.c - the mesh from the chunks held (spec/container.md, sections 6
+ * to 8.3): each segment's held chunks are one SPIHT stream over its trees;
+ * every wavelet lands on its vertex, and level by level each new vertex is
+ * its prediction plus its wavelet.
+ */
+#include <string.h>
+
+#include "container.h"
+#include "decoder.h"
+
+#define POSITION_LIMIT (1 << 29) /* reconstructed coordinates are clamped here */
+
+/* 7 and 6: every segment's held prefix to wavelet vectors, stored at their
+ * vertices (base vertices excepted). */
+srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
+{
+    const uint32_t G = d->info.segment_trees, J = d->J;
+    uint32_t s;
+    for (s = 0; s < d->S; ++s) {
+        const uint32_t k0 = s * G, nt = d->info.num_trees - k0 < G ? d->info.num_trees - k0 : G;
+        srm_forest f;
+        uint32_t j, t, np = 0;
+        srm_error e;
+        f.num_trees = nt;
+        f.shapes[0] = &d->shape[0];
+        f.shapes[1] = &d->shape[1];
+        f.boundary = d->tree_boundary + k0;
+        f.stride = d->stride;
+        for (j = 0; j < d->seg_held[s]; ++j) {
+            const uint32_t c = s * J + j;
+            if (!d->chunk_size[c]) continue;
+            d->pieces[np].data = d->store + (d->chunk_offset[c] - d->info.head_size);
+            d->pieces[np++].size = d->chunk_size[c];
+        }
+        e = srm_spiht_decode(&f, d->info.dir_bits, d->pieces, np, d->coef, d->spiht_scratch);
+        if (e != SRM_OK) return e;
+        for (t = 0; t < nt; ++t) {
+            const srm_shape *sh = &d->shape[f.boundary[t]];
+            const srm_coef *coef = d->coef + (size_t)t * d->stride;
+            const uint32_t count = sh->through[d->level];
+            uint32_t i;
+            srm_tree_vids(&d->topo, k0 + t, sh, d->level, d->tree_scratch, d->vids);
+            for (i = 0; i < count; ++i) {
+                const srm_coef *c = &coef[i];
+                int32_t *out = w + 3 * (size_t)d->vids[i];
+                if (c->sig) {
+                    srm_wavelet_vector(srm_coef_magnitude(c), c->neg, c->bits, c->cx, c->cy,
+                                       srm_scale_q16(sh->level[i], d->info.levels, d->info.flags & SRM_FLAG_SCALED),
+                                       out);
+                } else {
+                    out[0] = out[1] = out[2] = 0;
+                }
+            }
+        }
+    }
+    return SRM_OK;
+}
+
+typedef struct rebuild_ctx {
+    srm_decoder *d;
+    double *energy; /* of the level being rebuilt */
+} rebuild_ctx;
+
+static int32_t clamp_position(int64_t v)
+{
+    return (int32_t)(v > POSITION_LIMIT ? POSITION_LIMIT : v < -POSITION_LIMIT ? -POSITION_LIMIT : v);
+}
+
+/* 8.3: a new vertex is its prediction plus its wavelet (stored there). */
+static void rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3])
+{
+    rebuild_ctx *r = (rebuild_ctx *)ctx;
+    int32_t *x = r->d->positions + 3 * (size_t)vid;
+    int c;
+    for (c = 0; c < 3; ++c) {
+        *r->energy += (double)x[c] * (double)x[c];
+        x[c] = clamp_position((int64_t)pred[c] + x[c]);
+    }
+}
+
+srm_error srm_decoder_reconstruct(srm_decoder *dec, srm_mesh *out)
+{
+    rebuild_ctx ctx;
+    uint32_t l;
+    srm_error e;
+    if (!dec || !out) return SRM_E_INVALID_ARGUMENT;
+    memset(out, 0, sizeof *out);
+    if ((e = srm_decoder_wavelets(dec, dec->positions)) != SRM_OK) return e;
+    ctx.d = dec;
+    for (l = 1; l <= dec->level; ++l) {
+        ctx.energy = &out->wavelet_energy[l - 1];
+        srm_predict_level(&dec->topo, dec->n, 1u << (dec->level - l + 1), dec->positions, rebuild_vertex, &ctx,
+                          dec->predict_scratch);
+    }
+    srm_grid_to_float(&dec->info.grid, dec->positions, dec->num_vertices, dec->floats);
+    srm_lattice_triangles(&dec->topo, dec->n, dec->indices);
+    out->level = dec->level;
+    out->num_vertices = dec->num_vertices;
+    out->num_faces = dec->num_faces;
+    out->grid_positions = dec->positions;
+    out->positions = dec->floats;
+    out->indices = dec->indices;
+    return SRM_OK;
+}
