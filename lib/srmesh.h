@@ -391,6 +391,30 @@ srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *
 srm_error srm_select_ranges(const srm_tables *t, const uint32_t *held, const uint32_t *target,
                             srm_range *ranges, uint32_t max_ranges, uint32_t *num_ranges);
 
+/* ------------------------------------------------------------------------ */
+/* A client's next step: index parts or chunks (container spec, section 9).   */
+/* ------------------------------------------------------------------------ */
+
+typedef struct srm_plan {
+    uint64_t part_offset;  /* part_size > 0: fetch bytes [part_offset, +part_size), */
+    uint64_t part_size;    /* the next index part; feed it; plan again with the
+                              budget less part_size */
+    uint64_t bytes;        /* part_size == 0: chunk bytes chosen into target */
+} srm_plan;
+
+/* Workspace bytes for srm_decoder_plan() on this container. */
+size_t srm_plan_workspace_size(const srm_info *info);
+
+/* What `budget` more bytes buy under `view` (NULL: view-independent), from
+ * what the decoder holds. The chunks of weight whose entries are held come
+ * first; once the budget exceeds all of them, the next index part is worth
+ * its bytes, and *out names it (target is then untouched). Otherwise target
+ * (num_segments entries) receives srm_select()'s choice, and
+ * srm_select_ranges() gives its byte ranges. Reentrant: the decoder is only
+ * read. */
+srm_error srm_decoder_plan(const srm_decoder *dec, const srm_view *view, uint64_t budget, void *workspace,
+                           size_t workspace_size, uint32_t *target, srm_plan *out);
+
 #ifdef __cplusplus
 }
 #endif

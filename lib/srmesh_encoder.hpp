@@ -107,7 +107,7 @@ struct EncodeOptions {
     int dir_bits = 12;           // direction bits per axis at most, 1..12
     bool scaled = true;          // scale wavelets by sqrt(W_l) (paper Eq. 6)
     int segment_trees = 0;       // trees (base edges) per segment, 1..255 (0: automatic)
-    double layer_ratio = 0;      // each layer ends where the file is this many times longer (0: sqrt 2)
+    double layer_ratio = 0;      // what each layer adds, against the one before (0: 2^(1/3))
     bool keep_mesh = false;      // return the fitted mesh in EncodeReport::grid_positions
     int repair_passes = 20;      // most passes that move vertices of flipped faces (0: none)
     // New vertices where the normal through their butterfly prediction

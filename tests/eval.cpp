@@ -41,6 +41,7 @@
 #include "encoder/render.hpp"
 #include "srmesh.h"
 #include "srmesh_encoder.hpp"
+#include "client.hpp"
 
 namespace {
 
@@ -160,57 +161,7 @@ double interp_log(const std::vector<std::pair<double, double>> &pts, double x) {
 
 // ---- the srmesh decoder over a container in memory ---------------------------
 
-struct Decoder {
-    const std::vector<uint8_t> *file;
-    srm_info info{};
-    std::vector<uint8_t> ws;
-    srm_decoder *d = nullptr;
-    Decoder(const std::vector<uint8_t> &f, uint32_t level) : file(&f) {
-        check(srm_read_header(f.data(), f.size(), &info), "header");
-        ws.resize(srm_decoder_workspace_size(&info, level));
-        check(srm_decoder_init(&d, ws.data(), ws.size(), f.data(), f.size(), level), "decoder init");
-    }
-    srm_tables tables() const {
-        srm_tables t;
-        check(srm_decoder_tables(d, &t), "tables");
-        return t;
-    }
-    // Chooses chunks for `budget` more bytes under `view` (NULL: uniform),
-    // feeds them, returns the chunk bytes now held.
-    uint64_t spend(uint64_t budget, const srm_view *view, std::vector<uint32_t> *target_out = nullptr) {
-        const srm_tables t = tables();
-        std::vector<float> w(info.num_trees, 1.0f);
-        if (view) check(srm_weights(&t, view, w.data()), "weights");
-        std::vector<uint8_t> sws(srm_select_workspace_size(info.num_trees, info.num_chunks));
-        std::vector<uint32_t> target(info.num_trees);
-        uint64_t spent = 0;
-        check(srm_select(&t, w.data(), nullptr, budget, sws.data(), sws.size(), target.data(), &spent), "select");
-        uint32_t n = 0;
-        srm_select_ranges(&t, nullptr, target.data(), nullptr, 0, &n);
-        std::vector<srm_range> r(n);
-        check(srm_select_ranges(&t, nullptr, target.data(), r.data(), n, &n), "ranges");
-        for (uint32_t i = 0; i < n; ++i)
-            check(srm_decoder_feed(d, r[i].offset, file->data() + r[i].offset, r[i].size), "feed");
-        if (target_out) *target_out = target;
-        return spent;
-    }
-    void feed_all() { check(srm_decoder_feed(d, info.head_size, file->data() + info.head_size, info.streams_size), "feed"); }
-    srm_mesh reconstruct() {
-        srm_mesh m;
-        check(srm_decoder_reconstruct(d, &m), "reconstruct");
-        return m;
-    }
-    // sum_k G_k(r_k) over the chunks held, from the tables.
-    double table_distortion() const {
-        const srm_tables t = tables();
-        double g = 0;
-        for (uint32_t k = 0; k < t.num_trees; ++k) {
-            const uint32_t r = t.tree_held ? t.tree_held[k] : 0;
-            g += r ? t.chunk_g[t.tree_first[k] + r - 1] : t.tree_g0[k];
-        }
-        return g;
-    }
-};
+using Decoder = srm_test::Client;
 
 srm::Mesh to_mesh(const srm_mesh &m) {
     srm::Mesh out;
@@ -223,7 +174,7 @@ srm::Mesh to_mesh(const srm_mesh &m) {
 // vertices, from the base mesh's topology and the lattice's edge order.
 std::vector<uint8_t> vertex_levels(const std::vector<uint8_t> &file, const srm_info &info) {
     srm_draco_info di;
-    const uint8_t *base = file.data() + SRM_HEADER_SIZE;
+    const uint8_t *base = file.data() + info.header_size;
     check(srm_draco_probe(base, info.base_size, &di), "base probe");
     std::vector<uint8_t> dws(srm_draco_workspace_size(&di));
     srm_draco_mesh dm;
@@ -423,6 +374,16 @@ struct Summary {
     double draco_at_srm_best = NAN;          // bytes Draco needs for srm_best
     double beats_from = NAN, beats_to = NAN;  // bytes where srmesh is above the Draco curve
     double beats_mo_from = NAN, beats_mo_to = NAN;  // ... above the meshoptimizer chain
+    // The head and the index.
+    size_t index_bytes = 0, layers = 0, segments = 0;
+    // RMS surface PSNR of srmesh (view-independent choice) minus the best
+    // single peer file within the budget, at kBpv; and of the file's prefix
+    // of that length minus the choice.
+    double margin[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN}, srm_at[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+    double peer_at[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN}, prefix_gap = NAN;
+    // Byte ranges of a view + light refinement (front view) at 10 and 30 %
+    // of the file: chunk ranges and index parts.
+    size_t ranges[2] = {0, 0}, range_parts[2] = {0, 0};
     // Transmission: image PSNR, [front, side] x [5, 10, 20 %] x [uniform, view, view+light].
     double image_psnr[2][3][3];
     double seconds = 0;
@@ -434,6 +395,7 @@ struct View {
 };
 const View kViews[2] = {{"front", {0, 0, 1}, {1, 1, 1}}, {"side", {1, 0, 0}, {1, 1, -1}}};
 const double kTxShares[3] = {0.05, 0.10, 0.20};
+const double kBpv[7] = {0.25, 0.5, 1, 2, 4, 8, 16};
 const char *kModeNames[3] = {"uniform", "view", "view+light"};
 
 srm_view make_view(const View &v, int mode) {
@@ -517,6 +479,9 @@ Summary evaluate(const std::string &path, const Options &opt) {
     S.vertices = rep.input_vertices;
     S.file_bytes = enc[0].file.size();
     S.head_bytes = size_t(enc[0].info.head_size);
+    S.index_bytes = enc[0].report.index_bytes;
+    S.layers = enc[0].info.layers;
+    S.segments = enc[0].info.num_segments;
     S.levels = enc[0].info.levels;
     S.fit_psnr = rep.fit_psnr;
     S.encode_s = rep.seconds;
@@ -579,7 +544,7 @@ Summary evaluate(const std::string &path, const Options &opt) {
                 for (double s : shares) {
                     Decoder d(e.file, L);
                     const srm_view v = make_view(kViews[0], SRM_MODE_VIEW_LIGHT);
-                    const uint64_t spent = d.spend(uint64_t(s * double(e.info.streams_size)), choice ? &v : nullptr);
+                    const uint64_t spent = d.spend(uint64_t(s * double((e.info.file_size - e.info.head_size))), choice ? &v : nullptr);
                     const srm_mesh m = d.reconstruct();
                     check(srm_decoder_wavelets(d.d, w.data()), "wavelets");
                     double measured = 0, el[SRM_MAX_LEVELS + 1] = {0};
@@ -710,18 +675,44 @@ Summary evaluate(const std::string &path, const Options &opt) {
         csv.row("codec,setting,faces,bytes,bpv,rms,hausdorff,psnr_rms_db,psnr_hausdorff_db");
         auto measure = [&](const srm::Mesh &m) { return srm::surface_distance(reference, m, samples, 1); };
         std::vector<std::pair<double, double>> srm_rms, srm_h, dr_rms, dr_h, mo_rms, mo_h, moz_rms, moz_h;
-        // srmesh, view-independent, from the head alone to the whole file.
-        const std::vector<double> shares = opt.quick ? std::vector<double>{0, 0.05, 0.15, 0.35, 0.6, 1}
-                                                     : std::vector<double>{0, 0.02, 0.05, 0.1, 0.15, 0.25, 0.35, 0.5, 0.7, 1};
-        for (double s : shares) {
-            Decoder d(enc[0].file, enc[0].info.levels);
-            const double bytes = double(enc[0].info.head_size + d.spend(uint64_t(s * double(enc[0].info.streams_size)), nullptr));
-            const srm::Mesh m = to_mesh(d.reconstruct());
-            const srm::SurfaceDistance sd = measure(m);
-            csv.row("srmesh,%.3f of chunks,%zu,%.0f,%.3f,%.6g,%.6g,%.3f,%.3f", s, m.num_faces(), bytes, 8 * bytes / nv_in,
-                    sd.rms, sd.hausdorff, sd.psnr_rms, sd.psnr_hausdorff);
-            srm_rms.push_back({bytes, sd.psnr_rms});
-            srm_h.push_back({bytes, sd.psnr_hausdorff});
+        // srmesh from the head to the whole file, at budgets in bits per
+        // input vertex (sqrt 2 apart): view-independent choices made as a
+        // client makes them (index parts included), and the file's prefixes
+        // of the same lengths (a plain download).
+        std::vector<std::pair<double, double>> pre_rms, pre_h;
+        std::map<double, double> choice_at;  // bpv -> RMS PSNR
+        std::vector<double> budgets;
+        const double file_bytes = double(enc[0].file.size()), head_bytes = double(enc[0].info.head_size);
+        for (double b = 0.25; b * nv_in / 8 < file_bytes; b *= opt.quick ? 2.0 : std::sqrt(2.0))
+            if (b * nv_in / 8 >= head_bytes) budgets.push_back(b);
+        for (double b : kBpv)
+            if (b * nv_in / 8 >= head_bytes && b * nv_in / 8 < file_bytes) budgets.push_back(b);
+        budgets.push_back(8 * file_bytes / nv_in);
+        std::sort(budgets.begin(), budgets.end());
+        budgets.erase(std::unique(budgets.begin(), budgets.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+                      budgets.end());
+        for (double b : budgets) {
+            const uint64_t total = std::min<uint64_t>(uint64_t(b * nv_in / 8), enc[0].file.size());
+            for (int prefix = 0; prefix < 2; ++prefix) {
+                Decoder d(enc[0].file, enc[0].info.levels);
+                const double bytes = prefix ? double(d.feed_prefix(total)) : head_bytes + double(d.spend(total - enc[0].info.head_size, nullptr));
+                const srm::Mesh m = to_mesh(d.reconstruct());
+                const srm::SurfaceDistance sd = measure(m);
+                csv.row("%s,%.3f bpv budget,%zu,%.0f,%.3f,%.6g,%.6g,%.3f,%.3f", prefix ? "srmesh-prefix" : "srmesh", b,
+                        m.num_faces(), bytes, 8 * bytes / nv_in, sd.rms, sd.hausdorff, sd.psnr_rms, sd.psnr_hausdorff);
+                (prefix ? pre_rms : srm_rms).push_back({double(total), sd.psnr_rms});
+                (prefix ? pre_h : srm_h).push_back({double(total), sd.psnr_hausdorff});
+                if (prefix == 0) choice_at[b] = sd.psnr_rms;
+                else if (std::isfinite(sd.psnr_rms) && std::isfinite(choice_at[b])) {
+                    const double gap = choice_at[b] - sd.psnr_rms;
+                    S.prefix_gap = std::isnan(S.prefix_gap) ? gap : std::max(S.prefix_gap, gap);
+                }
+            }
+        }
+        for (int k = 0; k < 7; ++k) {
+            auto it = choice_at.find(kBpv[k]);
+            if (it != choice_at.end()) S.srm_at[k] = it->second;
+            else if (kBpv[k] * nv_in / 8 >= file_bytes) S.srm_at[k] = choice_at.rbegin()->second;  // the whole file fits
         }
         progress(name, "surface: srmesh done");
         for (int bits = 6; bits <= 16; ++bits) {
@@ -750,6 +741,39 @@ Summary evaluate(const std::string &path, const Options &opt) {
             moz_rms.push_back({double(c.bytes_deflate), sd.psnr_rms});
             moz_h.push_back({double(c.bytes_deflate), sd.psnr_hausdorff});
         }
+        // Single meshoptimizer LODs (each file alone, 10 to 14 bits), also
+        // with deflate: with Draco's files, the peers a budget is judged by.
+        std::vector<std::pair<double, double>> single;  // bytes, RMS PSNR of every single peer file
+        for (const auto &p : dr_rms) single.push_back(p);
+        for (int bits : {10, 12, 14})
+            for (double sh : chain_shares) {
+                const std::vector<ChainLevel> one = meshopt_chain(welded, {sh}, bits);
+                const srm::SurfaceDistance sd = measure(one[0].mesh);
+                csv.row("meshopt-lod,%.4f of faces %d bits,%zu,%zu,%.3f,%.6g,%.6g,%.3f,%.3f", sh, bits, one[0].faces, one[0].bytes,
+                        8 * double(one[0].bytes) / nv_in, sd.rms, sd.hausdorff, sd.psnr_rms, sd.psnr_hausdorff);
+                csv.row("meshopt-lod+deflate,%.4f of faces %d bits,%zu,%zu,%.3f,%.6g,%.6g,%.3f,%.3f", sh, bits, one[0].faces,
+                        one[0].bytes_deflate, 8 * double(one[0].bytes_deflate) / nv_in, sd.rms, sd.hausdorff, sd.psnr_rms,
+                        sd.psnr_hausdorff);
+                single.push_back({double(one[0].bytes), sd.psnr_rms});
+                single.push_back({double(one[0].bytes_deflate), sd.psnr_rms});
+            }
+        for (int k = 0; k < 7; ++k) {
+            const double budget = kBpv[k] * nv_in / 8;
+            for (const auto &p : single)
+                if (p.first <= budget) S.peer_at[k] = std::isnan(S.peer_at[k]) ? p.second : std::max(S.peer_at[k], p.second);
+            S.margin[k] = S.srm_at[k] - S.peer_at[k];
+        }
+        // What a view + light refinement asks for: chunk ranges (adjacent
+        // ones merged) and index parts, at 10 and 30 % of the file.
+        for (int k = 0; k < 2; ++k) {
+            Decoder d(enc[0].file, enc[0].info.levels);
+            const srm_view v = make_view(kViews[0], SRM_MODE_VIEW_LIGHT);
+            const double total = (k ? 0.3 : 0.1) * file_bytes;
+            if (total <= head_bytes) continue;
+            d.spend(uint64_t(total - head_bytes), &v);
+            S.ranges[k] = d.last_ranges.size();
+            S.range_parts[k] = d.last_parts;
+        }
         progress(name, "surface: meshoptimizer done");
         auto series = [](const char *n, const std::vector<std::pair<double, double>> &p) {
             srm::Series s{n, {}, {}};
@@ -768,7 +792,8 @@ Summary evaluate(const std::string &path, const Options &opt) {
             po.title = name + (h ? ": Hausdorff distance to the input" : ": RMS distance to the input");
             po.x_label = "bytes";
             po.y_label = h ? "PSNR (dB), Hausdorff" : "PSNR (dB), RMS";
-            panels[h] = srm::plot({series("srmesh", h ? srm_h : srm_rms), series("Draco 6-16 bits", h ? dr_h : dr_rms),
+            panels[h] = srm::plot({series("srmesh", h ? srm_h : srm_rms), series("srmesh, file prefix", h ? pre_h : pre_rms),
+                                   series("Draco 6-16 bits", h ? dr_h : dr_rms),
                                    series("meshopt chain", h ? mo_h : mo_rms), series("meshopt+deflate", h ? moz_h : moz_rms)},
                                   po);
         }
@@ -941,7 +966,9 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
         "gain_chunks_1bpv,gain_chunks_2bpv,gain_chunks_4bpv,model_err_eq6_scaled_db,model_err_eq6_unscaled_db,"
         "model_err_ref9_scaled_db,model_err_ref9_unscaled_db,draco_best_db,draco_best_bytes,srmesh_best_db,"
         "draco_bytes_at_srmesh_best,srmesh_reaches_draco_best_bytes,srmesh_above_draco_from_bytes,srmesh_above_draco_to_bytes,"
-        "meshopt_best_db,srmesh_above_meshopt_from_bytes,srmesh_above_meshopt_to_bytes";
+        "meshopt_best_db,srmesh_above_meshopt_from_bytes,srmesh_above_meshopt_to_bytes,vertices,index_bytes,layers,segments,"
+        "prefix_gap_db,ranges_10,parts_10,ranges_30,parts_30";
+    for (double b : kBpv) head += ",srmesh_db_" + num(b, 2) + "bpv,peer_db_" + num(b, 2) + "bpv";
     for (int v = 0; v < 2; ++v)
         for (int b = 0; b < 3; ++b)
             for (int m = 0; m < 3; ++m)
@@ -952,6 +979,10 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
         "| mesh | faces | file B | head | scaling gain dB @ 1 / 2 / 4 bpv, file | chunks alone | model error dB, Eq. 6 / "
         "ref. [9] | Draco best dB (B) | srmesh best dB (Draco B) | srmesh above Draco, B | above meshopt chain, B |\n"
         "|---|---:|---:|---:|---|---|---|---|---|---|---|\n";
+    std::string md3 =
+        "| mesh | vertices | head B (bpv) | index B (% of file) | layers, segments | prefix below choice, dB | "
+        "ranges + parts @ 10 / 30 % | srmesh - best peer, dB @ 0.25 / 0.5 / 1 / 2 / 4 / 8 / 16 bpv |\n"
+        "|---|---:|---|---|---|---:|---|---|\n";
     std::string md2 =
         "| mesh | front 5 %: uniform / view / view+light dB | front 20 % | side 5 % | side 20 % | view+light - view, "
         "front / side @ 5 %, 20 % |\n|---|---|---|---|---|---|\n";
@@ -963,6 +994,10 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
                          s.model_err_ref9[1], s.draco_best, double(s.draco_best_bytes), s.srm_best, s.draco_at_srm_best,
                          s.srm_match_bytes, s.beats_from, s.beats_to, s.meshopt_best, s.beats_mo_from, s.beats_mo_to})
             row += "," + num(v, std::abs(v) >= 1000 ? 0 : 2);
+        for (double v : {double(s.vertices), double(s.index_bytes), double(s.layers), double(s.segments), s.prefix_gap,
+                         double(s.ranges[0]), double(s.range_parts[0]), double(s.ranges[1]), double(s.range_parts[1])})
+            row += "," + num(v, std::abs(v) >= 1000 ? 0 : 2);
+        for (int k = 0; k < 7; ++k) row += "," + num(s.srm_at[k], 2) + "," + num(s.peer_at[k], 2);
         for (auto &v : s.image_psnr)
             for (auto &b : v)
                 for (double x : b) row += "," + num(x, 2);
@@ -983,6 +1018,22 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
                       num(s.model_err_eq6[0]).c_str(), num(s.model_err_ref9[0]).c_str(), s.draco_best, s.draco_best_bytes,
                       s.srm_best, num(s.draco_at_srm_best, 0).c_str(), beats.c_str(), beats_mo.c_str());
         md1 += line;
+        {
+            std::string m;
+            for (int k = 0; k < 7; ++k) {
+                char x[16];
+                if (std::isnan(s.srm_at[k])) std::snprintf(x, sizeof x, "head");
+                else if (std::isnan(s.peer_at[k])) std::snprintf(x, sizeof x, "no peer");
+                else std::snprintf(x, sizeof x, "%+.1f", s.margin[k]);
+                m += std::string(k ? " / " : "") + x;
+            }
+            std::snprintf(line, sizeof line, "| %s | %zu | %zu (%.2f) | %zu (%.1f %%) | %zu, %zu | %s | %zu + %zu / %zu + %zu | %s |\n",
+                          s.name.c_str(), s.vertices, s.head_bytes, 8.0 * double(s.head_bytes) / double(s.vertices),
+                          s.index_bytes, 100.0 * double(s.index_bytes) / double(s.file_bytes), s.layers, s.segments,
+                          num(s.prefix_gap, 2).c_str(), s.ranges[0], s.range_parts[0], s.ranges[1], s.range_parts[1],
+                          m.c_str());
+            md3 += line;
+        }
         auto t = [&](int v, int b) {
             return num(s.image_psnr[v][b][0], 1) + " / " + num(s.image_psnr[v][b][1], 1) + " / " + num(s.image_psnr[v][b][2], 1);
         };
@@ -994,7 +1045,7 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
         md2 += "| " + s.name + " | " + t(0, 0) + " | " + t(0, 2) + " | " + t(1, 0) + " | " + t(1, 2) + " | " + g(0, 0) +
                " / " + g(1, 0) + ", " + g(0, 2) + " / " + g(1, 2) + " |\n";
     }
-    const std::string md = md1 + "\n" + md2;
+    const std::string md = md1 + "\n" + md3 + "\n" + md2;
     std::FILE *f = std::fopen((opt.out + "/summary.md").c_str(), "w");
     if (f) {
         std::fputs(md.c_str(), f);

@@ -37,42 +37,36 @@ static void need(const std::vector<uint8_t> &file, uint64_t offset, uint64_t siz
 
 Session::Choice Session::choose(uint64_t budget, const srm_view &view) {
     Choice c;
-    std::vector<float> w(info_.num_segments);
-    std::vector<uint8_t> ws(srm_select_workspace_size(info_.num_segments, info_.num_segments * info_.layers));
+    std::vector<uint8_t> ws(srm_plan_workspace_size(&info_));
     c.target.resize(info_.num_segments);
-    // Choose among the chunks whose entries are held. The next index part
-    // is worth its bytes once the budget is more than every known chunk of
-    // weight would take: then fetch it, and look again.
+    // The library says when the next index part is worth its bytes; a prefix
+    // of the file may not hold it, and then the choice is among what it has.
     for (;;) {
+        srm_plan p;
+        check(srm_decoder_plan(dec_, &view, budget, ws.data(), ws.size(), c.target.data(), &p), "plan");
+        if (p.part_size && p.part_offset + p.part_size <= file_.size()) {
+            check(srm_decoder_feed(dec_, p.part_offset, file_.data() + p.part_offset, size_t(p.part_size)), "index part");
+            c.parts.push_back({p.part_offset, p.part_size});
+            c.bytes += p.part_size;
+            budget -= p.part_size;
+            continue;
+        }
+        if (p.part_size) {  // plan again without parts: the budget to known chunks only
+            srm_tables t;
+            check(srm_decoder_tables(dec_, &t), "tables");
+            std::vector<float> w(info_.num_segments);
+            check(srm_weights(&t, &view, w.data()), "weights");
+            std::vector<uint8_t> sws(srm_select_workspace_size(t.num_segments, t.num_chunks));
+            check(srm_select(&t, w.data(), nullptr, budget, sws.data(), sws.size(), c.target.data(), &p.bytes), "select");
+        }
         srm_tables t;
-        srm_status st;
         check(srm_decoder_tables(dec_, &t), "tables");
-        check(srm_decoder_status(dec_, &st), "status");
-        check(srm_weights(&t, &view, w.data()), "weights");
-        uint64_t known = 0;
-        bool more = false;  // a segment of weight has chunks beyond the known ones
-        for (uint32_t s = 0; s < t.num_segments; ++s) {
-            if (!(w[s] > 0)) continue;
-            for (uint32_t j = t.seg_held[s]; j < t.seg_chunks[s]; ++j) known += t.chunk_size[t.seg_first[s] + j];
-            more = more || t.seg_open[s];
-        }
-        // A prefix of the file may not hold the next part: then this is all.
-        if (!more || st.next_part_size == 0 || budget < known + st.next_part_size ||
-            st.next_part_offset + st.next_part_size > file_.size()) {
-            uint64_t spent = 0;
-            check(srm_select(&t, w.data(), nullptr, budget, ws.data(), ws.size(), c.target.data(), &spent), "select");
-            uint32_t n = 0;
-            srm_select_ranges(&t, nullptr, c.target.data(), nullptr, 0, &n);
-            c.ranges.resize(n);
-            check(srm_select_ranges(&t, nullptr, c.target.data(), c.ranges.data(), n, &n), "ranges");
-            c.bytes += spent;
-            return c;
-        }
-        check(srm_decoder_feed(dec_, st.next_part_offset, file_.data() + st.next_part_offset, st.next_part_size),
-              "index part");
-        c.parts.push_back({st.next_part_offset, st.next_part_size});
-        c.bytes += st.next_part_size;
-        budget -= st.next_part_size;
+        uint32_t n = 0;
+        srm_select_ranges(&t, nullptr, c.target.data(), nullptr, 0, &n);
+        c.ranges.resize(n);
+        check(srm_select_ranges(&t, nullptr, c.target.data(), c.ranges.data(), n, &n), "ranges");
+        c.bytes += p.bytes;
+        return c;
     }
 }
 

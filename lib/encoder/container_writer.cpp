@@ -71,9 +71,14 @@ Plan plan_layers(const std::vector<SegmentStream> &segs, double head, double rat
     std::vector<int> at(segs.size(), -1);
     double total = head;  // everything: what the last layer reaches
     for (const SegmentStream &s : segs) total += double(s.bytes.size()) + kEntryBytes * double(s.cut_bytes.size());
-    double target = head, before = head;  // `before`: the file through the last layer, parts and entries included
+    // What the layers add after the head grows by `ratio` from layer to
+    // layer, from a tenth of the head: where the curve is steepest, just
+    // after the head, the layers are short, so that a prefix that ends
+    // inside one is never far from the best choice of its length.
+    double add = head * (ratio - 1) / 4, target = head, before = head;  // `before`: through the last layer
     for (int j = 0; j < SRM_MAX_LAYERS; ++j) {
-        target *= ratio;
+        target = head + add;
+        add *= ratio;
         std::vector<int> next(segs.size());
         if (target >= total || j + 1 == SRM_MAX_LAYERS) {
             for (size_t s = 0; s < segs.size(); ++s) next[s] = int(segs[s].cut_bytes.size()) - 1;
@@ -316,6 +321,10 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
     }
     if (file.size() != file_size) throw Error("internal: the file is not as long as its header says");
     lay.chunks = chunks;
+    if (getenv("SRM_INDEX_STATS")) {
+        for (size_t j = 0; j < lay.layer_end.size(); ++j) fprintf(stderr, "%zu ", lay.layer_end[j]);
+        fprintf(stderr, "\n");
+    }
     lay.stream_bytes = stream_bytes;
     if (layout) *layout = lay;
     return file;

@@ -14,9 +14,9 @@ struct ContainerInput {
     uint32_t levels = 0, dir_bits = 0, segment_trees = 1;
     uint32_t base_vertices = 0, base_faces = 0, trees = 0;
     const std::vector<SegmentStream> *segments = nullptr;
-    // Each layer ends where the file is this many times as long as at the
-    // end of the layer before (the first: as the head), the last at the end.
-    double layer_ratio = 1.4142135623730951;
+    // Each layer adds this many times the bytes the layer before added
+    // (the first: (ratio - 1) / 4 of the head); the last ends the file.
+    double layer_ratio = 1.2599210498948732;  // 2^(1/3)
 };
 
 struct ContainerLayout {

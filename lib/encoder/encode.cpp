@@ -217,11 +217,36 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         A->L = L;
         return A;
     };
-    size_t want_base = o.base_faces > 0 ? size_t(o.base_faces)
-                                        : std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
+    // The base mesh and the segments from the head's budget: what a client
+    // needs before its first picture (header, base mesh, index part 0) is
+    // to cost at most a quarter bit per input vertex. A base of F faces
+    // costs about 95 + 2.6 F bytes at 14 bits (edgebreaker), and part 0
+    // about 1.6 bytes for each of its 1.5 F / G segments of G trees. The
+    // base is the largest that fits, within the old bounds (input faces /
+    // 32 within 64..512) and at least 16 faces; where even that does not
+    // fit, segments take more trees (up to 8). Small inputs thus get a
+    // coarse base with more levels above it.
+    const double head_budget = double(mesh.num_vertices()) / 32.0;
+    auto head_estimate = [](double faces, double trees_per_segment) {
+        return 26 + 8 + 95 + 2.6 * faces + 1.6 * 1.5 * faces / trees_per_segment;
+    };
+    const size_t base_cap = std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
+    size_t want_base = o.base_faces > 0 ? size_t(o.base_faces) : base_cap;
+    int trees_per_segment = o.segment_trees > 0 ? o.segment_trees : 1;
+    if (o.base_faces == 0) {
+        const double fit = (head_budget - head_estimate(0, 1)) / (head_estimate(1, 1) - head_estimate(0, 1));
+        want_base = size_t(std::max(16.0, std::min(double(base_cap), std::floor(fit))));
+        want_base = std::min(want_base, mesh.num_faces());
+    }
+    if (o.segment_trees == 0)
+        while (trees_per_segment < 8 && head_estimate(double(want_base), trees_per_segment) > head_budget)
+            ++trees_per_segment;
+    progress.say("head budget %.0f bytes (0.25 bits per input vertex): a base of %zu faces, %d trees per segment",
+                 head_budget, want_base, trees_per_segment);
     std::unique_ptr<Attempt> best = attempt(want_base);
     for (int grow = 0; grow < 2 && o.base_faces == 0 && o.levels == 0 && best->psnr < o.fit_target_db &&
-                       want_base < mesh.num_faces();
+                       want_base < mesh.num_faces() &&
+                       head_estimate(double(std::min(mesh.num_faces(), 4 * want_base)), trees_per_segment) <= head_budget;
          ++grow) {
         want_base = std::min(mesh.num_faces(), 4 * want_base);
         progress.say("the fit misses %.1f dB at %.1f dB: again with a base of %zu faces", o.fit_target_db, best->psnr,
@@ -311,7 +336,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     shapes[0].build(L, false);
     shapes[1].build(L, true);
     const uint32_t T = topo.num_edges;
-    const uint32_t G = std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(o.segment_trees > 0 ? o.segment_trees : 1), T));
+    const uint32_t G = std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(trees_per_segment), T));
     const uint32_t S = (T + G - 1) / G;
     std::vector<SegmentStream> segments(S);
     std::vector<uint8_t> scratch(srm_tree_scratch_size(&shapes[0].shape, L));
