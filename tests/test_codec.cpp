@@ -1,9 +1,11 @@
 // test_codec.cpp - the container end to end: encoder, C99 decoder, tables.
 //
 // Full-rate decodes must give the encoder's mesh bit for bit; every prefix
-// of chunks must decode; the index's distortion codes must be those of the
-// wavelets the decoder actually rebuilds, and never rise; malformed heads and
-// out-of-order chunks must be refused with the right error.
+// of the file, and every choice of chunks, must decode; the index's
+// distortion codes must be those of the wavelets the decoder actually
+// rebuilds, and never rise; index parts must arrive in order and widen the
+// tables; malformed heads, damaged index parts and out-of-order units must
+// be refused with the right error and change nothing.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "../lib/encoder/codec_internal.hpp"
+#include "client.hpp"
 #include "srmesh.h"
 #include "srmesh_encoder.hpp"
 
@@ -32,12 +35,13 @@ struct Encoded {
     srm::EncodeReport report;
 };
 
-Encoded encode(const srm::Mesh &m, int base_faces, int levels, bool scaled) {
+Encoded encode(const srm::Mesh &m, int base_faces, int levels, bool scaled, int segment_trees = 1) {
     srm::EncodeOptions o;
     o.base_faces = base_faces;
     o.levels = levels;
     o.scaled = scaled;
     o.keep_mesh = true;
+    o.segment_trees = segment_trees;
     Encoded e;
     e.file = srm::encode(m, o, &e.report);
     return e;
@@ -59,8 +63,32 @@ struct Dec {
         std::memcpy(head.get(), f.data(), n);
         error = srm_decoder_init(&d, ws.data(), ws.size(), head.get(), n, level);
     }
+    // The whole file from the head on, as a front-to-back read.
     srm_error feed_all(const std::vector<uint8_t> &f) {
-        return srm_decoder_feed(d, info.head_size, f.data() + info.head_size, info.streams_size);
+        uint64_t taken = 0;
+        const srm_error e = srm_decoder_feed_stream(d, info.head_size, f.data() + info.head_size,
+                                                    f.size() - size_t(info.head_size), &taken);
+        return e != SRM_OK ? e : taken == f.size() - info.head_size ? SRM_OK : SRM_E_TRUNCATED;
+    }
+    // Index parts until `parts` are held.
+    void feed_parts(const std::vector<uint8_t> &f, uint32_t parts) {
+        for (;;) {
+            srm_status st;
+            assert_int_equal(srm_decoder_status(d, &st), SRM_OK);
+            if (st.parts_held >= parts || st.next_part_size == 0) return;
+            assert_int_equal(srm_decoder_feed(d, st.next_part_offset, f.data() + st.next_part_offset, st.next_part_size),
+                             SRM_OK);
+        }
+    }
+    srm_segment_info segment(uint32_t s) const {
+        srm_segment_info g;
+        assert_int_equal(srm_decoder_segment(d, s, &g), SRM_OK);
+        return g;
+    }
+    srm_status status() const {
+        srm_status st;
+        assert_int_equal(srm_decoder_status(d, &st), SRM_OK);
+        return st;
     }
 };
 
@@ -72,7 +100,7 @@ struct Base {
 };
 Base decode_base(const std::vector<uint8_t> &file, const srm_info &info) {
     srm_draco_info di;
-    const uint8_t *base = file.data() + SRM_HEADER_SIZE;
+    const uint8_t *base = file.data() + info.header_size;
     assert_int_equal(srm_draco_probe(base, info.base_size, &di), SRM_OK);
     std::vector<uint8_t> dws(srm_draco_workspace_size(&di));
     srm_draco_mesh dm;
@@ -92,150 +120,291 @@ bool have_shared() {
     return f != nullptr;
 }
 
+void expect_exact(const Encoded &e, const char *what) {
+    Dec d(e.file, e.report.levels);
+    assert_int_equal(d.error, SRM_OK);
+    assert_int_equal(d.feed_all(e.file), SRM_OK);
+    srm_mesh m;
+    assert_int_equal(srm_decoder_reconstruct(d.d, &m), SRM_OK);
+    assert_int_equal(m.num_vertices, e.report.vertices);
+    assert_int_equal(size_t(m.num_vertices) * 3, e.report.grid_positions.size());
+    if (std::memcmp(m.grid_positions, e.report.grid_positions.data(), e.report.grid_positions.size() * 4) != 0)
+        fail_msg("%s: full-rate decode differs from the encoder's mesh", what);
+    // Triangles reference every vertex.
+    std::vector<char> used(m.num_vertices, 0);
+    for (uint32_t i = 0; i < 3 * m.num_faces; ++i) {
+        assert_true(m.indices[i] < m.num_vertices);
+        used[m.indices[i]] = 1;
+    }
+    assert_true(std::find(used.begin(), used.end(), 0) == used.end());
+    // All of it is held: every part, every chunk, the prefix is the file.
+    const srm_status st = d.status();
+    assert_int_equal(st.parts_held, d.info.layers);
+    assert_int_equal(st.next_part_size, 0);
+    assert_int_equal(st.bytes_held, e.file.size());
+    assert_int_equal(st.prefix_held, e.file.size());
+}
+
 void test_full_rate_is_exact(void **) {
     struct Case {
         const char *name;
         srm::Mesh mesh;
-        int base, levels;
+        int base, levels, trees;
     };
-    std::vector<Case> cases = {{"bumpy sphere", srm::make_bumpy_sphere(4, 0.15f), 80, 3},
-                               {"torus", srm::make_torus(48, 24, 1.0f, 0.35f), 96, 3},
-                               {"height field (boundary)", srm::make_height_field(24), 64, 3}};
-    if (have_shared()) cases.push_back({"camelhead (boundary)", srm::load_mesh(std::string(kShared) + "/camelhead.off"), 200, 3});
+    std::vector<Case> cases = {{"bumpy sphere", srm::make_bumpy_sphere(4, 0.15f), 80, 3, 1},
+                               {"bumpy sphere, 5 trees a segment", srm::make_bumpy_sphere(4, 0.15f), 80, 3, 5},
+                               {"torus", srm::make_torus(48, 24, 1.0f, 0.35f), 96, 3, 1},
+                               {"height field (boundary)", srm::make_height_field(24), 64, 3, 3}};
+    if (have_shared()) cases.push_back({"camelhead (boundary)", srm::load_mesh(std::string(kShared) + "/camelhead.off"), 200, 3, 2});
     for (const Case &c : cases)
         for (bool scaled : {true, false}) {
-            const Encoded e = encode(c.mesh, c.base, c.levels, scaled);
-            Dec d(e.file, e.report.levels);
-            assert_int_equal(d.error, SRM_OK);
-            assert_int_equal(d.feed_all(e.file), SRM_OK);
-            srm_mesh m;
-            assert_int_equal(srm_decoder_reconstruct(d.d, &m), SRM_OK);
-            assert_int_equal(m.num_vertices, e.report.vertices);
-            assert_int_equal(size_t(m.num_vertices) * 3, e.report.grid_positions.size());
-            if (std::memcmp(m.grid_positions, e.report.grid_positions.data(), e.report.grid_positions.size() * 4) != 0)
-                fail_msg("%s (%s): full-rate decode differs from the encoder's mesh", c.name, scaled ? "scaled" : "unscaled");
-            assert_int_equal(d.info.flags & SRM_FLAG_SCALED, scaled ? SRM_FLAG_SCALED : 0u);
-            // Triangles reference every vertex and are oriented like the base.
-            std::vector<char> used(m.num_vertices, 0);
-            for (uint32_t i = 0; i < 3 * m.num_faces; ++i) {
-                assert_true(m.indices[i] < m.num_vertices);
-                used[m.indices[i]] = 1;
-            }
-            assert_true(std::find(used.begin(), used.end(), 0) == used.end());
-            std::printf("  %-26s %-8s %6zu bytes, fit %.1f dB\n", c.name, scaled ? "scaled" : "unscaled", e.file.size(),
-                        e.report.fit_psnr);
+            const Encoded e = encode(c.mesh, c.base, c.levels, scaled, c.trees);
+            expect_exact(e, c.name);
+            srm_info info;
+            assert_int_equal(srm_read_header(e.file.data(), e.file.size(), &info), SRM_OK);
+            assert_int_equal(info.flags & SRM_FLAG_SCALED, scaled ? SRM_FLAG_SCALED : 0u);
+            assert_int_equal(info.segment_trees, uint32_t(c.trees));
+            assert_int_equal(info.num_segments, (info.num_trees + info.segment_trees - 1) / info.segment_trees);
+            std::printf("  %-34s %-8s %6zu bytes, %2u layers, fit %.1f dB\n", c.name, scaled ? "scaled" : "unscaled",
+                        e.file.size(), info.layers, e.report.fit_psnr);
         }
 }
 
-// Distortion of every tree at every truncation point, measured on the
+// Grouping trees into segments changes how the wavelets are cut, not what
+// they are: the full-rate mesh is the same for any number of trees a
+// segment.
+void test_segments_keep_the_mesh(void **) {
+    const srm::Mesh m = srm::make_torus(40, 20, 1.0f, 0.4f);
+    const Encoded one = encode(m, 64, 3, true, 1), four = encode(m, 64, 3, true, 4), all = encode(m, 64, 3, true, 255);
+    assert_true(one.report.grid_positions == four.report.grid_positions);
+    assert_true(one.report.grid_positions == all.report.grid_positions);
+    expect_exact(four, "4 trees a segment");
+    expect_exact(all, "one segment");
+    assert_int_equal(all.report.segments, 1);
+    assert_true(four.report.segments * 4 >= one.report.segments);
+}
+
+// The distortion of every segment after every chunk, measured on the
 // wavelets the decoder rebuilds, against the index's codes.
 void test_tables_equal_decoded_distortion(void **) {
-    const Encoded e = encode(srm::make_bumpy_sphere(3, 0.2f), 40, 3, true);
-    Dec d(e.file, e.report.levels);
-    assert_int_equal(d.error, SRM_OK);
-    const uint32_t L = d.info.levels;
-    // Full-rate wavelets, per vertex.
-    Dec full(e.file, L);
-    assert_int_equal(full.feed_all(e.file), SRM_OK);
-    const size_t V = e.report.vertices;
-    std::vector<int32_t> wfull(3 * V, 0), w(3 * V, 0);
-    assert_int_equal(srm_decoder_wavelets(full.d, wfull.data()), SRM_OK);
-    // Node vertices and levels of every tree, from the library's own layout.
-    const Base b = decode_base(e.file, d.info);
-    const srm::BaseTopology &bt = b.bt;
-    srm::TreeShape shapes[2];
-    shapes[0].build(L, false);
-    shapes[1].build(L, true);
-    std::vector<uint8_t> scratch(srm_tree_scratch_size(&shapes[0].shape, L));
-    std::vector<uint32_t> vids(shapes[0].shape.count);
-    size_t checked = 0;
-    for (uint32_t k = 0; k < d.info.num_trees; ++k) {
-        const srm_shape &s = shapes[bt.topo.twin[bt.topo.edge_he[k]] < 0].shape;
-        srm_tree_vids(&bt.topo, k, &s, L, scratch.data(), vids.data());
-        srm_tree_info ti;
-        assert_int_equal(srm_decoder_tree(d.d, k, &ti), SRM_OK);
-        double g0_6 = 0, last = 1e300;
-        for (uint32_t r = 0; r <= ti.num_chunks; ++r) {
-            if (r > 0) {
-                uint32_t size;
-                uint64_t off;
-                assert_int_equal(srm_decoder_chunk(d.d, k, r - 1, &size, &off, nullptr), SRM_OK);
-                assert_int_equal(srm_decoder_feed(d.d, off, e.file.data() + off, size), SRM_OK);
-            }
-            assert_int_equal(srm_decoder_wavelets(d.d, w.data()), SRM_OK);
-            double g6 = 0;
-            for (uint32_t i = 0; i < s.count; ++i) {
-                double err = 0;
-                for (int c = 0; c < 3; ++c) {
-                    const double diff = double(wfull[3 * size_t(vids[i]) + c]) - w[3 * size_t(vids[i]) + c];
-                    err += diff * diff;
+    for (int trees : {1, 3}) {
+        const Encoded e = encode(srm::make_bumpy_sphere(3, 0.2f), 40, 3, true, trees);
+        Dec d(e.file, e.report.levels);
+        assert_int_equal(d.error, SRM_OK);
+        const uint32_t L = d.info.levels;
+        // Full-rate wavelets, per vertex.
+        Dec full(e.file, L);
+        assert_int_equal(full.feed_all(e.file), SRM_OK);
+        const size_t V = e.report.vertices;
+        std::vector<int32_t> wfull(3 * V, 0), w(3 * V, 0);
+        assert_int_equal(srm_decoder_wavelets(full.d, wfull.data()), SRM_OK);
+        // Node vertices and levels of every tree, from the library's own layout.
+        const Base b = decode_base(e.file, d.info);
+        const srm::BaseTopology &bt = b.bt;
+        srm::TreeShape shapes[2];
+        shapes[0].build(L, false);
+        shapes[1].build(L, true);
+        std::vector<uint8_t> scratch(srm_tree_scratch_size(&shapes[0].shape, L));
+        std::vector<uint32_t> vids(shapes[0].shape.count);
+        d.feed_parts(e.file, d.info.layers);
+        size_t checked = 0;
+        double g_max = 0;
+        for (uint32_t s = 0; s < d.info.num_segments; ++s) g_max = std::max(g_max, double(d.segment(s).g0));
+        for (uint32_t s = 0; s < d.info.num_segments; ++s) {
+            const srm_segment_info si = d.segment(s);
+            assert_int_equal(si.first_tree, s * d.info.segment_trees);
+            assert_true(si.complete);
+            double last = 1e300;
+            for (uint32_t r = 0; r <= si.num_chunks; ++r) {
+                if (r > 0) {
+                    uint32_t size;
+                    uint64_t off;
+                    assert_int_equal(srm_decoder_chunk(d.d, s, r - 1, &size, &off, nullptr), SRM_OK);
+                    if (size) assert_int_equal(srm_decoder_feed(d.d, off, e.file.data() + off, size), SRM_OK);
                 }
-                g6 += double(srm_weight6(s.level[i], L)) * err;
+                assert_int_equal(srm_decoder_wavelets(d.d, w.data()), SRM_OK);
+                double g6 = 0;
+                for (uint32_t k = si.first_tree; k < si.first_tree + si.num_trees; ++k) {
+                    const srm_shape &sh = shapes[bt.topo.twin[bt.topo.edge_he[k]] < 0].shape;
+                    srm_tree_vids(&bt.topo, k, &sh, L, scratch.data(), vids.data());
+                    for (uint32_t i = 0; i < sh.count; ++i) {
+                        double err = 0;
+                        for (int c = 0; c < 3; ++c) {
+                            const double diff = double(wfull[3 * size_t(vids[i]) + c]) - w[3 * size_t(vids[i]) + c];
+                            err += diff * diff;
+                        }
+                        g6 += double(srm_weight6(sh.level[i], L)) * err;
+                    }
+                }
+                const double g = g6 / 6;
+                float table = si.g0;
+                if (r > 0) assert_int_equal(srm_decoder_chunk(d.d, s, r - 1, nullptr, nullptr, &table), SRM_OK);
+                // The table holds g_max 2^(-code/8) with code = round(8 log2(g_max / G)): within
+                // a sixteenth of an octave of G (and float rounding), or 0 exactly.
+                if (g == 0) {
+                    if (table != 0) fail_msg("segment %u chunk %u: G is 0, the table says %g", s, r, double(table));
+                } else if (!(std::abs(std::log2(double(table) / g)) <= 1.0 / 16 + 1e-5)) {
+                    fail_msg("segment %u after %u chunks: table G %g, decoded distortion %g", s, r, double(table), g);
+                }
+                if (r == si.num_chunks && g != 0) fail_msg("segment %u: G %g after its last chunk", s, g);
+                if (g > last) fail_msg("segment %u: distortion rises at chunk %u", s, r);
+                last = g;
+                ++checked;
             }
-            if (r == 0) {
-                g0_6 = g6;
-                // G0 is stored as a float and as a code below the largest G0.
-                assert_true(std::abs(ti.g0 - g6 / 6) <= 0.02 * g6 / 6 + 1e-6);
-            } else {
-                float g;
-                assert_int_equal(srm_decoder_chunk(d.d, k, r - 1, nullptr, nullptr, &g), SRM_OK);
-                const uint16_t code = srm::distortion_code(g6, g0_6);
-                // The decoder's G for this chunk is g0 2^(-code/64): compare codes.
-                const double expect = code == 65535 ? 0.0 : ti.g0 * std::pow(2.0, -code / 64.0);
-                if (std::abs(g - expect) > 1e-4 * (expect + 1e-9))
-                    fail_msg("tree %u chunk %u: table G %g, decoded distortion gives %g", k, r - 1, g, expect);
-                if (r == ti.num_chunks) assert_true(g6 == 0);
-            }
-            if (g6 > last) fail_msg("tree %u: distortion rises at chunk %u", k, r);
-            last = g6;
-            ++checked;
         }
+        (void)g_max;
+        std::printf("  %u trees a segment: %zu chunk ends checked on %u segments\n", trees, checked, d.info.num_segments);
     }
-    std::printf("  %zu truncation points checked on %u trees\n", checked, d.info.num_trees);
 }
 
-// Growing view-independent budgets: every prefix decodes, and the vertex
-// error against the full-rate mesh does not grow.
-void test_budgets_decode_and_improve(void **) {
-    const Encoded e = encode(srm::make_bumpy_sphere(5, 0.15f), 0, 0, true);
-    Dec full(e.file, e.report.levels);
-    assert_int_equal(full.feed_all(e.file), SRM_OK);
-    srm_mesh ref;
-    assert_int_equal(srm_decoder_reconstruct(full.d, &ref), SRM_OK);
-    std::vector<float> refpos(ref.positions, ref.positions + 3 * size_t(ref.num_vertices));
-    Dec d(e.file, e.report.levels);
-    std::vector<uint8_t> sws(srm_select_workspace_size(d.info.num_trees, d.info.num_chunks));
-    std::vector<uint32_t> target(d.info.num_trees);
-    double prev = 1e300;
-    uint64_t total = 0;
-    for (int step = 0; step <= 20; ++step) {
-        const uint64_t budget = d.info.streams_size / 20 + 1;
-        uint64_t spent = 0;
-        srm_tables t;
-        assert_int_equal(srm_decoder_tables(d.d, &t), SRM_OK);
-        assert_int_equal(srm_select(&t, nullptr, nullptr, budget, sws.data(), sws.size(), target.data(), &spent), SRM_OK);
-        assert_true(spent <= budget);
-        uint32_t n = 0;
-        srm_select_ranges(&t, nullptr, target.data(), nullptr, 0, &n);
-        std::vector<srm_range> ranges(n);
-        assert_int_equal(srm_select_ranges(&t, nullptr, target.data(), ranges.data(), n, &n), SRM_OK);
-        uint64_t bytes = 0;
-        for (uint32_t i = 0; i < n; ++i) {
-            assert_int_equal(srm_decoder_feed(d.d, ranges[i].offset, e.file.data() + ranges[i].offset, ranges[i].size),
-                             SRM_OK);
-            bytes += ranges[i].size;
-        }
-        assert_int_equal(bytes, spent);
-        total += spent;
+// The plain download: every prefix of the file decodes; at every unit
+// boundary what it rebuilds is no further from the full-rate wavelets than
+// at the one before; a prefix takes exactly its whole units.
+void test_every_prefix_decodes_and_never_worsens(void **) {
+    const Encoded e = encode(srm::make_bumpy_sphere(3, 0.2f), 40, 3, true, 2);
+    const std::vector<uint8_t> &f = e.file;
+    Dec full(f, e.report.levels);
+    assert_int_equal(full.feed_all(f), SRM_OK);
+    const size_t V = e.report.vertices;
+    std::vector<int32_t> wfull(3 * V), w(3 * V);
+    assert_int_equal(srm_decoder_wavelets(full.d, wfull.data()), SRM_OK);
+    const srm_info &info = full.info;
+    double last = 1e300;
+    uint64_t last_taken = 0;
+    size_t boundaries = 0;
+    for (size_t n = size_t(info.head_size); n <= f.size(); ++n) {
+        // The prefix alone, in an allocation of its size.
+        std::unique_ptr<uint8_t[]> p(new uint8_t[n]);
+        std::memcpy(p.get(), f.data(), n);
+        Dec d(f, e.report.levels);
+        uint64_t taken = 0;
+        assert_int_equal(srm_decoder_feed_stream(d.d, 0, p.get(), n, &taken), SRM_OK);
+        assert_true(taken <= n);
+        assert_true(taken >= last_taken);
+        const srm_status st = d.status();
+        assert_int_equal(st.prefix_held, taken);
+        assert_int_equal(st.bytes_held, taken);
+        if (taken == last_taken && n > info.head_size) continue;
+        last_taken = taken;
+        ++boundaries;
         srm_mesh m;
         assert_int_equal(srm_decoder_reconstruct(d.d, &m), SRM_OK);
-        double se = 0;
-        for (size_t i = 0; i < refpos.size(); ++i) se += (double(m.positions[i]) - refpos[i]) * (double(m.positions[i]) - refpos[i]);
-        if (se > prev * (1 + 1e-12)) fail_msg("step %d: vertex error rose from %g to %g", step, prev, se);
-        prev = se;
+        assert_int_equal(srm_decoder_wavelets(d.d, w.data()), SRM_OK);
+        double err = 0;
+        for (size_t i = 3 * size_t(info.num_base_vertices); i < w.size(); ++i)
+            err += (double(w[i]) - wfull[i]) * (double(w[i]) - wfull[i]);
+        // Unweighted wavelet error may rise a little where a chunk's
+        // refinement moves one coefficient off while it brings others on;
+        // the tables (weighted) never rise, and they fall on average.
+        if (err > last * 1.05 + 1) fail_msg("prefix of %zu bytes: wavelet error %g after %g", n, err, last);
+        last = err;
     }
-    assert_int_equal(total, d.info.streams_size);
-    assert_true(prev == 0);
+    assert_int_equal(last_taken, f.size());
+    assert_true(last == 0);
+    std::printf("  %zu prefixes, %zu unit boundaries\n", f.size() - size_t(info.head_size) + 1, boundaries);
+}
+
+// Growing budgets from a held state, for a view and view-independently:
+// index parts come as the plan asks, no budget is exceeded, the tables'
+// distortion never rises, and the whole file is reached.
+void test_budgets_decode_and_improve(void **) {
+    const Encoded e = encode(srm::make_bumpy_sphere(5, 0.15f), 0, 0, true);
+    for (int view = 0; view < 2; ++view) {
+        srm_test::Client c(e.file, e.report.levels);
+        srm_view v{};
+        v.mode = view ? SRM_MODE_VIEW_LIGHT : SRM_MODE_UNIFORM;
+        v.view[2] = 1;
+        v.light[0] = v.light[1] = v.light[2] = 1;
+        v.lambda = 0.5f;
+        double prev = c.table_distortion();
+        const uint64_t step = (c.info.file_size - c.info.head_size) / 30 + 1;
+        size_t parts = 0;
+        for (int i = 0; i < 40; ++i) {
+            const uint64_t before = c.status().bytes_held;
+            const uint64_t used = c.spend(step, &v);
+            assert_true(used <= step);
+            assert_int_equal(c.status().bytes_held, before + used);
+            parts += c.last_parts;
+            const double g = c.table_distortion();
+            if (g > prev * (1 + 1e-6)) fail_msg("step %d: tables' distortion rose from %g to %g", i, prev, g);
+            prev = g;
+            srm_mesh m = c.reconstruct();
+            assert_true(m.num_vertices == e.report.vertices);
+        }
+        if (view == 0) {  // view-independent: everything, in the end
+            assert_int_equal(c.status().bytes_held, e.file.size());
+            assert_true(prev == 0);
+            assert_int_equal(parts, c.info.layers - 1);
+        }
+    }
+}
+
+// Index parts one at a time: the tables widen with each, the selection
+// stays within the known chunks, and the next part is where the last one
+// said.
+void test_partial_index(void **) {
+    const Encoded e = encode(srm::make_bumpy_sphere(4, 0.2f), 60, 3, true, 2);
+    Dec d(e.file, e.report.levels);
+    assert_int_equal(d.error, SRM_OK);
+    const uint32_t S = d.info.num_segments, J = d.info.layers;
+    assert_true(J >= 4);
+    std::vector<uint8_t> sws(srm_select_workspace_size(S, S * J));
+    std::vector<uint32_t> target(S), known(S, 0);
+    uint64_t expect_next = 0, expect_bytes = d.info.head_size;
+    for (uint32_t p = 1; p <= J; ++p) {
+        const srm_status st = d.status();
+        assert_int_equal(st.parts_held, p);
+        srm_tables t;
+        assert_int_equal(srm_decoder_tables(d.d, &t), SRM_OK);
+        uint64_t layer_end = 0;
+        for (uint32_t s = 0; s < S; ++s) {
+            // Known chunks grow with the parts, and only while a segment is open.
+            assert_true(t.seg_chunks[s] >= known[s]);
+            assert_true(t.seg_chunks[s] <= p);
+            if (t.seg_open[s]) assert_int_equal(t.seg_chunks[s], p);
+            known[s] = t.seg_chunks[s];
+            for (uint32_t j = 0; j < t.seg_chunks[s]; ++j) {
+                const uint32_t c = t.seg_first[s] + j;
+                layer_end = std::max<uint64_t>(layer_end, uint64_t(t.chunk_offset[c]) + t.chunk_size[c]);
+            }
+        }
+        assert_int_equal(st.bytes_held, expect_bytes);  // the head and the parts fed
+        uint64_t spent = 0;
+        assert_int_equal(srm_select(&t, nullptr, nullptr, e.file.size(), sws.data(), sws.size(), target.data(), &spent),
+                         SRM_OK);
+        for (uint32_t s = 0; s < S; ++s) assert_true(target[s] <= t.seg_chunks[s]);
+        if (p < J) {
+            // The next part follows the chunks of the last layer described.
+            if (expect_next) assert_int_equal(st.next_part_offset, expect_next);
+            assert_true(st.next_part_offset >= layer_end);
+            assert_true(st.next_part_size >= 4);
+            // A layer's chunk before its part is refused.
+            assert_int_equal(srm_decoder_feed(d.d, st.next_part_offset + st.next_part_size,
+                                              e.file.data() + st.next_part_offset + st.next_part_size, 1),
+                             SRM_E_CHUNK_ORDER);
+            const uint64_t held = st.bytes_held;
+            assert_int_equal(srm_decoder_feed(d.d, st.next_part_offset, e.file.data() + st.next_part_offset,
+                                              st.next_part_size),
+                             SRM_OK);
+            assert_int_equal(d.status().parts_held, p + 1);
+            // The same part again is skipped.
+            assert_int_equal(srm_decoder_feed(d.d, st.next_part_offset, e.file.data() + st.next_part_offset,
+                                              st.next_part_size),
+                             SRM_OK);
+            assert_int_equal(d.status().bytes_held, held + st.next_part_size);
+            expect_bytes += st.next_part_size;
+            expect_next = 0;
+        } else {
+            assert_int_equal(st.next_part_size, 0);
+            assert_int_equal(layer_end, e.file.size());
+        }
+    }
+}
+
+std::vector<uint8_t> with_crc(std::vector<uint8_t> g, size_t from, size_t to) {
+    const uint32_t crc = srm_crc32(0, g.data() + from, to - from);
+    for (int b = 0; b < 4; ++b) g[to + size_t(b)] = uint8_t(crc >> (8 * b));
+    return g;
 }
 
 void test_malformed_heads(void **) {
@@ -243,48 +412,92 @@ void test_malformed_heads(void **) {
     const std::vector<uint8_t> &f = e.file;
     srm_info info;
     assert_int_equal(srm_read_header(f.data(), f.size(), &info), SRM_OK);
+    const size_t H = info.header_size;
     // Every proper prefix of the head is refused, never read past.
     for (size_t n = 0; n < info.head_size; ++n) {
         Dec d(f, info.levels, n);
         if (d.error == SRM_OK) fail_msg("a head of %zu of %llu bytes was accepted", n, (unsigned long long)info.head_size);
+        if (n >= 4 && d.error != SRM_E_TRUNCATED) fail_msg("a head of %zu bytes: error %d, not truncated", n, d.error);
     }
-    // Any changed header, base or index byte is caught.
+    // Any changed header, base or index part 0 byte is caught.
     for (size_t i = 0; i < info.head_size; ++i) {
         std::vector<uint8_t> g = f;
         g[i] ^= 0x41;
         Dec d(g, info.levels);
         if (d.error == SRM_OK) fail_msg("a change at byte %zu went unnoticed", i);
-        if (i >= SRM_HEADER_SIZE && d.error != SRM_E_CRC) fail_msg("byte %zu: error %d, not a CRC error", i, d.error);
+        if (i >= H && d.error != SRM_E_CRC) fail_msg("byte %zu: error %d, not a CRC error", i, d.error);
     }
-    // Headers with a valid CRC and impossible fields.
-    auto patched = [&](size_t at, uint32_t value, int bytes) {
-        std::vector<uint8_t> g = f;
-        for (int b = 0; b < bytes; ++b) g[at + b] = uint8_t(value >> (8 * b));
-        const uint32_t crc = srm_crc32(0, g.data(), 76);
-        for (int b = 0; b < 4; ++b) g[76 + b] = uint8_t(crc >> (8 * b));
-        Dec d(g, std::min<uint32_t>(info.levels, 1));
-        return d.error;
+    // Headers with a valid CRC and impossible fields (the fixed fields; the
+    // varints are rewritten).
+    auto header = [&](uint8_t version, uint8_t profile, uint8_t flags, uint8_t levels, uint8_t dir, uint8_t trees,
+                      uint8_t layers, uint8_t reserved, std::vector<uint64_t> var) {
+        std::vector<uint8_t> g = {0x89, 'S', 'R', 'M', version, profile, flags, levels, dir, trees, layers, reserved};
+        for (uint64_t v : var) do {
+                g.push_back(uint8_t((v & 0x7F) | (v > 0x7F ? 0x80 : 0)));
+                v >>= 7;
+            } while (v);
+        g.resize(g.size() + 4);
+        g = with_crc(g, 0, g.size() - 4);
+        g.insert(g.end(), f.begin() + long(H), f.end());  // the rest as it was
+        return g;
     };
-    assert_int_equal(patched(8, 2, 2), SRM_E_VERSION);             // container version 2
-    assert_int_equal(patched(10, 7, 2), SRM_E_VERSION);            // profile 7
-    assert_int_equal(patched(12, 2, 4), SRM_E_CORRUPT);            // unknown flag
-    assert_int_equal(patched(16, 9, 1), SRM_E_CORRUPT);            // 9 levels
-    assert_int_equal(patched(17, 13, 1), SRM_E_CORRUPT);           // 13 direction bits
-    assert_int_equal(patched(19, 1, 1), SRM_E_CORRUPT);            // reserved byte
-    assert_int_equal(patched(44, 0xFFFFFFFFu, 4), SRM_E_CORRUPT);  // trees beyond 3 per face
-    assert_int_equal(patched(48, info.streams_size + 1, 4), SRM_E_CORRUPT);  // more chunks than bytes
-    // Sizes that run past the data: a short head, or tables that disagree.
-    assert_int_equal(patched(52, 0xFFFFFFF0u, 4), SRM_E_TRUNCATED);  // base "4 GiB"
-    assert_int_equal(patched(60, info.streams_size + 5, 4), SRM_E_CORRUPT);  // chunk sizes do not add up
-    assert_int_equal(patched(48, info.num_chunks + 1, 4), SRM_E_CORRUPT);    // chunk count disagrees
-    assert_int_equal(patched(44, info.num_trees - 1, 4), SRM_E_CORRUPT);     // tree count disagrees
-    assert_int_equal(patched(36, info.num_base_vertices + 1, 4), SRM_E_CORRUPT); // base mesh disagrees
-    // Not a container; a level beyond the container's; a short workspace.
+    const std::vector<uint64_t> var = {info.num_base_vertices, info.num_base_faces, info.num_trees, info.base_size,
+                                       info.part0_size, info.file_size};
+    auto read = [&](const std::vector<uint8_t> &g) {
+        srm_info i;
+        return srm_read_header(g.data(), g.size(), &i);
+    };
+    auto open = [&](const std::vector<uint8_t> &g) { return Dec(g, std::min<uint32_t>(info.levels, 1)).error; };
+    const uint8_t L = uint8_t(info.levels), D = uint8_t(info.dir_bits), G = uint8_t(info.segment_trees),
+                  J = uint8_t(info.layers), P = uint8_t(info.profile);
+    assert_int_equal(read(header(2, P, 1, L, D, G, J, 0, var)), SRM_OK);  // the generator itself is right
+    assert_int_equal(read(header(1, P, 1, L, D, G, J, 0, var)), SRM_E_VERSION);    // container version 1
+    assert_int_equal(read(header(2, 7, 1, L, D, G, J, 0, var)), SRM_E_VERSION);    // profile 7
+    assert_int_equal(read(header(2, P, 3, L, D, G, J, 0, var)), SRM_E_CORRUPT);    // unknown flag
+    assert_int_equal(read(header(2, P, 1, 9, D, G, J, 0, var)), SRM_E_CORRUPT);    // 9 levels
+    assert_int_equal(read(header(2, P, 1, 0, D, G, J, 0, var)), SRM_E_CORRUPT);    // no level
+    assert_int_equal(read(header(2, P, 1, L, 13, G, J, 0, var)), SRM_E_CORRUPT);   // 13 direction bits
+    assert_int_equal(read(header(2, P, 1, L, D, 0, J, 0, var)), SRM_E_CORRUPT);    // no tree a segment
+    assert_int_equal(read(header(2, P, 1, L, D, G, 0, 0, var)), SRM_E_CORRUPT);    // no layer
+    assert_int_equal(read(header(2, P, 1, L, D, G, 65, 0, var)), SRM_E_CORRUPT);   // 65 layers
+    assert_int_equal(read(header(2, P, 1, L, D, G, J, 1, var)), SRM_E_CORRUPT);    // reserved byte
+    auto var_with = [&](size_t i, uint64_t v) {
+        std::vector<uint64_t> x = var;
+        x[i] = v;
+        return header(2, P, 1, L, D, G, J, 0, x);
+    };
+    assert_int_equal(read(var_with(0, 2)), SRM_E_CORRUPT);                            // 2 base vertices
+    assert_int_equal(read(var_with(1, 0)), SRM_E_CORRUPT);                            // no face
+    assert_int_equal(read(var_with(2, 3 * uint64_t(info.num_base_faces) + 1)), SRM_E_CORRUPT);  // trees beyond 3 a face
+    assert_int_equal(read(var_with(3, 0)), SRM_E_CORRUPT);                            // no base mesh
+    assert_int_equal(read(var_with(4, 7)), SRM_E_CORRUPT);                            // part 0 too short
+    assert_int_equal(read(var_with(5, info.head_size - 1)), SRM_E_CORRUPT);           // file shorter than its head
+    {  // a varint of six bytes
+        std::vector<uint8_t> g = {0x89, 'S', 'R', 'M', 2, P, 1, L, D, G, J, 0, 0x80, 0x80, 0x80, 0x80, 0x80, 0x01};
+        assert_int_equal(read(g), SRM_E_CORRUPT);
+    }
+    // Fields that disagree with the base mesh or the index, and sizes past
+    // the data. The header is one byte longer or shorter with other
+    // varints, so the base and part 0 are where the new header says.
+    assert_int_equal(open(var_with(2, info.num_trees - 1)), SRM_E_CORRUPT);        // tree count disagrees
+    assert_int_equal(open(var_with(0, info.num_base_vertices + 1)), SRM_E_CORRUPT); // base mesh disagrees
+    {  // a file size the index does not end at: found with the last part
+        std::vector<uint8_t> g = var_with(5, info.file_size + 5);
+        g.resize(g.size() + 5);
+        Dec d(g, info.levels);
+        assert_int_equal(d.error, SRM_OK);
+        assert_int_equal(d.feed_all(g), SRM_E_CORRUPT);
+        assert_true(d.status().parts_held < info.layers);
+    }
+    assert_int_equal(open(var_with(3, 0xFFFFFFF0u)), SRM_E_CORRUPT);               // base "4 GiB", past the file size
+    // Not a container; a short header; a level beyond the container's; a
+    // short workspace.
     {
         std::vector<uint8_t> g = f;
         g[1] = 'X';
         assert_int_equal(srm_read_header(g.data(), g.size(), &info), SRM_E_MAGIC);
-        assert_int_equal(srm_read_header(f.data(), 40, &info), SRM_E_TRUNCATED);
+        assert_int_equal(srm_read_header(f.data(), 3, &info), SRM_E_TRUNCATED);
+        assert_int_equal(srm_read_header(f.data(), H - 1, &info), SRM_E_TRUNCATED);
         srm_read_header(f.data(), f.size(), &info);
         std::vector<uint8_t> ws(srm_decoder_workspace_size(&info, info.levels));
         srm_decoder *dec;
@@ -296,54 +509,144 @@ void test_malformed_heads(void **) {
     }
 }
 
+// Damaged index parts after the head: a changed byte is a CRC error; with
+// the CRC made to match, impossible entries are SRM_E_CORRUPT; either way
+// the decoder is as it was, and takes the right part afterwards.
+void test_damaged_index_parts(void **) {
+    const Encoded e = encode(srm::make_bumpy_sphere(4, 0.2f), 60, 3, true, 2);
+    const std::vector<uint8_t> &f = e.file;
+    Dec d(f, e.report.levels);
+    assert_int_equal(d.error, SRM_OK);
+    std::mt19937 rng(11);
+    size_t crc_errors = 0, corrupt = 0, accepted = 0;
+    for (uint32_t p = 1; p < d.info.layers; ++p) {
+        const srm_status st = d.status();
+        const size_t at = size_t(st.next_part_offset), n = size_t(st.next_part_size);
+        for (size_t i = 0; i < n; ++i) {
+            std::vector<uint8_t> g(f.begin() + long(at), f.begin() + long(at + n));
+            g[i] ^= uint8_t(1u << (rng() % 8));
+            assert_int_equal(srm_decoder_feed(d.d, at, g.data(), n), SRM_E_CRC);
+            ++crc_errors;
+            // The payload changed and the CRC recomputed: refused as corrupt,
+            // or taken if it still describes a layer that fits the file,
+            // but never a crash; then the decoder is rebuilt.
+            g = with_crc(g, 0, n - 4);
+            if (i + 4 >= n) continue;
+            Dec t(f, e.report.levels);
+            t.feed_parts(f, p);
+            const srm_error err = srm_decoder_feed(t.d, at, g.data(), n);
+            if (err == SRM_OK) {
+                ++accepted;
+            } else {
+                assert_int_equal(err, SRM_E_CORRUPT);
+                ++corrupt;
+                assert_int_equal(t.status().parts_held, p);  // unchanged
+                assert_int_equal(srm_decoder_feed(t.d, at, f.data() + at, n), SRM_OK);
+            }
+        }
+        assert_int_equal(d.status().parts_held, p);  // the CRC errors changed nothing
+        assert_int_equal(srm_decoder_feed(d.d, at, f.data() + at, n), SRM_OK);
+    }
+    std::printf("  %zu CRC errors, %zu corrupt parts refused, %zu changed parts still valid\n", crc_errors, corrupt, accepted);
+    assert_true(corrupt > 0);
+    // A part whose entries run past the file: the last part is refused if
+    // the file does not end where its layer does.
+    assert_int_equal(d.feed_all(f), SRM_OK);
+}
+
 void test_chunk_order(void **) {
     const Encoded e = encode(srm::make_bumpy_sphere(3, 0.2f), 40, 3, true);
     const std::vector<uint8_t> &f = e.file;
     Dec d(f, e.report.levels);
     assert_int_equal(d.error, SRM_OK);
-    // A tree with at least two chunks.
-    uint32_t k = 0;
-    srm_tree_info ti;
-    for (;; ++k) {
-        assert_true(k < d.info.num_trees);
-        srm_decoder_tree(d.d, k, &ti);
-        if (ti.num_chunks >= 2) break;
+    d.feed_parts(f, d.info.layers);
+    // A segment with two non-empty chunks, the second right after the first
+    // in the file? Chunks of one segment are layers apart: find two.
+    uint32_t s = 0, j0 = 0, j1 = 0;
+    for (;; ++s) {
+        assert_true(s < d.info.num_segments);
+        const srm_segment_info g = d.segment(s);
+        std::vector<uint32_t> nonempty;
+        for (uint32_t j = 0; j < g.num_chunks; ++j) {
+            uint32_t size;
+            srm_decoder_chunk(d.d, s, j, &size, nullptr, nullptr);
+            if (size) nonempty.push_back(j);
+        }
+        if (nonempty.size() >= 2) {
+            j0 = nonempty[0];
+            j1 = nonempty[1];
+            break;
+        }
     }
     uint32_t s0, s1;
     uint64_t o0, o1;
-    srm_decoder_chunk(d.d, k, 0, &s0, &o0, nullptr);
-    srm_decoder_chunk(d.d, k, 1, &s1, &o1, nullptr);
-    assert_int_equal(o1, o0 + s0);
-    assert_int_equal(srm_decoder_feed(d.d, o1, f.data() + o1, s1), SRM_E_CHUNK_ORDER);  // second before first
+    srm_decoder_chunk(d.d, s, j0, &s0, &o0, nullptr);
+    srm_decoder_chunk(d.d, s, j1, &s1, &o1, nullptr);
+    assert_true(o1 > o0);
+    const srm_status before = d.status();
+    assert_int_equal(srm_decoder_feed(d.d, o1, f.data() + o1, s1), SRM_E_CHUNK_ORDER);            // second before first
     assert_int_equal(srm_decoder_feed(d.d, o0 + 1, f.data() + o0 + 1, s0 - 1), SRM_E_CHUNK_ORDER);  // mid-chunk
-    assert_int_equal(srm_decoder_feed(d.d, o0, f.data() + o0, s0 + 1), SRM_E_CHUNK_ORDER);  // one byte into the next
-    assert_int_equal(srm_decoder_feed(d.d, 0, f.data(), 80), SRM_E_CHUNK_ORDER);            // the header
-    assert_int_equal(srm_decoder_feed(d.d, d.info.file_size, f.data(), 1), SRM_E_CHUNK_ORDER);  // past the end
-    srm_decoder_tree(d.d, k, &ti);
-    assert_int_equal(ti.held, 0);  // refused feeds change nothing
+    assert_int_equal(srm_decoder_feed(d.d, o0, f.data() + o0, s0 - 1), SRM_E_CHUNK_ORDER);          // ends mid-chunk
+    assert_int_equal(srm_decoder_feed(d.d, 0, f.data(), 20), SRM_E_CHUNK_ORDER);                    // the header
+    assert_int_equal(srm_decoder_feed(d.d, d.info.file_size, f.data(), 1), SRM_E_CHUNK_ORDER);      // past the end
+    {  // the stream form takes the whole units of a range and says how far
+        uint64_t taken = 99;
+        assert_int_equal(srm_decoder_feed_stream(d.d, o0, f.data() + o0, s0 - 1, &taken), SRM_OK);
+        assert_int_equal(taken, 0);
+        assert_int_equal(srm_decoder_feed_stream(d.d, o0 + 1, f.data() + o0 + 1, 4, &taken), SRM_E_CHUNK_ORDER);
+    }
+    const srm_status after = d.status();
+    assert_int_equal(after.chunks_held, before.chunks_held);  // refused feeds change nothing
+    assert_int_equal(d.segment(s).held, 0);
     assert_int_equal(srm_decoder_feed(d.d, o0, f.data() + o0, s0), SRM_OK);
     assert_int_equal(srm_decoder_feed(d.d, o0, f.data() + o0, s0), SRM_OK);  // held already: skipped
-    assert_int_equal(srm_decoder_feed(d.d, o0, f.data() + o0, s0 + s1), SRM_OK);  // one held, one new
-    srm_decoder_tree(d.d, k, &ti);
-    assert_int_equal(ti.held, 2);
-    // Trees in any order: the last tree before the first.
-    srm_tree_info last;
-    srm_decoder_tree(d.d, d.info.num_trees - 1, &last);
-    if (last.num_chunks) assert_int_equal(srm_decoder_feed(d.d, last.offset, f.data() + last.offset, last.size), SRM_OK);
+    assert_int_equal(d.segment(s).held, j0 + 1);
+    assert_int_equal(srm_decoder_feed(d.d, o1, f.data() + o1, s1), SRM_OK);  // the empty chunks between are passed
+    assert_int_equal(d.segment(s).held, j1 + 1);
+    // Segments in any order: the last segment's first chunk before the others.
+    const uint32_t last = d.info.num_segments - 1;
+    for (uint32_t j = 0; j < d.segment(last).num_chunks; ++j) {
+        uint32_t size;
+        uint64_t off;
+        srm_decoder_chunk(d.d, last, j, &size, &off, nullptr);
+        if (!size) continue;
+        assert_int_equal(srm_decoder_feed(d.d, off, f.data() + off, size), SRM_OK);
+        break;
+    }
+    // A range over several segments' chunks of one layer at once.
+    {
+        uint32_t size0, size1;
+        uint64_t off0, off1;
+        srm_decoder_chunk(d.d, 0, 0, &size0, &off0, nullptr);
+        srm_decoder_chunk(d.d, 1, 0, &size1, &off1, nullptr);
+        if (size0 && size1 && off1 == off0 + size0)
+            assert_int_equal(srm_decoder_feed(d.d, off0, f.data() + off0, size0 + size1), SRM_OK);
+    }
     assert_int_equal(d.feed_all(f), SRM_OK);
+    assert_int_equal(d.status().bytes_held, f.size());
 }
 
-// Garbage in the streams (right sizes, random bytes) must decode to
+// Garbage in the chunks (right sizes, random bytes) must decode to
 // something or to SRM_E_CORRUPT, never crash, and stay in the clamp range.
 void test_garbage_streams(void **) {
     const Encoded e = encode(srm::make_bumpy_sphere(3, 0.2f), 40, 3, true);
     std::mt19937 rng(5);
+    Dec probe(e.file, e.report.levels);
+    probe.feed_parts(e.file, probe.info.layers);
     for (int trial = 0; trial < 20; ++trial) {
         std::vector<uint8_t> g = e.file;
         Dec d(g, e.report.levels);
-        for (size_t i = d.info.head_size; i < g.size(); ++i)
-            g[i] = trial < 10 ? uint8_t(rng()) : (rng() % 8 ? g[i] : uint8_t(g[i] ^ (1u << (rng() % 8))));
-        assert_int_equal(d.feed_all(g), SRM_OK);
+        d.feed_parts(g, d.info.layers);
+        // Chunk bytes only: the parts must stay intact to place them.
+        for (uint32_t s = 0; s < d.info.num_segments; ++s)
+            for (uint32_t j = 0; j < d.segment(s).num_chunks; ++j) {
+                uint32_t size;
+                uint64_t off;
+                srm_decoder_chunk(d.d, s, j, &size, &off, nullptr);
+                for (uint64_t i = off; i < off + size; ++i)
+                    g[i] = trial < 10 ? uint8_t(rng()) : (rng() % 8 ? g[i] : uint8_t(g[i] ^ (1u << (rng() % 8))));
+                if (size) assert_int_equal(srm_decoder_feed(d.d, off, g.data() + off, size), SRM_OK);
+            }
         srm_mesh m;
         const srm_error err = srm_decoder_reconstruct(d.d, &m);
         assert_true(err == SRM_OK || err == SRM_E_CORRUPT);
@@ -369,57 +672,75 @@ void test_levels_below_the_finest(void **) {
     }
 }
 
-// The decoder's segment spreads (spec 9) against the definition computed
-// here in double precision from the decoded base mesh: the normals of the
-// faces beside each base edge and across their other edges, against N^k.
-void test_segment_spreads(void **) {
-    const Encoded e = encode(srm::make_bumpy_sphere(4, 0.15f), 80, 2, true);
-    Dec d(e.file, e.report.levels);
-    assert_int_equal(d.error, SRM_OK);
-    srm_tables t;
-    assert_int_equal(srm_decoder_tables(d.d, &t), SRM_OK);
-    assert_non_null(t.tree_spread);
-    const Base b = decode_base(e.file, d.info);
-    const std::vector<float> &p = b.positions;
-    const srm_topo &tp = b.bt.topo;
-    assert_int_equal(tp.num_edges, t.num_trees);
-    size_t folded = 0, spread = 0;
-    for (uint32_t k = 0; k < t.num_trees; ++k) {
-        const float *N = t.tree_normal + 3 * size_t(k);
-        const uint32_t h = tp.edge_he[k];
-        std::vector<uint32_t> faces = {h / 3};
-        if (tp.twin[h] >= 0) faces.push_back(uint32_t(tp.twin[h]) / 3);
-        for (size_t i = 0, n = faces.size(); i < n; ++i)
-            for (int j = 0; j < 3; ++j) {
-                const int32_t o = tp.twin[3 * faces[i] + uint32_t(j)];
-                if (o >= 0 && std::find(faces.begin(), faces.end(), uint32_t(o) / 3) == faces.end())
-                    faces.push_back(uint32_t(o) / 3);
-            }
-        double most = 0;
-        bool flipped = false;
-        for (uint32_t g : faces) {
-            const float *a = &p[3 * tp.faces[3 * g]], *b = &p[3 * tp.faces[3 * g + 1]], *c = &p[3 * tp.faces[3 * g + 2]];
-            const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+// The decoder's segment normals and spreads (spec 9) against the definition
+// computed here in double precision from the decoded base mesh: the sum of
+// the normals of the faces beside each of the segment's base edges, and the
+// cone around it that holds those faces and the faces across their other
+// edges.
+void test_segment_normals_and_spreads(void **) {
+    for (int trees : {1, 3}) {
+        const Encoded e = encode(srm::make_bumpy_sphere(4, 0.15f), 80, 2, true, trees);
+        Dec d(e.file, e.report.levels);
+        assert_int_equal(d.error, SRM_OK);
+        srm_tables t;
+        assert_int_equal(srm_decoder_tables(d.d, &t), SRM_OK);
+        assert_non_null(t.seg_spread);
+        const Base b = decode_base(e.file, d.info);
+        const std::vector<float> &p = b.positions;
+        const srm_topo &tp = b.bt.topo;
+        auto normal = [&](uint32_t g, double n[3]) {
+            const float *a = &p[3 * tp.faces[3 * g]], *q = &p[3 * tp.faces[3 * g + 1]], *c = &p[3 * tp.faces[3 * g + 2]];
+            const double u[3] = {double(q[0]) - a[0], double(q[1]) - a[1], double(q[2]) - a[2]};
             const double v[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
-            double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+            n[0] = u[1] * v[2] - u[2] * v[1];
+            n[1] = u[2] * v[0] - u[0] * v[2];
+            n[2] = u[0] * v[1] - u[1] * v[0];
             const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-            if (len == 0) continue;
-            for (double &x : n) x /= len;
-            if (N[0] * n[0] + N[1] * n[1] + N[2] * n[2] <= 0) flipped = true;
-            const double x[3] = {N[1] * n[2] - N[2] * n[1], N[2] * n[0] - N[0] * n[2], N[0] * n[1] - N[1] * n[0]};
-            most = std::max(most, std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]));
+            for (int k = 0; k < 3; ++k) n[k] = len > 0 ? n[k] / len : 0;
+            return len > 0;
+        };
+        size_t folded = 0, spread = 0;
+        for (uint32_t s = 0; s < t.num_segments; ++s) {
+            const srm_segment_info si = d.segment(s);
+            double N[3] = {0, 0, 0};
+            std::vector<uint32_t> faces;
+            for (uint32_t k = si.first_tree; k < si.first_tree + si.num_trees; ++k) {
+                const uint32_t h = tp.edge_he[k];
+                double n1[3], n2[3];
+                normal(h / 3, n1);
+                if (tp.twin[h] >= 0) normal(uint32_t(tp.twin[h]) / 3, n2);
+                else std::copy(n1, n1 + 3, n2);
+                for (int c = 0; c < 3; ++c) N[c] += n1[c] + n2[c];
+                std::vector<uint32_t> f = {h / 3};
+                if (tp.twin[h] >= 0) f.push_back(uint32_t(tp.twin[h]) / 3);
+                for (size_t i = 0, n = f.size(); i < n; ++i)
+                    for (int j = 0; j < 3; ++j) {
+                        const int32_t o = tp.twin[3 * f[i] + uint32_t(j)];
+                        if (o >= 0 && std::find(f.begin(), f.end(), uint32_t(o) / 3) == f.end()) f.push_back(uint32_t(o) / 3);
+                    }
+                faces.insert(faces.end(), f.begin(), f.end());
+            }
+            const double len = std::sqrt(N[0] * N[0] + N[1] * N[1] + N[2] * N[2]);
+            for (double &x : N) x /= len;
+            for (int c = 0; c < 3; ++c) assert_true(std::fabs(t.seg_normal[3 * s + c] - N[c]) < 1e-4);
+            double most = 0;
+            bool flipped = false;
+            for (uint32_t g : faces) {
+                double n[3];
+                if (!normal(g, n)) continue;
+                if (N[0] * n[0] + N[1] * n[1] + N[2] * n[2] <= 0) flipped = true;
+                const double x[3] = {N[1] * n[2] - N[2] * n[1], N[2] * n[0] - N[0] * n[2], N[0] * n[1] - N[1] * n[0]};
+                most = std::max(most, std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]));
+            }
+            const double want = flipped ? 1.0 : std::min(1.0, most);
+            if (std::fabs(t.seg_spread[s] - want) > 1e-4) fail_msg("segment %u: spread %.6f, want %.6f", s, double(t.seg_spread[s]), want);
+            folded += want == 1.0;
+            spread += want > 0.05;
         }
-        const double want = flipped ? 1.0 : std::min(1.0, most);
-        if (std::fabs(t.tree_spread[k] - want) > 1e-4) {
-            std::printf("tree %u: spread %.6f, want %.6f\n", k, double(t.tree_spread[k]), want);
-            fail();
-        }
-        folded += want == 1.0;
-        spread += want > 0.05;
+        // A smooth closed surface: the supports are open cones, not folds.
+        assert_true(folded * 20 < t.num_segments);
+        assert_true(spread * 2 > t.num_segments);
     }
-    // A smooth closed surface: the supports are open cones, not folds.
-    assert_true(folded * 20 < t.num_trees);
-    assert_true(spread * 2 > t.num_trees);
 }
 
 }  // namespace
@@ -428,13 +749,17 @@ int main(int argc, char **argv) {
     if (argc > 1) cmocka_set_test_filter(argv[1]);
     const CMUnitTest tests[] = {
         cmocka_unit_test(test_full_rate_is_exact),
+        cmocka_unit_test(test_segments_keep_the_mesh),
         cmocka_unit_test(test_tables_equal_decoded_distortion),
+        cmocka_unit_test(test_every_prefix_decodes_and_never_worsens),
         cmocka_unit_test(test_budgets_decode_and_improve),
+        cmocka_unit_test(test_partial_index),
         cmocka_unit_test(test_malformed_heads),
+        cmocka_unit_test(test_damaged_index_parts),
         cmocka_unit_test(test_chunk_order),
         cmocka_unit_test(test_garbage_streams),
         cmocka_unit_test(test_levels_below_the_finest),
-        cmocka_unit_test(test_segment_spreads),
+        cmocka_unit_test(test_segment_normals_and_spreads),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

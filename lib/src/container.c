@@ -355,7 +355,10 @@ static srm_error walk(srm_decoder *d, uint64_t off, const uint8_t *bytes, uint64
             break;
         }
         if (u.kind == UNIT_PART) {
-            if (u.layer == d->parts_held && (e = take_part(d, u.layer, bytes + pos, u.size)) != SRM_OK) break;
+            if (u.layer == d->parts_held) {
+                if ((e = take_part(d, u.layer, bytes + pos, u.size)) != SRM_OK) break;
+                d->held_bytes += u.size;
+            }
         } else {
             const uint32_t s = u.segment, j = u.layer;
             if (j >= d->seg_held[s]) {
