@@ -1,11 +1,13 @@
 /*
  * fuzz_container.c - libFuzzer harness for the container decoder: header,
- * base mesh, index, chunk feeding and reconstruction.
+ * base mesh, index parts, feeding (ranges and front-to-back), the plan and
+ * reconstruction.
  *
- * The input is a container or a prefix of one. The harness rebuilds at a
- * level no finer than 3 (to keep runs fast), feeds the streams it has in
- * two ways (chunk by chunk from the last tree back, then everything), and
- * reconstructs after each; selection runs on the way. Workspaces are capped.
+ * The input is a container or a prefix of one. One output level per input,
+ * chosen by its last byte (at most 2, so that a run stays short), and a
+ * workspace cap keep it fast. Each input is decoded as it is, then with
+ * every CRC made to match (the header's, part 0's and each later part's as
+ * the walk reaches it), so that mutations reach the code behind the CRCs.
  */
 #include <stdint.h>
 #include <stdlib.h>
@@ -13,7 +15,7 @@
 
 #include "srmesh.h"
 
-#define WORKSPACE_CAP ((size_t)64 << 20)
+#define WORKSPACE_CAP ((size_t)8 << 20)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -26,11 +28,6 @@ static void check_mesh(const srm_mesh *m)
         if (m->grid_positions[i] > (1 << 29) || m->grid_positions[i] < -(1 << 29)) abort();
 }
 
-static uint32_t le32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
 static void put32(uint8_t *p, uint32_t v)
 {
     p[0] = (uint8_t)v;
@@ -39,74 +36,138 @@ static void put32(uint8_t *p, uint32_t v)
     p[3] = (uint8_t)(v >> 24);
 }
 
-static void decode(const uint8_t *data, size_t size);
-
-/* Mutated bytes rarely keep their CRCs, which would stop every input at the
- * first check; so each input is also decoded with its CRCs recomputed, to
- * reach the base mesh, index and stream code behind them. */
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+/* A varint at p[*at..n): 0 when it runs out. */
+static int varint(const uint8_t *p, size_t n, size_t *at, uint32_t *v)
 {
-    decode(data, size);
-    if (size >= SRM_HEADER_SIZE) {
-        uint8_t *copy = (uint8_t *)malloc(size);
-        const uint64_t base = le32(data + 52), index = le32(data + 56);
-        if (!copy) return 0;
-        memcpy(copy, data, size);
-        if (SRM_HEADER_SIZE + base + index <= size) {
-            put32(copy + 64, srm_crc32(0, copy + SRM_HEADER_SIZE, (size_t)base));
-            put32(copy + 68, srm_crc32(0, copy + SRM_HEADER_SIZE + base, (size_t)index));
+    uint32_t x = 0;
+    int shift = 0;
+    while (*at < n && shift < 35) {
+        const uint8_t b = p[(*at)++];
+        x |= (uint32_t)(b & 0x7F) << shift;
+        shift += 7;
+        if (!(b & 0x80)) {
+            *v = x;
+            return 1;
         }
-        put32(copy + 76, srm_crc32(0, copy, SRM_HEADER_SIZE - 4));
-        decode(copy, size);
-        free(copy);
     }
     return 0;
 }
 
-static void decode(const uint8_t *data, size_t size)
+/* Makes the header's and part 0's CRCs match their bytes. */
+static void fix_head(uint8_t *p, size_t n)
+{
+    size_t at = 12;
+    uint32_t v[6];
+    int i;
+    if (n < 12) return;
+    for (i = 0; i < 6; ++i)
+        if (!varint(p, n, &at, &v[i])) return;
+    if (n - at < 4) return;
+    put32(p + at, srm_crc32(0, p, at));
+    at += 4;
+    /* Part 0's CRC covers the base mesh and the part. */
+    if (v[4] >= 4 && (uint64_t)at + v[3] + v[4] <= n)
+        put32(p + at + v[3] + v[4] - 4, srm_crc32(0, p + at, (size_t)v[3] + v[4] - 4));
+}
+
+static void decode(uint8_t *data, size_t size, int fix)
 {
     srm_info info;
     srm_decoder *dec = NULL;
     srm_mesh mesh;
-    uint8_t *ws, *sws = NULL;
-    uint32_t level, k, *target = NULL;
+    srm_status st;
+    uint8_t *ws, *pws = NULL;
+    uint32_t level, s, *target = NULL;
     size_t need;
+    uint64_t taken = 0;
+    int parts = 0;
     if (srm_read_header(data, size, &info) != SRM_OK) return;
-    level = info.levels < 3 ? info.levels : 3;
+    level = size ? data[size - 1] % 3u : 0;
+    if (level > info.levels) level = info.levels;
     need = srm_decoder_workspace_size(&info, level);
     if (need == 0 || need > WORKSPACE_CAP) return;
     ws = (uint8_t *)malloc(need);
     if (!ws) return;
-    if (srm_decoder_init(&dec, ws, need, data, size, level) == SRM_OK) {
-        if (srm_decoder_reconstruct(dec, &mesh) == SRM_OK) check_mesh(&mesh);
-        /* Trees from the last to the first, one chunk each where present. */
-        for (k = info.num_trees; k-- > 0;) {
-            srm_tree_info t;
-            uint32_t sz;
-            uint64_t off;
-            if (srm_decoder_tree(dec, k, &t) != SRM_OK || t.num_chunks == 0) continue;
-            if (srm_decoder_chunk(dec, k, 0, &sz, &off, NULL) != SRM_OK) abort();
-            if (off + sz <= size) srm_decoder_feed(dec, off, data + off, sz);
-        }
-        if (srm_decoder_reconstruct(dec, &mesh) == SRM_OK) check_mesh(&mesh);
-        need = srm_select_workspace_size(info.num_trees, info.num_chunks);
-        if (need <= WORKSPACE_CAP) {
-            sws = (uint8_t *)malloc(need);
-            target = (uint32_t *)malloc(sizeof(uint32_t) * (info.num_trees ? info.num_trees : 1));
-            if (sws && target) {
-                uint64_t spent = 0;
-                srm_tables t;
-                if (srm_decoder_tables(dec, &t) != SRM_OK) abort();
-                if (srm_select(&t, NULL, NULL, size / 3, sws, need, target, &spent) == SRM_OK &&
-                    spent > size / 3)
-                    abort();
+    if (srm_decoder_init(&dec, ws, need, data, size, level) != SRM_OK) goto done;
+    /* Index parts as a client asks for them, by the plan, with a budget of
+     * half the input, then the chunks it chooses. */
+    need = srm_plan_workspace_size(srm_decoder_info(dec));
+    if (need && need <= WORKSPACE_CAP) {
+        uint64_t budget = size / 2;
+        srm_plan plan;
+        pws = (uint8_t *)malloc(need);
+        target = (uint32_t *)malloc(sizeof(uint32_t) * (info.num_segments ? info.num_segments : 1));
+        while (pws && target && ++parts < 80) {
+            srm_tables t;
+            srm_range r[64];
+            uint32_t n = 0, i;
+            if (srm_decoder_plan(dec, NULL, budget, pws, need, target, &plan) != SRM_OK) break;
+            if (plan.part_size) {
+                if (plan.part_size > budget || plan.part_offset + plan.part_size > size) break;
+                if (fix && plan.part_size >= 4)
+                    put32(data + plan.part_offset + plan.part_size - 4,
+                          srm_crc32(0, data + plan.part_offset, (size_t)plan.part_size - 4));
+                if (srm_decoder_feed(dec, plan.part_offset, data + plan.part_offset, (size_t)plan.part_size) != SRM_OK)
+                    break;
+                budget -= plan.part_size;
+                continue;
             }
+            if (plan.bytes > budget) abort();
+            if (srm_decoder_tables(dec, &t) != SRM_OK) abort();
+            for (s = 0; s < t.num_segments; ++s)
+                if (target[s] > t.seg_chunks[s] || target[s] < t.seg_held[s]) abort();
+            if (srm_select_ranges(&t, NULL, target, r, 64, &n) == SRM_OK)
+                for (i = 0; i < n; ++i) {
+                    if (r[i].size == 0 || r[i].offset < info.head_size || r[i].offset + r[i].size > info.file_size)
+                        abort();
+                    if (r[i].offset + r[i].size <= size &&
+                        srm_decoder_feed(dec, r[i].offset, data + r[i].offset, (size_t)r[i].size) != SRM_OK)
+                        abort(); /* a chosen range of a valid index is always taken */
+                }
+            break;
         }
-        if (size >= info.file_size)
-            srm_decoder_feed(dec, info.head_size, data + info.head_size, info.streams_size);
-        if (srm_decoder_reconstruct(dec, &mesh) == SRM_OK) check_mesh(&mesh);
     }
+    if (level == 1 && srm_decoder_reconstruct(dec, &mesh) == SRM_OK) check_mesh(&mesh);
+    /* Then everything else the input holds, front to back; with fix set,
+     * each part's CRC is made to match as the walk reaches it. */
+    for (;;) {
+        srm_decoder_status(dec, &st);
+        if (fix && st.next_part_size >= 4 && st.next_part_offset + st.next_part_size <= size)
+            put32(data + st.next_part_offset + st.next_part_size - 4,
+                  srm_crc32(0, data + st.next_part_offset, (size_t)st.next_part_size - 4));
+        if (srm_decoder_feed_stream(dec, info.head_size, data + info.head_size, size - (size_t)info.head_size,
+                                    &taken) != SRM_OK)
+            break;
+        if (taken > size - info.head_size) abort();
+        {
+            srm_status now;
+            srm_decoder_status(dec, &now);
+            if (now.parts_held == st.parts_held || !fix) break; /* no new part: the walk is done */
+        }
+    }
+    srm_decoder_status(dec, &st);
+    if (st.bytes_held > info.file_size || st.prefix_held > st.bytes_held || st.parts_held > info.layers) abort();
+    for (s = 0; s < info.num_segments; ++s) {
+        srm_segment_info si;
+        if (srm_decoder_segment(dec, s, &si) != SRM_OK || si.held > si.num_chunks || si.num_chunks > info.layers)
+            abort();
+    }
+    if (srm_decoder_reconstruct(dec, &mesh) == SRM_OK) check_mesh(&mesh);
+done:
     free(target);
-    free(sws);
+    free(pws);
     free(ws);
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    uint8_t *copy = (uint8_t *)malloc(size ? size : 1);
+    if (!copy) return 0;
+    memcpy(copy, data, size);
+    decode(copy, size, 0);
+    memcpy(copy, data, size);
+    fix_head(copy, size);
+    decode(copy, size, 1);
+    free(copy);
+    return 0;
 }

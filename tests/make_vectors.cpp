@@ -154,7 +154,10 @@ int main(int argc, char **argv) {
                      "# file error [faces points bits index_coding position_coding prediction"
                      " crc_indices crc_grid crc_floats]\n"
                      "# error is the srm_error value (0 = decodes). CRCs are CRC-32 of the decoded\n"
-                     "# arrays as little-endian 32-bit words: face indices, grid integers, floats.\n");
+                     "# arrays as little-endian 32-bit words: face indices, grid integers, floats.\n"
+                     "# A coding is tagged, raw, plain or none (nothing coded). index_coding is the\n"
+                     "# face indices' coding; for edgebreaker, the coding of the valence traversal's\n"
+                     "# context symbols (the first context holding any), none for the standard one.\n");
         const srm::Mesh ico = srm::make_icosphere(2), torus = srm::make_torus(12, 8, 1.0f, 0.4f);
         const srm::Mesh rnd = srm::make_random_mesh(300, 500, 7);
         using O = srm::DracoOptions;

@@ -50,9 +50,16 @@ static srm_error init_base(srm_decoder *d, const uint8_t *base, srm_arena *ws)
  * (one value, or two in turn) the 40th is known without the steps left. */
 float srm_sqrt_f(float v)
 {
-    float r = v > 1.0f ? v : 1.0f, prev = 0.0f;
+    float r, prev = 0.0f;
+    uint32_t u;
     int i;
     if (!(v > 0.0f)) return 0.0f;
+    /* Start from half the exponent: a few steps then reach the value a
+     * start from max(v, 1) would have reached after many. */
+    memcpy(&u, &v, sizeof u);
+    u = (u >> 1) + 0x1FBD1DF5u;
+    memcpy(&r, &u, sizeof r);
+    if (!(r > 0.0f) || r != r || r > 3.0e38f) r = v > 1.0f ? v : 1.0f;
     for (i = 0; i < 40; ++i) {
         const float next = 0.5f * (r + v / r); /* step i + 1 */
         if (next == r) return r;
@@ -96,11 +103,16 @@ static void face_frame(const srm_decoder *d, uint32_t f, float n[3], float *area
  * base edge (a boundary edge's one face counted twice); a segment's, the
  * normalised sum over its trees. C is the mean over the trees of the
  * paper's Eq. 21 with the product the design corrects. */
-static void init_segments(srm_decoder *d)
+typedef struct face_info {
+    float n[3], area, inv_len;
+} face_info;
+
+static void init_segments(srm_decoder *d, face_info *fi)
 {
     const srm_topo *t = &d->topo;
     const uint32_t G = d->info.segment_trees;
-    uint32_t s;
+    uint32_t s, f;
+    for (f = 0; f < t->num_faces; ++f) face_frame(d, f, fi[f].n, &fi[f].area, &fi[f].inv_len);
     for (s = 0; s < d->S; ++s) {
         const uint32_t k0 = s * G, k1 = k0 + G < t->num_edges ? k0 + G : t->num_edges;
         float *N = d->seg_normal + 3 * (size_t)s, *C = d->seg_center + 3 * (size_t)s;
@@ -109,16 +121,11 @@ static void init_segments(srm_decoder *d)
         uint32_t k, i, c;
         for (k = k0; k < k1; ++k) {
             const uint32_t h = t->edge_he[k];
-            float n1[3], n2[3], a1, a2, i1, i2, p[2][3];
-            face_frame(d, h / 3, n1, &a1, &i1);
-            if (t->twin[h] >= 0) {
-                face_frame(d, (uint32_t)t->twin[h] / 3, n2, &a2, &i2);
-                cs += (a1 + a2) * (i1 + i2) * (i1 + i2) / 72.0f;
-            } else {
-                memcpy(n2, n1, sizeof n2);
-                cs += a1 * i1 * i1 / 9.0f;
-            }
-            for (c = 0; c < 3; ++c) sum[c] += n1[c] + n2[c];
+            const face_info *f1 = &fi[h / 3], *f2 = t->twin[h] >= 0 ? &fi[(uint32_t)t->twin[h] / 3] : f1;
+            float p[2][3];
+            if (f2 != f1) cs += (f1->area + f2->area) * (f1->inv_len + f2->inv_len) * (f1->inv_len + f2->inv_len) / 72.0f;
+            else cs += f1->area * f1->inv_len * f1->inv_len / 9.0f;
+            for (c = 0; c < 3; ++c) sum[c] += f1->n[c] + f2->n[c];
             base_point(d, srm_he_tail(t, h), p[0]);
             base_point(d, srm_he_head(t, h), p[1]);
             for (c = 0; c < 3; ++c) cen[c] += 0.5f * (p[0][c] + p[1][c]);
@@ -147,7 +154,8 @@ static void init_segments(srm_decoder *d)
                     if (q == nf) faces[nf++] = g;
                 }
             for (i = 0; i < nf; ++i) {
-                float n[3], a, il, x[3], dot;
+                const float *n = fi[faces[i]].n;
+                float x[3], dot;
                 for (c = 0; c < 3; ++c) {
                     float p[3], dx, dy, dz, r;
                     base_point(d, t->faces[3 * (size_t)faces[i] + c], p);
@@ -157,8 +165,7 @@ static void init_segments(srm_decoder *d)
                     r = srm_sqrt_f(dx * dx + dy * dy + dz * dz);
                     if (i < 2 && r > radius) radius = r;
                 }
-                face_frame(d, faces[i], n, &a, &il);
-                if (!(a > 0.0f)) continue; /* a degenerate face has no normal to hold */
+                if (!(fi[faces[i]].area > 0.0f)) continue; /* a degenerate face has no normal to hold */
                 dot = N[0] * n[0] + N[1] * n[1] + N[2] * n[2];
                 if (dot <= 0.0f) away = 1;
                 x[0] = N[1] * n[2] - N[2] * n[1];
@@ -258,7 +265,13 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     if (!d->spiht_scratch || !d->tree_scratch || !d->predict_scratch) return SRM_E_WORKSPACE_TOO_SMALL;
     if ((e = init_base(d, h + info.header_size, &ws)) != SRM_OK) return e;
     for (k = 0; k < info.num_trees; ++k) d->tree_boundary[k] = d->topo.twin[d->topo.edge_he[k]] < 0;
-    init_segments(d);
+    {
+        const size_t mark = srm_arena_mark(&ws);
+        face_info *fi = (face_info *)srm_arena_alloc(&ws, (size_t)info.num_base_faces * sizeof(face_info));
+        if (!fi) return SRM_E_WORKSPACE_TOO_SMALL;
+        init_segments(d, fi);
+        srm_arena_reset(&ws, mark);
+    }
     d->part_offset[0] = part0;
     d->part_size[0] = info.part0_size;
     srm_index_ctx_init(&d->ctx);

@@ -150,6 +150,9 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
     /* The base mesh is decoded in temporary space, then the topology is
      * built; count both, they do not overlap in time but this is simpler. */
     scratch = srm_ws_add(draco_size(info), srm_topo_workspace_size(info->num_base_vertices, info->num_base_faces));
+    /* Face normals, areas and edge lengths while the segments are set up
+     * (container.c: 5 floats a face). */
+    scratch = srm_ws_add(scratch, srm_ws_array((size_t)info->num_base_faces * 5u, sizeof(float)));
     w = srm_ws_add(w, scratch);
     return srm_ws_add(w, SRM_ALIGN);
 }
