@@ -376,7 +376,8 @@ size_t srm_select_workspace_size(uint32_t num_segments, uint32_t num_chunks);
 
 /* Picks, for every segment, how many chunks to hold (target[s] >= held[s])
  * so that sum_s weights[s] * G_s drops the most while the new chunks take
- * at most `budget` bytes. weights NULL: all 1. held NULL: the tables' held
+ * at most `budget` bytes (a segment's known chunks must add up to less than
+ * 4 GiB: SRM_E_INVALID_ARGUMENT). weights NULL: all 1. held NULL: the tables' held
  * counts (none if those are NULL too). *spent (may be NULL) receives the
  * bytes chosen. Greedy over each segment's lower convex hull, O((segments +
  * chunks) log segments); it never asks for a chunk already held, and only
@@ -385,7 +386,9 @@ srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *
                      void *workspace, size_t workspace_size, uint32_t *target, uint64_t *spent);
 
 /* The byte ranges that bring every segment from held[s] (NULL as above) to
- * target[s] chunks, in file order, adjacent ranges merged. Writes at most
+ * target[s] chunks: chunk j of every segment, then chunk j + 1 (the file's
+ * order for a container's layers), empty chunks left out, a range merged
+ * with the one before when it starts where that one ends. Writes at most
  * max_ranges; *num_ranges is the number needed (SRM_E_WORKSPACE_TOO_SMALL if
  * more than max_ranges). */
 srm_error srm_select_ranges(const srm_tables *t, const uint32_t *held, const uint32_t *target,

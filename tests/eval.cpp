@@ -381,6 +381,11 @@ struct Summary {
     // of that length minus the choice.
     double margin[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN}, srm_at[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN};
     double peer_at[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN}, prefix_gap = NAN;
+    // The peers one by one at kBpv: the best Draco file within the budget,
+    // the meshoptimizer chain's deepest level within it (deflated), the best
+    // single meshoptimizer LOD within it (with or without deflate).
+    double draco_at[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN}, chain_at[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+    double lod_at[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN};
     // Byte ranges of a view + light refinement (front view) at 10 and 30 %
     // of the file: chunk ranges and index parts.
     size_t ranges[2] = {0, 0}, range_parts[2] = {0, 0};
@@ -743,7 +748,7 @@ Summary evaluate(const std::string &path, const Options &opt) {
         }
         // Single meshoptimizer LODs (each file alone, 10 to 14 bits), also
         // with deflate: with Draco's files, the peers a budget is judged by.
-        std::vector<std::pair<double, double>> single;  // bytes, RMS PSNR of every single peer file
+        std::vector<std::pair<double, double>> single, lods;  // bytes, RMS PSNR of every single peer file
         for (const auto &p : dr_rms) single.push_back(p);
         for (int bits : {10, 12, 14})
             for (double sh : chain_shares) {
@@ -756,7 +761,22 @@ Summary evaluate(const std::string &path, const Options &opt) {
                         sd.psnr_hausdorff);
                 single.push_back({double(one[0].bytes), sd.psnr_rms});
                 single.push_back({double(one[0].bytes_deflate), sd.psnr_rms});
+                lods.push_back({double(one[0].bytes), sd.psnr_rms});
+                lods.push_back({double(one[0].bytes_deflate), sd.psnr_rms});
             }
+        auto best_within = [](const std::vector<std::pair<double, double>> &pts, double budget) {
+            double b = NAN;
+            for (const auto &p : pts)
+                if (p.first <= budget) b = std::isnan(b) ? p.second : std::max(b, p.second);
+            return b;
+        };
+        for (int k = 0; k < 7; ++k) {
+            const double budget = kBpv[k] * nv_in / 8;
+            S.draco_at[k] = best_within(dr_rms, budget);
+            S.chain_at[k] = std::max(best_within(mo_rms, budget), best_within(moz_rms, budget));
+            if (std::isnan(S.chain_at[k])) S.chain_at[k] = best_within(moz_rms, budget);
+            S.lod_at[k] = best_within(lods, budget);
+        }
         for (int k = 0; k < 7; ++k) {
             const double budget = kBpv[k] * nv_in / 8;
             for (const auto &p : single)
@@ -983,6 +1003,9 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
         "| mesh | vertices | head B (bpv) | index B (% of file) | layers, segments | prefix below choice, dB | "
         "ranges + parts @ 10 / 30 % | srmesh - best peer, dB @ 0.25 / 0.5 / 1 / 2 / 4 / 8 / 16 bpv |\n"
         "|---|---:|---|---|---|---:|---|---|\n";
+    std::string md4 =
+        "| mesh | RMS surface PSNR dB @ 0.25 / 0.5 / 1 / 2 bpv: srmesh | Draco | meshopt chain | single meshopt LOD |\n"
+        "|---|---|---|---|---|\n";
     std::string md2 =
         "| mesh | front 5 %: uniform / view / view+light dB | front 20 % | side 5 % | side 20 % | view+light - view, "
         "front / side @ 5 %, 20 % |\n|---|---|---|---|---|---|\n";
@@ -1033,6 +1056,13 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
                           num(s.prefix_gap, 2).c_str(), s.ranges[0], s.range_parts[0], s.ranges[1], s.range_parts[1],
                           m.c_str());
             md3 += line;
+            auto four = [](const double *v) {
+                std::string x;
+                for (int k = 0; k < 4; ++k) x += std::string(k ? " / " : "") + (std::isnan(v[k]) ? "-" : num(v[k], 1));
+                return x;
+            };
+            md4 += "| " + s.name + " | " + four(s.srm_at) + " | " + four(s.draco_at) + " | " + four(s.chain_at) + " | " +
+                   four(s.lod_at) + " |\n";
         }
         auto t = [&](int v, int b) {
             return num(s.image_psnr[v][b][0], 1) + " / " + num(s.image_psnr[v][b][1], 1) + " / " + num(s.image_psnr[v][b][2], 1);
@@ -1045,7 +1075,7 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
         md2 += "| " + s.name + " | " + t(0, 0) + " | " + t(0, 2) + " | " + t(1, 0) + " | " + t(1, 2) + " | " + g(0, 0) +
                " / " + g(1, 0) + ", " + g(0, 2) + " / " + g(1, 2) + " |\n";
     }
-    const std::string md = md1 + "\n" + md3 + "\n" + md2;
+    const std::string md = md1 + "\n" + md3 + "\n" + md4 + "\n" + md2;
     std::FILE *f = std::fopen((opt.out + "/summary.md").c_str(), "w");
     if (f) {
         std::fputs(md.c_str(), f);

@@ -250,6 +250,9 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->seg_open = d->seg_state + 2 * (size_t)S;
     d->chunk_offset = d->chunk_size + chunks;
     d->base_positions = d->positions; /* base vertices come first */
+    /* Entries of parts not held yet read as empty chunks. */
+    memset(d->chunk_size, 0, chunks * 2u * sizeof(uint32_t));
+    memset(d->chunk_g, 0, chunks * sizeof(float));
     for (k = 0; k < S; ++k) {
         d->seg_first[k] = k * J;
         d->seg_chunks[k] = d->seg_held[k] = 0;

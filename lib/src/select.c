@@ -102,8 +102,11 @@ static void scan_next(selector *s, uint32_t k, uint32_t from, uint32_t to)
     for (r = from + 1; r <= to; ++r) {
         const float gr = s->t->chunk_g[s->t->seg_first[k] + r - 1];
         bytes += size[r - 1];
-        /* (gr - g0) / bytes <= (best - g0) / best_bytes, without dividing */
-        if (gr < g0 && (h[1].r == from || (gr - g0) * (float)h[1].bytes <= (h[1].g - g0) * (float)bytes)) {
+        /* (gr - g0) / bytes <= (best - g0) / best_bytes, without dividing;
+         * a point no lower than the best (an empty chunk after it) never
+         * wins a tie, as the full hull would drop it */
+        if (gr < g0 && (h[1].r == from ||
+                        (gr < h[1].g && (gr - g0) * (float)h[1].bytes <= (h[1].g - g0) * (float)bytes))) {
             h[1].r = r;
             h[1].bytes = bytes;
             h[1].g = gr;
@@ -174,14 +177,18 @@ static void heap_pop(selector *s)
  * points in all than the workspace holds. */
 static srm_error check_tables(const srm_tables *t)
 {
-    uint32_t k;
+    uint32_t k, j;
     uint64_t sum = 0;
     if (!t || !t->seg_chunks || !t->seg_first || !t->seg_g0 || !t->chunk_size || !t->chunk_g)
         return SRM_E_INVALID_ARGUMENT;
     for (k = 0; k < t->num_segments; ++k) {
+        uint64_t bytes = 0;
         if (t->seg_first[k] > t->num_chunks || t->seg_chunks[k] > t->num_chunks - t->seg_first[k])
             return SRM_E_INVALID_ARGUMENT;
         sum += t->seg_chunks[k];
+        /* A segment's bytes are counted in 32 bits. */
+        for (j = 0; j < t->seg_chunks[k]; ++j) bytes += t->chunk_size[t->seg_first[k] + j];
+        if (bytes > 0xFFFFFFFFu) return SRM_E_INVALID_ARGUMENT;
     }
     return sum <= t->num_chunks ? SRM_OK : SRM_E_INVALID_ARGUMENT;
 }
@@ -196,7 +203,7 @@ srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *
 {
     srm_arena ws;
     selector s;
-    uint32_t k, at = 0, smallest = 0xFFFFFFFFu;
+    uint32_t k, j, at = 0, smallest = 0xFFFFFFFFu;
     uint64_t used = 0;
     srm_error e;
     if (!target) return SRM_E_INVALID_ARGUMENT;
@@ -221,8 +228,9 @@ srm_error srm_select(const srm_tables *t, const float *weights, const uint32_t *
         s.at[k] = at;
         at += t->seg_chunks[k] + 1; /* a hull has at most the tree's points */
     }
-    for (k = 0; k < t->num_chunks; ++k)
-        if (t->chunk_size[k] < smallest) smallest = t->chunk_size[k];
+    for (k = 0; k < t->num_segments; ++k) /* the smallest known chunk not held */
+        for (j = target[k]; j < t->seg_chunks[k]; ++j)
+            if (t->chunk_size[t->seg_first[k] + j] < smallest) smallest = t->chunk_size[t->seg_first[k] + j];
     /* Every tree's first segment, then one heapify: O(trees + chunks). */
     for (k = 0; k < t->num_segments; ++k) {
         if (target[k] == t->seg_chunks[k] || (weights && weights[k] == 0.0f)) continue;
