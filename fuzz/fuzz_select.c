@@ -23,9 +23,8 @@
  *   the view: mode (1), perspective (1), view, eye, forward, up, light
  *   (5 x 3 floats interleaved), fov_y, aspect, lambda; the budget (3).
  *
- * Built with -DSRM_FUZZ_CHECK_EMPTY_END it also checks that no target ends
- * on an empty chunk that lowers nothing (srm_select's scan of a segment's
- * last points takes such a chunk on a tie: see tests/test_select.c).
+ * It also checks that no target ends on an empty chunk that lowers nothing
+ * (a decoder counts an empty chunk as held only once a later one arrives).
  */
 #include <stdint.h>
 #include <stdlib.h>
@@ -178,11 +177,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             bytes += sizes[first[k] + j];
             fresh += sizes[first[k] + j] != 0;
         }
-#ifdef SRM_FUZZ_CHECK_EMPTY_END
         if (target[k] > held[k] && sizes[first[k] + target[k] - 1] == 0 &&
             !(g[first[k] + target[k] - 1] < (target[k] >= 2 ? g[first[k] + target[k] - 2] : g0[k])))
             abort();
-#endif
     }
     if (bytes != spent) abort();
     /* The held counts from the tables: the same choice. */

@@ -147,7 +147,7 @@ void bench(const std::string &name, const srm::Mesh &mesh, const srm::DracoOptio
 }
 
 // The whole container: encode once (timed: encoder time per input face),
-// then srm_decoder_init + feed of every chunk + reconstruct at the finest
+// then srm_decoder_init + feed of every index part and chunk + reconstruct at the finest
 // level, against libdraco decoding the same semi-regular mesh (the full-rate
 // decode) coded single-rate by libdraco (edgebreaker, parallelogram, at the
 // container's grid bits).
@@ -164,15 +164,17 @@ void bench_container(const std::string &name, const srm::Mesh &mesh) {
     srm_mesh out{};
     auto decode = [&] {
         srm_decoder *d = nullptr;
+        uint64_t taken = 0;
         if (srm_decoder_init(&d, ws.data(), ws.size(), file.data(), info.head_size, L) != SRM_OK ||
-            srm_decoder_feed(d, info.head_size, file.data() + info.head_size, info.streams_size) != SRM_OK ||
-            srm_decoder_reconstruct(d, &out) != SRM_OK)
+            srm_decoder_feed_stream(d, info.head_size, file.data() + info.head_size, file.size() - info.head_size,
+                                    &taken) != SRM_OK ||
+            taken != file.size() - info.head_size || srm_decoder_reconstruct(d, &out) != SRM_OK)
             throw srm::Error("container decode failed");
     };
     decode();
     const srm::Mesh semi = srm::decode_full(file, L);
     srm::DracoOptions dopt;
-    dopt.quantization_bits = int(info.grid.bits);
+    dopt.quantization_bits = eo.grid_bits;  // the container's grid
     const std::vector<uint8_t> stream = srm::encode_draco(semi, dopt);
     bool libdraco_ok = true;
     auto draco_decode = [&] {

@@ -24,8 +24,10 @@ struct Client {
     std::vector<srm_range> last_ranges;  // the chunk ranges of the last spend()
     size_t last_parts = 0;               // and the index parts it fetched
 
+    static constexpr uint32_t kFinest = 0xFFFFFFFFu;
     Client(const std::vector<uint8_t> &f, uint32_t level) : file(&f) {
         check(srm_read_header(f.data(), f.size(), &info), "header");
+        if (level == kFinest) level = info.levels;
         ws.resize(srm_decoder_workspace_size(&info, level));
         if (ws.empty()) throw srm::Error("workspace size");
         check(srm_decoder_init(&d, ws.data(), ws.size(), f.data(), f.size(), level), "decoder init");

@@ -15,6 +15,7 @@
 
 #include "srmesh.h"
 #include "srmesh_encoder.hpp"
+#include "client.hpp"
 
 namespace {
 
@@ -22,36 +23,14 @@ double now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-struct Decoder {
-    srm_info info{};
-    std::vector<uint8_t> ws;
-    srm_decoder *d = nullptr;
-    explicit Decoder(const std::vector<uint8_t> &f) {
-        srm_read_header(f.data(), f.size(), &info);
-        ws.resize(srm_decoder_workspace_size(&info, info.levels));
-        if (srm_decoder_init(&d, ws.data(), ws.size(), f.data(), f.size(), info.levels) != SRM_OK)
-            throw srm::Error("decoder init failed");
-    }
-};
+using Decoder = srm_test::Client;
 
 // PSNR of vertex positions at a total byte budget against the full rate.
 double psnr_at(const std::vector<uint8_t> &f, const std::vector<float> &ref, double diag, uint64_t budget) {
-    Decoder dec(f);
+    Decoder dec(f, Decoder::kFinest);
     if (budget < dec.info.head_size) return NAN;
-    std::vector<uint8_t> sws(srm_select_workspace_size(dec.info.num_trees, dec.info.num_chunks));
-    std::vector<uint32_t> target(dec.info.num_trees);
-    uint64_t spent;
-    srm_tables t;
-    srm_decoder_tables(dec.d, &t);
-    srm_select(&t, nullptr, nullptr, budget - dec.info.head_size, sws.data(), sws.size(), target.data(), &spent);
-    uint32_t n = 0;
-    srm_select_ranges(&t, nullptr, target.data(), nullptr, 0, &n);
-    std::vector<srm_range> r(n);
-    srm_select_ranges(&t, nullptr, target.data(), r.data(), n, &n);
-    r.resize(n);
-    for (const srm_range &x : r) srm_decoder_feed(dec.d, x.offset, f.data() + x.offset, x.size);
-    srm_mesh m;
-    srm_decoder_reconstruct(dec.d, &m);
+    dec.spend(budget - dec.info.head_size, nullptr);
+    const srm_mesh m = dec.reconstruct();
     double se = 0;
     for (size_t i = 0; i < ref.size(); ++i) se += (double(m.positions[i]) - ref[i]) * (double(m.positions[i]) - ref[i]);
     const double rms = std::sqrt(se / (ref.size() / 3));
@@ -86,9 +65,10 @@ std::string fmt(double v) {
 int main(int argc, char **argv) {
     std::vector<std::string> files(argv + 1, argv + argc);
     if (files.empty()) files = shared();
-    const double rates[] = {1, 2, 4, 8};
-    std::printf("%-22s %7s %8s %6s %6s %6s %7s %6s | %-27s | %-27s\n", "mesh", "faces", "bytes", "base", "index", "enc s",
-                "dec ms", "fit dB", "PSNR scaled @1/2/4/8 bpv", "PSNR unscaled @1/2/4/8 bpv");
+    const double rates[] = {0.25, 0.5, 1, 2, 4, 8};
+    std::printf("%-22s %7s %8s %5s %6s %5s %6s %5s %4s %6s %7s %6s | %-41s | %-41s\n", "mesh", "faces", "bytes", "base",
+                "head", "bpv", "index", "%", "lay", "enc s", "dec ms", "fit dB", "PSNR scaled @0.25/0.5/1/2/4/8 bpv",
+                "PSNR unscaled @0.25/0.5/1/2/4/8 bpv");
     for (const std::string &path : files) {
         try {
             const srm::Mesh mesh = srm::load_mesh(path);
@@ -109,10 +89,9 @@ int main(int argc, char **argv) {
                 double diag = 0;
                 for (int i = 0; i < 5; ++i) {
                     const double a = now();
-                    Decoder dec(f);
-                    srm_decoder_feed(dec.d, dec.info.head_size, f.data() + dec.info.head_size, dec.info.streams_size);
-                    srm_mesh m;
-                    srm_decoder_reconstruct(dec.d, &m);
+                    Decoder dec(f, Decoder::kFinest);
+                    dec.feed_all();
+                    const srm_mesh m = dec.reconstruct();
                     t.push_back(now() - a);
                     if (i == 0) {
                         ref.assign(m.positions, m.positions + 3 * size_t(m.num_vertices));
@@ -137,15 +116,19 @@ int main(int argc, char **argv) {
                 }
             }
             std::string name = path.substr(path.find_last_of('/') + 1);
-            std::printf("%-22s %7zu %8zu %6zu %6zu %6.2f %7.2f %6.1f | %s | %s\n", name.c_str(), rep.input_faces,
-                        rep.file_bytes, rep.base_bytes, rep.index_bytes, rep.seconds, dec_ms, rep.fit_psnr,
-                        cols[0].c_str(), cols[1].c_str());
+            std::printf("%-22s %7zu %8zu %5zu %6zu %5.2f %6zu %5.2f %4zu %6.2f %7.2f %6.1f | %s | %s\n", name.c_str(),
+                        rep.input_faces, rep.file_bytes, rep.base_bytes, rep.head_bytes,
+                        8.0 * double(rep.head_bytes) / double(rep.input_vertices), rep.index_bytes,
+                        100.0 * double(rep.index_bytes) / double(rep.file_bytes), rep.layers, rep.seconds, dec_ms,
+                        rep.fit_psnr, cols[0].c_str(), cols[1].c_str());
             std::fflush(stdout);
         } catch (const std::exception &e) {
             std::printf("%-22s error: %s\n", path.c_str(), e.what());
         }
     }
-    std::printf("(bytes: whole container; PSNR: vertex positions against the full-rate mesh over its bounding-box\n"
-                " diagonal; 'head': the rate is below header + base + index, nothing to choose)\n");
+    std::printf("(bytes: whole container; head: header + base mesh + index part 0, and its bits per input vertex;\n"
+                " index: all index parts, and their share of the file; lay: layers; PSNR: vertex positions against\n"
+                " the full-rate mesh over its bounding-box diagonal, chunks and index parts chosen as a client would;\n"
+                " 'head': the rate is below the head, nothing to choose)\n");
     return 0;
 }
