@@ -242,9 +242,12 @@ srm_error srm_decoder_feed(srm_decoder *dec, uint64_t file_offset, const void *b
 
 /* The same for bytes as they arrive in a front-to-back read: takes the
  * whole units at the start of the range, stops before the first one that
- * does not fit in it, and sets *taken to the bytes they span. A client
- * keeps bytes [file_offset + *taken, ...) and feeds them again with what
- * follows. The range must start where a unit starts (SRM_E_CHUNK_ORDER). */
+ * does not fit in it, and sets *taken to the bytes they span. If that one
+ * is the next chunk of its segment, its bytes in the range are kept too and
+ * decode as its start (a stream's prefix decodes), until it is fed whole.
+ * A client keeps bytes [file_offset + *taken, ...) and feeds them again
+ * with what follows. The range must start where a unit starts
+ * (SRM_E_CHUNK_ORDER). */
 srm_error srm_decoder_feed_stream(srm_decoder *dec, uint64_t file_offset, const void *bytes, size_t size,
                                   uint64_t *taken);
 
@@ -274,6 +277,9 @@ typedef struct srm_status {
     uint64_t bytes_held;          /* head, parts and chunks held */
     uint64_t prefix_held;         /* length of the longest prefix of the file held */
     uint32_t chunks_held;         /* non-empty chunks held */
+    uint32_t partial_bytes;       /* bytes of the chunk a front-to-back read
+                                     ends inside, decoded with its segment
+                                     but not held (0: none) */
 } srm_status;
 
 srm_error srm_decoder_status(const srm_decoder *dec, srm_status *out);

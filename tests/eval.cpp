@@ -73,6 +73,8 @@ const char kHelp[] =
     "  --quick          meshes below 25,000 faces, fewer points, smaller renders\n"
     "  --jobs N         meshes evaluated at once (default 2)\n"
     "  --size PX        render cells of PX x PX pixels (default 320; quick 192)\n"
+    "  --layer-ratio R  encode with this layer ratio (default: the encoder's)\n"
+    "  --segment-trees N  encode with N trees a segment (default: the encoder's)\n"
     "  --help           this text\n";
 
 // ---- small things -----------------------------------------------------------
@@ -355,6 +357,8 @@ struct Options {
     std::vector<std::string> filters;
     bool quick = false;
     int jobs = 2, size = 0;
+    double layer_ratio = 0;     // 0: the encoder's default
+    int segment_trees = 0;      // 0: the encoder's default
 };
 
 // Headline figures of one mesh.
@@ -470,6 +474,8 @@ Summary evaluate(const std::string &path, const Options &opt) {
     Encoded enc[2];  // 0 scaled, 1 unscaled
     for (int u = 0; u < 2; ++u) {
         srm::EncodeOptions o;
+        o.layer_ratio = opt.layer_ratio;
+        o.segment_trees = opt.segment_trees;
         o.scaled = u == 0;
         const double t0 = now();
         enc[u].file = srm::encode(input, o, &enc[u].report);
@@ -1105,6 +1111,8 @@ int main(int argc, char **argv) {
         else if (a == "--mesh") opt.filters.push_back(value());
         else if (a == "--quick") opt.quick = true;
         else if (a == "--jobs") opt.jobs = std::max(1, std::atoi(value().c_str()));
+        else if (a == "--layer-ratio") opt.layer_ratio = std::atof(value().c_str());
+        else if (a == "--segment-trees") opt.segment_trees = std::atoi(value().c_str());
         else if (a == "--size") opt.size = std::min(2048, std::max(32, std::atoi(value().c_str())));
         else {
             std::fprintf(stderr, "eval: unknown option %s (see --help)\n", a.c_str());

@@ -259,7 +259,9 @@ void test_tables_equal_decoded_distortion(void **) {
 
 // The plain download: every prefix of the file decodes; at every unit
 // boundary what it rebuilds is no further from the full-rate wavelets than
-// at the one before; a prefix takes exactly its whole units.
+// at the one before, and between boundaries the start of the next chunk
+// (decoded with its segment, 8.2) brings it closer still, or leaves it; a
+// prefix takes exactly its whole units.
 void test_every_prefix_decodes_and_never_worsens(void **) {
     const Encoded e = encode(srm::make_bumpy_sphere(3, 0.2f), 40, 3, true, 2);
     const std::vector<uint8_t> &f = e.file;
@@ -269,9 +271,28 @@ void test_every_prefix_decodes_and_never_worsens(void **) {
     std::vector<int32_t> wfull(3 * V), w(3 * V);
     assert_int_equal(srm_decoder_wavelets(full.d, wfull.data()), SRM_OK);
     const srm_info &info = full.info;
-    double last = 1e300;
+    const Base b = decode_base(f, info);
+    // The level of every vertex, for the weighted error of section 9.
+    std::vector<uint8_t> level(V, 0);
+    {
+        struct Ctx {
+            std::vector<uint8_t> *lv;
+            uint8_t l;
+        } ctx{&level, 0};
+        const uint32_t L = info.levels, n = 1u << L;
+        for (uint32_t l = 1; l <= L; ++l) {
+            ctx.l = uint8_t(l);
+            srm_for_each_edge(&b.bt.topo, n, 1u << (L - l + 1),
+                              [](void *c, const srm_pt *, const srm_pt *, uint32_t vid) {
+                                  Ctx *x = static_cast<Ctx *>(c);
+                                  (*x->lv)[vid] = x->l;
+                              },
+                              &ctx);
+        }
+    }
+    double last = 1e300, at_boundary = 1e300, worst_between = 0;
     uint64_t last_taken = 0;
-    size_t boundaries = 0;
+    size_t boundaries = 0, partials = 0;
     for (size_t n = size_t(info.head_size); n <= f.size(); ++n) {
         // The prefix alone, in an allocation of its size.
         std::unique_ptr<uint8_t[]> p(new uint8_t[n]);
@@ -284,24 +305,34 @@ void test_every_prefix_decodes_and_never_worsens(void **) {
         const srm_status st = d.status();
         assert_int_equal(st.prefix_held, taken);
         assert_int_equal(st.bytes_held, taken);
-        if (taken == last_taken && n > info.head_size) continue;
-        last_taken = taken;
-        ++boundaries;
+        assert_true(st.partial_bytes <= n - taken);
+        partials += st.partial_bytes > 0;
         srm_mesh m;
         assert_int_equal(srm_decoder_reconstruct(d.d, &m), SRM_OK);
         assert_int_equal(srm_decoder_wavelets(d.d, w.data()), SRM_OK);
-        double err = 0;
-        for (size_t i = 3 * size_t(info.num_base_vertices); i < w.size(); ++i)
-            err += (double(w[i]) - wfull[i]) * (double(w[i]) - wfull[i]);
-        // Unweighted wavelet error may rise a little where a chunk's
-        // refinement moves one coefficient off while it brings others on;
-        // the tables (weighted) never rise, and they fall on average.
-        if (err > last * 1.05 + 1) fail_msg("prefix of %zu bytes: wavelet error %g after %g", n, err, last);
+        double err = 0;  // sum of W_l |w - w'|^2, times 6
+        for (size_t i = size_t(info.num_base_vertices); i < V; ++i) {
+            double e2 = 0;
+            for (int c = 0; c < 3; ++c) e2 += (double(w[3 * i + c]) - wfull[3 * i + c]) * (double(w[3 * i + c]) - wfull[3 * i + c]);
+            err += double(srm_weight6(level[i], info.levels)) * e2;
+        }
+        if (taken != last_taken || n == info.head_size) {
+            // A new boundary: the tables' distortion, which never rises.
+            if (err > at_boundary * (1 + 1e-9)) fail_msg("prefix of %zu bytes: distortion %g after %g", n, err, at_boundary);
+            at_boundary = err;
+            last_taken = taken;
+            ++boundaries;
+        } else if (err > at_boundary) {
+            worst_between = std::max(worst_between, err / at_boundary);
+        }
         last = err;
     }
     assert_int_equal(last_taken, f.size());
     assert_true(last == 0);
-    std::printf("  %zu prefixes, %zu unit boundaries\n", f.size() - size_t(info.head_size) + 1, boundaries);
+    assert_true(partials > 0);
+    std::printf("  %zu prefixes, %zu unit boundaries, %zu with part of a chunk; worst rise inside a chunk x%.4f\n",
+                f.size() - size_t(info.head_size) + 1, boundaries, partials, worst_between);
+    assert_true(worst_between < 1.05);
 }
 
 // Growing budgets from a held state, for a view and view-independently:
@@ -351,6 +382,7 @@ void test_partial_index(void **) {
     std::vector<uint8_t> sws(srm_select_workspace_size(S, S * J));
     std::vector<uint32_t> target(S), known(S, 0);
     uint64_t expect_next = 0, expect_bytes = d.info.head_size;
+    size_t started = 0, in_head = 0;
     for (uint32_t p = 1; p <= J; ++p) {
         const srm_status st = d.status();
         assert_int_equal(st.parts_held, p);
@@ -358,10 +390,13 @@ void test_partial_index(void **) {
         assert_int_equal(srm_decoder_tables(d.d, &t), SRM_OK);
         uint64_t layer_end = 0;
         for (uint32_t s = 0; s < S; ++s) {
-            // Known chunks grow with the parts, and only while a segment is open.
+            // Known chunks grow with the parts, and only while a segment is
+            // open; a segment waiting for its first chunk has none.
             assert_true(t.seg_chunks[s] >= known[s]);
             assert_true(t.seg_chunks[s] <= p);
-            if (t.seg_open[s]) assert_int_equal(t.seg_chunks[s], p);
+            if (t.seg_open[s] && t.seg_chunks[s] > 0) assert_int_equal(t.seg_chunks[s], p);
+            if (t.seg_chunks[s] == 0) assert_true(t.seg_open[s] || p == J);
+            if (known[s] == 0 && t.seg_chunks[s] > 0) ++started;
             known[s] = t.seg_chunks[s];
             for (uint32_t j = 0; j < t.seg_chunks[s]; ++j) {
                 const uint32_t c = t.seg_first[s] + j;
@@ -373,6 +408,7 @@ void test_partial_index(void **) {
         assert_int_equal(srm_select(&t, nullptr, nullptr, e.file.size(), sws.data(), sws.size(), target.data(), &spent),
                          SRM_OK);
         for (uint32_t s = 0; s < S; ++s) assert_true(target[s] <= t.seg_chunks[s]);
+        if (p == 1) in_head = started;
         if (p < J) {
             // The next part follows the chunks of the last layer described.
             if (expect_next) assert_int_equal(st.next_part_offset, expect_next);
@@ -399,6 +435,10 @@ void test_partial_index(void **) {
             assert_int_equal(layer_end, e.file.size());
         }
     }
+    // The head describes some segments, the later parts the others.
+    std::printf("  %zu of %u segments start in the head, %zu in all\n", in_head, S, started);
+    assert_true(in_head > 0 && in_head < started);
+    assert_int_equal(started, S);
 }
 
 std::vector<uint8_t> with_crc(std::vector<uint8_t> g, size_t from, size_t to) {

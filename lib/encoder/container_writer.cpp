@@ -131,10 +131,13 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
     srm_index_ctx ctx;
     srm_index_ctx_init(&ctx);
     std::vector<RangeEncoder> enc(J);
-    std::vector<uint32_t> code(S, 0);
+    // Each segment's state as the decoder will have it (index.c).
+    enum { WAITING, OPEN, COMPLETE };
+    std::vector<int> state(S, WAITING);
+    std::vector<uint32_t> code(S, 0), last_rise(S, 0);
     std::vector<int> prev(S, -1);
     std::vector<std::vector<uint32_t>> sizes(J, std::vector<uint32_t>(S, 0));
-    int32_t prev_g0 = 0, slope = 0;
+    int32_t last_g0 = 0, slope = 0;
     size_t chunks = 0;
     double stat[6] = {0, 0, 0, 0, 0, 0};
     for (uint32_t j = 0; j < J; ++j) {
@@ -143,36 +146,30 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
         // size in the units it is coded in.
         struct Entry {
             bool chunk = false, last = false;
-            uint32_t rise = 0, u = 0, size = 0, code = 0;
+            uint32_t rise = 0, u = 0, size = 0, code = 0, before = 0;
         };
         std::vector<Entry> en(S);
-        std::vector<uint32_t> c0(S, 0);
         for (uint32_t s = 0; s < S; ++s) {
             const SegmentStream &g = segs[s];
-            if (g.cut_bytes.empty() || (prev[s] >= 0 && size_t(prev[s]) + 1 == g.cut_bytes.size())) continue;
-            if (j == 0) code[s] = distortion_code(g.g0, g_max_f);
+            if (state[s] == COMPLETE || g.cut_bytes.empty()) continue;
             const int to = plan.cut[j][s];
             if (to == prev[s]) continue;
             Entry &x = en[s];
             const size_t from_b = prev[s] < 0 ? 0 : g.cut_bytes[size_t(prev[s])];
             x.chunk = true;
+            x.before = state[s] == WAITING ? distortion_code(g.g0, g_max_f) : code[s];
             x.size = uint32_t(g.cut_bytes[size_t(to)] - from_b);
             x.last = size_t(to) + 1 == g.cut_bytes.size();
             if (j + 1 == J && !x.last) throw Error("internal: a stream does not end in the last layer");
             if (!x.last) {
                 if (x.size % SRM_CHUNK_UNIT) throw Error("internal: a chunk is not a whole number of units");
-                x.code = std::max(code[s], distortion_code(g.cut_g[size_t(to)], g_max_f));
-                x.rise = x.code - code[s];
+                x.code = std::max(x.before, distortion_code(g.cut_g[size_t(to)], g_max_f));
+                x.rise = x.code - x.before;
             }
             x.u = x.last ? x.size : x.size / SRM_CHUNK_UNIT;
         }
         // The slope code: the one whose predictions miss the sizes least.
         {
-            std::vector<double> want;
-            for (uint32_t s = 0; s < S; ++s)
-                if (en[s].chunk)
-                    want.push_back(8 * std::log2(double(en[s].u)) + code[s] -
-                                   (en[s].last ? 0 : double(int32_t(srm_index_predict_length(0, 0, 0, en[s].rise)) - 1) * 0));
             int32_t best = slope;
             long best_miss = -1;
             auto miss = [&](int32_t a) {
@@ -180,7 +177,7 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
                 for (uint32_t s = 0; s < S; ++s)
                     if (en[s].chunk)
                         m += std::labs(long(bit_length(en[s].u)) -
-                                       long(srm_index_predict_length(a, code[s], en[s].last, en[s].rise)));
+                                       long(srm_index_predict_length(a, en[s].before, en[s].last, en[s].rise)));
                 return m;
             };
             for (int32_t a = -2048; a <= 4095 + 512; a += 8) {
@@ -197,46 +194,59 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
                     best = a;
                 }
             }
-            (void)want;
-            double c = e.cost;
+            const double c = e.cost;
             e.sint(ctx.slope, best - slope);
             stat[5] += e.cost - c;
             slope = best;
         }
+        uint32_t neighbour = 0;
         for (uint32_t s = 0; s < S; ++s) {
-            const SegmentStream &g = segs[s];
-            if (j == 0) {
-                const bool empty = g.cut_bytes.empty();
-                e.bit(ctx.empty, empty);
-                if (empty) continue;
-                double cg = e.cost;
-                e.sint(ctx.g0, int32_t(code[s]) - prev_g0);
-                stat[4] += e.cost - cg;
-                prev_g0 = int32_t(code[s]);
-            }
-            if (g.cut_bytes.empty() || (prev[s] >= 0 && size_t(prev[s]) + 1 == g.cut_bytes.size())) continue;
             const Entry &x = en[s];
+            if (state[s] == COMPLETE) {
+                neighbour = 0;
+                continue;
+            }
             double c1 = e.cost;
-            if (j + 1 < J) e.bit(ctx.chunk, x.chunk);
+            if (!(j + 1 == J && state[s] == OPEN)) {
+                const uint32_t had = state[s] == OPEN && j > 0 && sizes[j - 1][s] > 0;
+                e.bit(ctx.chunk[srm_index_chunk_context(state[s] == WAITING ? SEG_WAITING : SEG_OPEN, had, neighbour)],
+                      x.chunk);
+            } else if (!x.chunk) {
+                throw Error("internal: an open stream without a chunk in the last layer");
+            }
+            neighbour = x.chunk;
             if (!x.chunk) {
                 stat[2] += e.cost - c1;
                 continue;
             }
+            if (state[s] == WAITING) {
+                const double cg = e.cost;
+                e.sint(ctx.g0, int32_t(x.before) - last_g0);
+                stat[4] += e.cost - cg;
+                c1 += e.cost - cg;
+                last_g0 = int32_t(x.before);
+                state[s] = OPEN;
+            }
             if (j + 1 < J) e.bit(ctx.last, x.last);
             stat[2] += e.cost - c1;
             c1 = e.cost;
-            if (!x.last) e.uint(ctx.rise, x.rise);
+            if (!x.last) e.uint(ctx.rise[srm_index_rise_context(last_rise[s])], x.rise);
             stat[3] += e.cost - c1;
             c1 = e.cost;
             const uint32_t b = bit_length(x.u);
-            e.sint(ctx.length[x.last], int32_t(b) - int32_t(srm_index_predict_length(slope, code[s], x.last, x.rise)));
+            e.sint(ctx.length[x.last], int32_t(b) - int32_t(srm_index_predict_length(slope, x.before, x.last, x.rise)));
             stat[0] += e.cost - c1;
             c1 = e.cost;
             for (int i = int(b) - 2; i >= 0; --i) e.bypass((x.u >> i) & 1u);
             stat[1] += e.cost - c1;
             sizes[j][s] = x.size;
             ++chunks;
-            if (!x.last) code[s] = x.code;
+            if (x.last) {
+                state[s] = COMPLETE;
+            } else {
+                code[s] = x.code;
+                last_rise[s] = x.rise;
+            }
             prev[s] = plan.cut[j][s];
         }
     }

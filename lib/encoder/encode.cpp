@@ -238,9 +238,15 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         want_base = size_t(std::max(16.0, std::min(double(base_cap), std::floor(fit))));
         want_base = std::min(want_base, mesh.num_faces());
     }
-    if (o.segment_trees == 0)
-        while (trees_per_segment < 8 && head_estimate(double(want_base), trees_per_segment) > head_budget)
+    // Segments take more trees only as far as that meets the budget: where
+    // even the base mesh alone exceeds it (small inputs), finer segments
+    // cost part 0 little against the base and make layers finer grained.
+    if (o.segment_trees == 0) {
+        const double floor_head = head_estimate(double(want_base), 1e9);
+        while (trees_per_segment < 8 && head_estimate(double(want_base), trees_per_segment) > head_budget &&
+               head_estimate(double(want_base), trees_per_segment) > 1.25 * floor_head)
             ++trees_per_segment;
+    }
     progress.say("head budget %.0f bytes (0.25 bits per input vertex): a base of %zu faces, %d trees per segment",
                  head_budget, want_base, trees_per_segment);
     std::unique_ptr<Attempt> best = attempt(want_base);

@@ -221,7 +221,7 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->stride = srm_shape_count(info.levels, 0);
     d->seg_g0 = (float *)srm_arena_alloc(&ws, (size_t)S * 10u * sizeof(float));
     d->seg_first = (uint32_t *)srm_arena_alloc(&ws, (size_t)S * 3u * sizeof(uint32_t));
-    d->seg_code = (uint16_t *)srm_arena_alloc(&ws, (size_t)S * 3u * sizeof(uint16_t));
+    d->seg_code = (uint16_t *)srm_arena_alloc(&ws, (size_t)S * 6u * sizeof(uint16_t));
     d->seg_state = (uint8_t *)srm_arena_alloc(&ws, (size_t)S * 3u);
     d->chunk_size = (uint32_t *)srm_arena_alloc(&ws, chunks * 2u * sizeof(uint32_t));
     d->chunk_g = (float *)srm_arena_alloc(&ws, chunks * sizeof(float));
@@ -232,7 +232,7 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->indices = (uint32_t *)srm_arena_alloc(&ws, (size_t)d->num_faces * 3u * sizeof(uint32_t));
     d->tree_boundary = (uint8_t *)srm_arena_alloc(&ws, info.num_trees);
     d->coef = (srm_coef *)srm_arena_alloc(&ws, (size_t)G * d->stride * sizeof(srm_coef));
-    d->pieces = (srm_piece *)srm_arena_alloc(&ws, (size_t)J * sizeof(srm_piece));
+    d->pieces = (srm_piece *)srm_arena_alloc(&ws, ((size_t)J + 1u) * sizeof(srm_piece));
     d->vids = (uint32_t *)srm_arena_alloc(&ws, (size_t)d->stride * sizeof(uint32_t));
     if (!d->seg_g0 || !d->seg_first || !d->seg_code || !d->seg_state || !d->chunk_size || !d->chunk_g ||
         (!d->store && info.file_size > info.head_size) || !d->base_faces || !d->positions || !d->floats ||
@@ -247,6 +247,8 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->seg_held = d->seg_chunks + S;
     /* index.c's scratch: S entries past the codes and past the states. */
     d->seg_g0_code = d->seg_code + 2 * (size_t)S;
+    d->seg_rise = d->seg_code + 4 * (size_t)S;
+    memset(d->seg_code, 0, (size_t)S * 6u * sizeof(uint16_t));
     d->seg_open = d->seg_state + 2 * (size_t)S;
     d->chunk_offset = d->chunk_size + chunks;
     d->base_positions = d->positions; /* base vertices come first */
@@ -256,8 +258,8 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     for (k = 0; k < S; ++k) {
         d->seg_first[k] = k * J;
         d->seg_chunks[k] = d->seg_held[k] = 0;
-        d->seg_state[k] = SEG_EMPTY;
-        d->seg_open[k] = 0;
+        d->seg_state[k] = SEG_WAITING;
+        d->seg_open[k] = 1;
     }
     if ((e = srm_shape_build(&d->shape[0], info.levels, 0, &ws)) != SRM_OK) return e;
     if ((e = srm_shape_build(&d->shape[1], info.levels, 1, &ws)) != SRM_OK) return e;
@@ -367,7 +369,17 @@ static srm_error walk(srm_decoder *d, uint64_t off, const uint8_t *bytes, uint64
             break;
         }
         if (u.size > size - pos) {
-            if (!stream) e = SRM_E_CHUNK_ORDER;
+            if (!stream) {
+                e = SRM_E_CHUNK_ORDER;
+            } else if (u.kind == UNIT_CHUNK && u.layer >= d->seg_held[u.segment] &&
+                       chunk_fits(d, u.segment, u.layer)) {
+                /* The start of the next chunk of its segment: kept, not held. */
+                const uint32_t c = u.segment * d->J + u.layer;
+                memcpy(d->store + (d->chunk_offset[c] - d->info.head_size), bytes + pos, (size_t)(size - pos));
+                d->partial_segment = u.segment;
+                d->partial_layer = u.layer;
+                d->partial_size = (uint32_t)(size - pos);
+            }
             break;
         }
         if (u.kind == UNIT_PART) {
@@ -386,6 +398,7 @@ static srm_error walk(srm_decoder *d, uint64_t off, const uint8_t *bytes, uint64
                 d->seg_held[s] = j + 1;
                 d->held_bytes += u.size;
                 ++d->chunks_held;
+                if (d->partial_size && d->partial_segment == s) d->partial_size = 0; /* now whole */
             }
         }
         pos += u.size;
@@ -438,7 +451,7 @@ srm_error srm_decoder_segment(const srm_decoder *dec, uint32_t segment, srm_segm
     out->g0 = dec->seg_g0[segment];
     out->num_chunks = dec->seg_chunks[segment];
     out->held = dec->seg_held[segment];
-    out->complete = dec->seg_state[segment] != SEG_OPEN;
+    out->complete = dec->seg_state[segment] == SEG_COMPLETE || dec->seg_state[segment] == SEG_EMPTY;
     for (j = 0; j < out->num_chunks; ++j) out->bytes += dec->chunk_size[segment * dec->J + j];
     return SRM_OK;
 }
@@ -468,6 +481,7 @@ srm_error srm_decoder_status(const srm_decoder *dec, srm_status *out)
     }
     out->bytes_held = dec->held_bytes;
     out->chunks_held = dec->chunks_held;
+    out->partial_bytes = dec->partial_size;
     /* The longest prefix: the head, then layer after layer while every
      * chunk of it is held, and the part after it. */
     at = dec->info.head_size;

@@ -15,17 +15,18 @@
 #define SRM_CODE_MAX 4095u   /* largest distortion code (section 3.3) */
 #define SRM_CHUNK_UNIT 4u    /* chunks but a stream's last are multiples of this */
 
-/* Segment states. */
-enum { SEG_EMPTY = 0, SEG_OPEN = 1, SEG_COMPLETE = 2 };
+/* Segment states: before its first chunk (its G0 not known yet), between
+ * its first and its last, after its last; without wavelets (known once the
+ * last part is held and it never had a chunk). */
+enum { SEG_WAITING = 0, SEG_OPEN = 1, SEG_COMPLETE = 2, SEG_EMPTY = 3 };
 
 /* Range-coder contexts of the index, carried from part to part. */
 typedef struct srm_index_ctx {
-    srm_prob empty;      /* 3.3: a segment without wavelets */
-    srm_uctx g0;         /* 3.3: G0 code, difference to the segment before */
     srm_uctx slope;      /* 3.4: the part's slope code, difference to the part before */
-    srm_prob chunk;      /* 3.4: the segment has a chunk in this layer */
+    srm_prob chunk[6];   /* 3.4: a chunk in this layer (see srm_index_chunk_context) */
+    srm_uctx g0;         /* 3.4: a segment's G0 code, difference to the last one read */
     srm_prob last;       /* 3.4: the chunk ends its segment's stream */
-    srm_uctx rise;       /* 3.4: distortion code rise */
+    srm_uctx rise[4];    /* 3.4: distortion code rise, by the segment's last rise */
     srm_uctx length[2];  /* 3.4: size bit length against its prediction; 1: a last chunk */
 } srm_index_ctx;
 
@@ -45,6 +46,7 @@ struct srm_decoder {
     uint32_t *seg_held;           /* chunks held */
     uint16_t *seg_code;           /* distortion code after its last known chunk */
     uint16_t *seg_g0_code;
+    uint16_t *seg_rise;           /* its last rise (and S more: scratch) */
     uint8_t *seg_state;           /* SEG_* */
     uint8_t *seg_open;            /* 1 while SEG_OPEN (srm_tables) */
     /* Per chunk, s * J + j. */
@@ -53,6 +55,7 @@ struct srm_decoder {
     /* Index parts. */
     float g_max;
     int32_t slope;                /* the last part's slope code */
+    int32_t last_g0;              /* the last G0 code read */
     uint32_t parts_held;          /* parts 0 .. parts_held - 1 are held */
     uint64_t part_offset[SRM_MAX_LAYERS + 1]; /* for parts 0 .. parts_held (the next one) */
     uint64_t part_size[SRM_MAX_LAYERS + 1];
@@ -62,6 +65,9 @@ struct srm_decoder {
     uint8_t *store;
     uint64_t held_bytes;
     uint32_t chunks_held;
+    /* A front-to-back read that ends inside the next chunk of a segment
+     * keeps those bytes: they decode as the start of the chunk (8.2). */
+    uint32_t partial_segment, partial_layer, partial_size; /* partial_size 0: none */
     /* Rebuilding. */
     srm_shape shape[2];           /* 0: interior base edge, 1: boundary */
     uint8_t *tree_boundary;       /* per tree */
@@ -86,6 +92,15 @@ void srm_index_ctx_init(srm_index_ctx *c);
  * slope code, the segment's distortion code before the chunk, whether the
  * chunk ends the stream and its rise. */
 uint32_t srm_index_predict_length(int32_t slope, uint32_t code, uint32_t last, uint32_t rise);
+
+/* 3.4: which of the six `chunk` contexts codes segment s's flag: by its
+ * state (waiting or open), whether its chunk of the layer before has bytes
+ * (open only), and whether the segment before has a chunk in this layer. */
+uint32_t srm_index_chunk_context(uint32_t state, uint32_t had_chunk, uint32_t neighbour_chunk);
+
+/* 3.4: which of the four `rise` context sets codes a rise, from the
+ * segment's last rise (0 before its first). */
+uint32_t srm_index_rise_context(uint32_t last_rise);
 
 /* 3: index part j (0: the one in the head) of `size` bytes at `part`,
  * its CRC already checked. Fills the layer's chunk entries and locates the

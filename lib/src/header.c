@@ -129,7 +129,7 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
     w = srm_ws_array(1, sizeof(srm_decoder));
     w = srm_ws_add(w, srm_ws_array((size_t)S * 10u, sizeof(float)));
     w = srm_ws_add(w, srm_ws_array((size_t)S * 3u, sizeof(uint32_t)));
-    w = srm_ws_add(w, srm_ws_array((size_t)S * 3u, sizeof(uint16_t)));
+    w = srm_ws_add(w, srm_ws_array((size_t)S * 6u, sizeof(uint16_t)));
     w = srm_ws_add(w, srm_ws_array((size_t)S * 3u, 1));
     w = srm_ws_add(w, srm_ws_array((size_t)chunks * 2u, sizeof(uint32_t)));
     w = srm_ws_add(w, srm_ws_array((size_t)chunks, sizeof(float)));
@@ -140,7 +140,7 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
     w = srm_ws_add(w, srm_ws_array((size_t)f * 3u, sizeof(uint32_t)));
     w = srm_ws_add(w, srm_ws_array(info->num_trees, 1));
     w = srm_ws_add(w, srm_ws_array((size_t)G * nodes, sizeof(srm_coef)));
-    w = srm_ws_add(w, srm_ws_array(info->layers, sizeof(srm_piece)));
+    w = srm_ws_add(w, srm_ws_array(info->layers + 1u, sizeof(srm_piece)));
     w = srm_ws_add(w, srm_ws_array(nodes, sizeof(uint32_t)));
     w = srm_ws_add(w, srm_shape_workspace_size(info->levels, 0));
     w = srm_ws_add(w, srm_shape_workspace_size(info->levels, 1));

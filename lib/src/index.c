@@ -30,12 +30,24 @@ static const int8_t kDrop[37] = {-40, -29, -21, -17, -14, -12, -10, -9, -8, -7, 
 
 void srm_index_ctx_init(srm_index_ctx *c)
 {
-    c->empty = c->chunk = c->last = SRM_PROB_INIT;
-    srm_uctx_init(&c->g0);
+    int i;
+    for (i = 0; i < 6; ++i) c->chunk[i] = SRM_PROB_INIT;
+    c->last = SRM_PROB_INIT;
     srm_uctx_init(&c->slope);
-    srm_uctx_init(&c->rise);
+    srm_uctx_init(&c->g0);
+    for (i = 0; i < 4; ++i) srm_uctx_init(&c->rise[i]);
     srm_uctx_init(&c->length[0]);
     srm_uctx_init(&c->length[1]);
+}
+
+uint32_t srm_index_chunk_context(uint32_t state, uint32_t had_chunk, uint32_t neighbour_chunk)
+{
+    return state == SEG_WAITING ? neighbour_chunk : 2u + 2u * had_chunk + neighbour_chunk;
+}
+
+uint32_t srm_index_rise_context(uint32_t last_rise)
+{
+    return last_rise == 0 ? 0u : last_rise < 4 ? 1u : last_rise < 12 ? 2u : 3u;
 }
 
 uint32_t srm_index_predict_length(int32_t slope, uint32_t code, uint32_t last, uint32_t rise)
@@ -48,14 +60,14 @@ uint32_t srm_index_predict_length(int32_t slope, uint32_t code, uint32_t last, u
 srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t size)
 {
     const uint32_t S = d->S, J = d->J;
-    /* Scratch for the segments' running state: the chunk slots of layer j
-     * are unused until the part is taken, the rest lives in three arrays
-     * past the decoder's own (see container.c). */
-    uint16_t *code = d->seg_code + S;
+    /* Scratch for the segments' running state, taken only if the part is
+     * valid: the chunk slots of layer j are unused until then, the rest
+     * lives in arrays past the decoder's own (see container.c). */
+    uint16_t *code = d->seg_code + S, *g0 = d->seg_g0_code + S, *rises = d->seg_rise + S;
     uint8_t *state = d->seg_state + S;
     srm_index_ctx ctx = d->ctx;
-    uint32_t s, next = 0;
-    int32_t prev_g0 = 0, slope = d->slope, delta;
+    uint32_t s, next = 0, neighbour = 0;
+    int32_t last_g0 = d->last_g0, slope = d->slope, delta;
     uint64_t at, end;
     float g_max = d->g_max;
     srm_rc rc;
@@ -69,6 +81,8 @@ srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t
         size -= 4;
     }
     memcpy(code, d->seg_code, S * sizeof *code);
+    memcpy(g0, d->seg_g0_code, S * sizeof *g0);
+    memcpy(rises, d->seg_rise, S * sizeof *rises);
     memcpy(state, d->seg_state, S);
     srm_rc_init(&rc, part, size);
     /* 3.4: the slope code of this layer. */
@@ -77,34 +91,38 @@ srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t
     slope += delta;
     for (s = 0; s < S; ++s) {
         const uint32_t c = s * J + j;
-        uint32_t b, u, i, last, rise = 0;
+        uint32_t b, u, i, last, rise = 0, has;
         int64_t pred;
-        if (j == 0) {
-            /* 3.3: the segment's G0. */
-            if (srm_rc_bit(&rc, &ctx.empty)) {
-                state[s] = SEG_EMPTY;
-            } else {
-                if ((e = srm_rc_sint(&rc, &ctx.g0, &delta)) != SRM_OK) return e;
-                if ((int64_t)prev_g0 + delta < 0 || (int64_t)prev_g0 + delta > (int64_t)SRM_CODE_MAX)
-                    return SRM_E_CORRUPT;
-                prev_g0 += delta;
-                code[s] = (uint16_t)prev_g0;
-                state[s] = SEG_OPEN;
-            }
-            d->seg_g0_code[s] = code[s];
-        }
         d->chunk_size[c] = 0;
         d->chunk_g[c] = 0.0f; /* no entry: the segment has no data, or its stream ended */
-        if (state[s] != SEG_OPEN) continue;
-        /* 3.4: a chunk in this layer? Its end, its G, then its size, as a
-         * bit length against the one the slope code predicts from G. */
-        if (j + 1 < J && !srm_rc_bit(&rc, &ctx.chunk)) { /* an empty chunk leaves G as it was */
-            d->chunk_g[c] = srm_g_from_code(g_max, code[s]);
+        if (state[s] == SEG_COMPLETE) {
+            neighbour = 0;
             continue;
         }
+        /* A chunk in this layer? An open segment has one in the last. */
+        if (j + 1 == J && state[s] == SEG_OPEN) {
+            has = 1;
+        } else {
+            const uint32_t had = state[s] == SEG_OPEN && j > 0 && d->chunk_size[c - 1] > 0;
+            has = srm_rc_bit(&rc, &ctx.chunk[srm_index_chunk_context(state[s], had, neighbour)]);
+        }
+        neighbour = has;
+        if (!has) { /* an empty chunk leaves G as it was */
+            if (state[s] == SEG_OPEN) d->chunk_g[c] = srm_g_from_code(g_max, code[s]);
+            continue;
+        }
+        if (state[s] == SEG_WAITING) { /* its first chunk: its G0 first */
+            if ((e = srm_rc_sint(&rc, &ctx.g0, &delta)) != SRM_OK) return e;
+            if ((int64_t)last_g0 + delta < 0 || (int64_t)last_g0 + delta > (int64_t)SRM_CODE_MAX) return SRM_E_CORRUPT;
+            last_g0 += delta;
+            g0[s] = code[s] = (uint16_t)last_g0;
+            state[s] = SEG_OPEN;
+        }
+        /* Its end, its G, then its size, as a bit length against the one
+         * the slope code predicts from G. */
         last = j + 1 == J ? 1u : srm_rc_bit(&rc, &ctx.last);
         if (!last) {
-            if ((e = srm_rc_uint(&rc, &ctx.rise, &rise)) != SRM_OK) return e;
+            if ((e = srm_rc_uint(&rc, &ctx.rise[srm_index_rise_context(rises[s])], &rise)) != SRM_OK) return e;
             if (rise > SRM_CODE_MAX - code[s]) return SRM_E_CORRUPT;
         }
         pred = srm_index_predict_length(slope, code[s], last, rise);
@@ -117,6 +135,7 @@ srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t
             state[s] = SEG_COMPLETE;
         } else {
             code[s] = (uint16_t)(code[s] + rise);
+            rises[s] = (uint16_t)rise;
             d->chunk_g[c] = srm_g_from_code(g_max, code[s]);
         }
     }
@@ -138,23 +157,34 @@ srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t
     if (j + 1 < J) {
         if (next > d->info.file_size - end) return SRM_E_CORRUPT;
     } else {
-        for (s = 0; s < S; ++s)
+        for (s = 0; s < S; ++s) {
             if (state[s] == SEG_OPEN) return SRM_E_CORRUPT; /* a stream without an end */
+            if (state[s] == SEG_WAITING) state[s] = SEG_EMPTY;  /* never a chunk: no wavelets */
+        }
         if (end != d->info.file_size) return SRM_E_CORRUPT;
     }
     /* Valid: take it. A segment open before this part has one entry more
-     * (the one of this layer); a segment whose stream ended has none after
-     * its last chunk, and one without data none at all. */
+     * (this layer's); one that starts here has entries from layer 0 on, its
+     * chunks before this one empty at G0; a segment whose stream ended has
+     * none after its last chunk, and a waiting one none yet. */
     for (s = 0; s < S; ++s) {
-        if (d->seg_state[s] == SEG_OPEN || (j == 0 && state[s] != SEG_EMPTY)) d->seg_chunks[s] = j + 1;
-        if (j == 0) d->seg_g0[s] = state[s] == SEG_EMPTY ? 0.0f : srm_g_from_code(g_max, d->seg_g0_code[s]);
+        if (d->seg_state[s] == SEG_WAITING && (state[s] == SEG_OPEN || state[s] == SEG_COMPLETE)) {
+            uint32_t i;
+            d->seg_g0[s] = srm_g_from_code(g_max, g0[s]);
+            for (i = 0; i < j; ++i) d->chunk_g[s * J + i] = d->seg_g0[s];
+        }
+        if (d->seg_state[s] == SEG_OPEN || (d->seg_state[s] == SEG_WAITING && state[s] != SEG_WAITING && state[s] != SEG_EMPTY))
+            d->seg_chunks[s] = j + 1;
     }
     memcpy(d->seg_code, code, S * sizeof *code);
+    memcpy(d->seg_g0_code, g0, S * sizeof *g0);
+    memcpy(d->seg_rise, rises, S * sizeof *rises);
     memcpy(d->seg_state, state, S);
-    for (s = 0; s < S; ++s) d->seg_open[s] = state[s] == SEG_OPEN;
+    for (s = 0; s < S; ++s) d->seg_open[s] = state[s] == SEG_OPEN || state[s] == SEG_WAITING;
     d->ctx = ctx;
     d->g_max = g_max;
     d->slope = slope;
+    d->last_g0 = last_g0;
     d->layer_end[j] = end;
     d->parts_held = j + 1;
     if (j + 1 < J) {

@@ -33,6 +33,13 @@ srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
             d->pieces[np].data = d->store + (d->chunk_offset[c] - d->info.head_size);
             d->pieces[np++].size = d->chunk_size[c];
         }
+        if (d->partial_size && d->partial_segment == s && d->partial_layer >= d->seg_held[s]) {
+            /* The start of its next chunk, from a front-to-back read (8.2);
+             * the chunks between are empty. */
+            const uint32_t c = s * J + d->partial_layer;
+            d->pieces[np].data = d->store + (d->chunk_offset[c] - d->info.head_size);
+            d->pieces[np++].size = d->partial_size;
+        }
         e = srm_spiht_decode(&f, d->info.dir_bits, d->pieces, np, d->coef, d->spiht_scratch);
         if (e != SRM_OK) return e;
         for (t = 0; t < nt; ++t) {
