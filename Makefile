@@ -140,7 +140,7 @@ demo: $(CLI)
 	@echo "== srmesh info"
 	@$(CLI) info $(DEMO)/demo.srm
 	@echo "== srmesh decode --sweep"
-	@$(CLI) decode $(DEMO)/demo.srm --sweep 20,30,40,60,80,100
+	@$(CLI) decode $(DEMO)/demo.srm --sweep 1,2,5,10,20,40,70,100
 	@$(CLI) decode $(DEMO)/demo.srm --budget $$(( $$(stat -c %s $(DEMO)/demo.srm) / 2 )) -o $(DEMO)/demo-half.obj
 	@echo "== srmesh select: a fifth of the file for a front view lit from the upper right"
 	@$(CLI) select $(DEMO)/demo.srm --view 0,0,1 --light 1,1,1 --mode light --budget $$(( $$(stat -c %s $(DEMO)/demo.srm) / 5 )) | tail -4
