@@ -235,9 +235,11 @@ const srm_info *srm_decoder_info(const srm_decoder *dec);
  * units (index parts and chunks), in file order, each one the decoder can
  * place (a part once the part before it is held, a chunk once its layer's
  * part is held) and each one the next it needs (the next index part, or the
- * next chunk of its segment; units already held are skipped). Anything else
- * is SRM_E_CHUNK_ORDER and changes nothing; a damaged index part is
- * SRM_E_CRC or SRM_E_CORRUPT, and the units before it are kept. */
+ * next chunk of its segment; units already held are skipped). The walk
+ * stops at the first unit that is none of these (SRM_E_CHUNK_ORDER), that
+ * runs past the range (SRM_E_CHUNK_ORDER) or that is a damaged index part
+ * (SRM_E_CRC or SRM_E_CORRUPT); the units before it stay taken. A range
+ * past the end of the file is refused whole; an empty one takes nothing. */
 srm_error srm_decoder_feed(srm_decoder *dec, uint64_t file_offset, const void *bytes, size_t size);
 
 /* The same for bytes as they arrive in a front-to-back read: takes the

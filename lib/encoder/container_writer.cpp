@@ -104,7 +104,9 @@ Plan plan_layers(const std::vector<SegmentStream> &segs, double head, double rat
             if (length(std::exp2(mid), cand) > target) lo = mid;
             else hi = mid;
         }
-        before = length(std::exp2(hi), next);
+        const double len = length(std::exp2(hi), next);
+        if (next == at) continue;  // nothing fits yet: no empty layer, a longer one
+        before = len;
         p.cut.push_back(next);
         at = next;
     }

@@ -337,54 +337,62 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     }
 
     // 5. Segments: groups of consecutive trees (base edges), each coded as
-    // one SPIHT stream over its trees.
+    // one SPIHT stream over its trees; 6. layers, index parts and header
+    // (container_writer.cpp). Where the index comes to more than 2.5 % of
+    // the file (many segments, each with many small chunks), segments take
+    // one more tree and the streams are coded again, up to 8 trees.
     TreeShape shapes[2];
     shapes[0].build(L, false);
     shapes[1].build(L, true);
     const uint32_t T = topo.num_edges;
-    const uint32_t G = std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(trees_per_segment), T));
-    const uint32_t S = (T + G - 1) / G;
-    std::vector<SegmentStream> segments(S);
     std::vector<uint8_t> scratch(srm_tree_scratch_size(&shapes[0].shape, L));
     std::vector<uint32_t> vids(shapes[0].shape.count);
     const uint32_t stride = shapes[0].shape.count;
+    uint32_t G = std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(trees_per_segment), T)), S = 0;
     size_t stream_bytes = 0;
-    for (uint32_t sg = 0; sg < S; ++sg) {
-        const uint32_t k0 = sg * G, nt = std::min(G, T - k0);
-        std::vector<uint8_t> bnd(nt);
-        std::vector<const Coef *> nodes(size_t(nt) * stride, &coef[0]);
-        static const Coef zero{};
-        for (uint32_t t = 0; t < nt; ++t) {
-            const uint32_t k = k0 + t;
-            bnd[t] = topo.twin[topo.edge_he[k]] < 0;
-            const srm_shape &sh = shapes[bnd[t]].shape;
-            srm_tree_vids(&topo, k, &sh, L, scratch.data(), vids.data());
-            for (uint32_t i = 0; i < stride; ++i) nodes[size_t(t) * stride + i] = i < sh.count ? &coef[vids[i]] : &zero;
-        }
-        const Forest forest(shapes, bnd);
-        segments[sg] = write_segment(forest.f, L, o.scaled, uint32_t(o.dir_bits), nodes);
-        stream_bytes += segments[sg].bytes.size();
-        if ((sg + 1) % 250 == 0 || sg + 1 == S)
-            progress.say("segments: %u of %u coded, %zu bytes", sg + 1, S, stream_bytes);
-    }
-
-    // 6. Layers, index parts, header (container_writer.cpp).
-    ContainerInput ci;
-    ci.base = &draco;
-    ci.profile = dopt.method == DracoOptions::Method::edgebreaker ? 2 : 1;
-    ci.scaled = o.scaled;
-    ci.levels = L;
-    ci.dir_bits = uint32_t(o.dir_bits);
-    ci.segment_trees = G;
-    ci.base_vertices = V0;
-    ci.base_faces = dm.info.num_faces;
-    ci.trees = T;
-    ci.segments = &segments;
-    if (o.layer_ratio > 1) ci.layer_ratio = o.layer_ratio;
     ContainerLayout layout;
-    std::vector<uint8_t> file = write_container(ci, &layout);
-    progress.say("layers: %zu, head %zu bytes (header %zu, base %zu, index part 0 %zu), index %zu bytes in all",
-                 layout.part_bytes.size(), layout.head, layout.header, layout.base, layout.part_bytes[0], layout.index);
+    std::vector<uint8_t> file;
+    for (;;) {
+        S = (T + G - 1) / G;
+        std::vector<SegmentStream> segments(S);
+        stream_bytes = 0;
+        for (uint32_t sg = 0; sg < S; ++sg) {
+            const uint32_t k0 = sg * G, nt = std::min(G, T - k0);
+            std::vector<uint8_t> bnd(nt);
+            std::vector<const Coef *> nodes(size_t(nt) * stride, &coef[0]);
+            static const Coef zero{};
+            for (uint32_t t = 0; t < nt; ++t) {
+                const uint32_t k = k0 + t;
+                bnd[t] = topo.twin[topo.edge_he[k]] < 0;
+                const srm_shape &sh = shapes[bnd[t]].shape;
+                srm_tree_vids(&topo, k, &sh, L, scratch.data(), vids.data());
+                for (uint32_t i = 0; i < stride; ++i) nodes[size_t(t) * stride + i] = i < sh.count ? &coef[vids[i]] : &zero;
+            }
+            const Forest forest(shapes, bnd);
+            segments[sg] = write_segment(forest.f, L, o.scaled, uint32_t(o.dir_bits), nodes);
+            stream_bytes += segments[sg].bytes.size();
+            if ((sg + 1) % 250 == 0 || sg + 1 == S)
+                progress.say("segments of %u trees: %u of %u coded, %zu bytes", G, sg + 1, S, stream_bytes);
+        }
+        ContainerInput ci;
+        ci.base = &draco;
+        ci.profile = dopt.method == DracoOptions::Method::edgebreaker ? 2 : 1;
+        ci.scaled = o.scaled;
+        ci.levels = L;
+        ci.dir_bits = uint32_t(o.dir_bits);
+        ci.segment_trees = G;
+        ci.base_vertices = V0;
+        ci.base_faces = dm.info.num_faces;
+        ci.trees = T;
+        ci.segments = &segments;
+        if (o.layer_ratio > 1) ci.layer_ratio = o.layer_ratio;
+        file = write_container(ci, &layout);
+        progress.say("layers: %zu, head %zu bytes (header %zu, base %zu, index part 0 %zu), index %zu bytes in all (%.1f %%)",
+                     layout.part_bytes.size(), layout.head, layout.header, layout.base, layout.part_bytes[0], layout.index,
+                     100.0 * double(layout.index) / double(file.size()));
+        if (o.segment_trees > 0 || G >= 8 || G >= T || double(layout.index) <= 0.025 * double(file.size())) break;
+        ++G;
+    }
 
     // 8. The C99 decoder must rebuild exactly the mesh fitted here.
     {

@@ -17,7 +17,7 @@ extern "C" {
  * are left alone. */
 srm_error srm_decoder_wavelets(srm_decoder *dec, int32_t *w);
 
-/* G = g_max * 2^(-code / 16) (section 3.3), as the decoder computes it. */
+/* G = g_max * 2^(-code / 8) (section 3.3), as the decoder computes it. */
 float srm_g_from_code(float g_max, uint32_t code);
 
 #ifdef __cplusplus
