@@ -274,6 +274,8 @@ srm_error srm_decoder_chunk(const srm_decoder *dec, uint32_t segment, uint32_t c
 
 typedef struct srm_status {
     uint32_t parts_held;          /* index parts held, 1..layers */
+    uint32_t parts_known;         /* index parts placed: the ones held and up to
+                                     4 after them (srm_decoder_part) */
     uint64_t next_part_offset;    /* the next index part (0, 0 when all are held) */
     uint64_t next_part_size;
     uint64_t bytes_held;          /* head, parts and chunks held */
@@ -285,6 +287,10 @@ typedef struct srm_status {
 } srm_status;
 
 srm_error srm_decoder_status(const srm_decoder *dec, srm_status *out);
+
+/* Where index part `part` is, for part < parts_known: a client may fetch
+ * the next few at once, and feed them in order. */
+srm_error srm_decoder_part(const srm_decoder *dec, uint32_t part, uint64_t *offset, uint64_t *size);
 
 typedef struct srm_mesh {
     uint32_t level;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -383,9 +384,29 @@ void test_partial_index(void **) {
     std::vector<uint32_t> target(S), known(S, 0);
     uint64_t expect_next = 0, expect_bytes = d.info.head_size;
     size_t started = 0, in_head = 0;
+    std::map<uint32_t, srm_range> ahead;  // parts named ahead, as first named
     for (uint32_t p = 1; p <= J; ++p) {
         const srm_status st = d.status();
         assert_int_equal(st.parts_held, p);
+        // The parts held name up to four after them; those are where the
+        // decoder will find them, and only the next one may be fed.
+        assert_int_equal(st.parts_known, std::min(J, p + 4));
+        for (uint32_t q = p; q < st.parts_known; ++q) {
+            uint64_t off, size;
+            assert_int_equal(srm_decoder_part(d.d, q, &off, &size), SRM_OK);
+            if (q == p) {
+                assert_int_equal(off, st.next_part_offset);
+                assert_int_equal(size, st.next_part_size);
+            } else {
+                assert_int_equal(srm_decoder_feed(d.d, off, e.file.data() + off, size), SRM_E_CHUNK_ORDER);
+                ahead[q] = {off, size};
+            }
+            if (ahead.count(q)) {
+                assert_int_equal(ahead[q].offset, off);
+                assert_int_equal(ahead[q].size, size);
+            }
+        }
+        assert_int_equal(srm_decoder_part(d.d, st.parts_known, nullptr, nullptr), SRM_E_INVALID_ARGUMENT);
         srm_tables t;
         assert_int_equal(srm_decoder_tables(d.d, &t), SRM_OK);
         uint64_t layer_end = 0;

@@ -26,6 +26,7 @@ namespace {
 const uint8_t kMagic[4] = {0x89, 'S', 'R', 'M'};
 constexpr double kEntryBytes = 1.25;  // what an index entry costs, about
 constexpr double kPartBytes = 5;      // a part's CRC and link, about
+constexpr double kLayerDb = 1.5;      // the most a layer lowers the distortion, in dB, where that ends it first
 
 void put32(std::vector<uint8_t> &b, uint32_t v) {
     for (int i = 0; i < 4; ++i) b.push_back(uint8_t(v >> (8 * i)));
@@ -71,42 +72,70 @@ Plan plan_layers(const std::vector<SegmentStream> &segs, double head, double rat
     std::vector<int> at(segs.size(), -1);
     double total = head;  // everything: what the last layer reaches
     for (const SegmentStream &s : segs) total += double(s.bytes.size()) + kEntryBytes * double(s.cut_bytes.size());
-    // What the layers add after the head grows by `ratio` from layer to
-    // layer, from a tenth of the head: where the curve is steepest, just
-    // after the head, the layers are short, so that a prefix that ends
-    // inside one is never far from the best choice of its length.
-    double add = head * (ratio - 1) / 4, target = head, before = head;  // `before`: through the last layer
+    auto g_of = [&](size_t s, int c) { return c < 0 ? segs[s].g0 : segs[s].cut_g[size_t(c)]; };
+    double g = 0;  // the distortion through the last layer
+    for (size_t s = 0; s < segs.size(); ++s) g += g_of(s, -1);
+    // A layer ends where the file has grown `ratio` times as much as the
+    // layer before added (the first adds a sixteenth of the head or so),
+    // or where the distortion has fallen by kLayerDb, whichever comes
+    // first: where the curve is steep (just after the head, above all)
+    // layers are short, so that a prefix that ends inside one is never far
+    // from the best choice of its length.
+    const double first = head * (ratio - 1) / 4;
+    double before = head, wait = 0;  // `before`: the file through the last layer
     for (int j = 0; j < SRM_MAX_LAYERS; ++j) {
-        target = head + add;
-        add *= ratio;
+        // A layer adds (ratio - 1) times what the layers before added, or,
+        // while nothing fits, a longer step each time.
+        wait = wait > 0 ? wait * ratio : std::max(first, (before - head) * (ratio - 1));
+        const double target = before + wait, g_target = g * std::pow(10.0, -kLayerDb / 10);
         std::vector<int> next(segs.size());
         if (target >= total || j + 1 == SRM_MAX_LAYERS) {
             for (size_t s = 0; s < segs.size(); ++s) next[s] = int(segs[s].cut_bytes.size()) - 1;
             p.cut.push_back(next);
             break;
         }
-        // The file through this layer at slope lambda.
+        // The file through this layer at slope lambda, and its distortion.
+        double g_next = 0;
         auto length = [&](double lambda, std::vector<int> &out) {
             double bytes = before + kPartBytes;
+            g_next = 0;
             for (size_t s = 0; s < segs.size(); ++s) {
                 out[s] = best_cut(segs[s], at[s], lambda);
+                g_next += g_of(s, out[s]);
                 if (out[s] == at[s]) continue;
                 const double from = at[s] < 0 ? 0.0 : double(segs[s].cut_bytes[size_t(at[s])]);
                 bytes += double(segs[s].cut_bytes[size_t(out[s])]) - from + kEntryBytes;
             }
             return bytes;
         };
-        // Bisection on log2 lambda for the longest file within the target.
+        // Bisection on log2 lambda for the longest file within both targets.
         double lo = -100, hi = 100;
         std::vector<int> cand(segs.size());
         for (int it = 0; it < 64; ++it) {
             const double mid = 0.5 * (lo + hi);
-            if (length(std::exp2(mid), cand) > target) lo = mid;
+            const double len = length(std::exp2(mid), cand);
+            if (len > target || g_next < g_target) lo = mid;
             else hi = mid;
         }
-        const double len = length(std::exp2(hi), next);
-        if (next == at) continue;  // nothing fits yet: no empty layer, a longer one
+        double len = length(std::exp2(hi), next);
+        if (next == at) {
+            // Nothing within both: the first step that moves anything, if
+            // the byte target holds it (then one step alone drops more
+            // than kLayerDb); else a longer layer, at the next target.
+            double a = -100, b = 100;
+            for (int it = 0; it < 64; ++it) {
+                const double mid = 0.5 * (a + b);
+                length(std::exp2(mid), cand);
+                if (cand != at) a = mid;
+                else b = mid;
+            }
+            len = length(std::exp2(a), next);
+            if (len > target) continue;
+        }
+        g = 0;
+        for (size_t s = 0; s < segs.size(); ++s) g += g_of(s, next[s]);
         before = len;
+        wait = 0;
         p.cut.push_back(next);
         at = next;
     }
@@ -255,11 +284,23 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
     if (getenv("SRM_INDEX_STATS"))
         fprintf(stderr, "index bits: length %.0f, mantissa %.0f, chunk/last %.0f, rise %.0f, g0 %.0f, slope %.0f; chunks %zu, segments %u, layers %u\n",
                 stat[0], stat[1], stat[2], stat[3], stat[4], stat[5], chunks, S, J);
-    // Each part ends with the size of the next (bypass, so no context
-    // depends on it): finish them from the last.
+    // Each part ends naming parts ahead (spec 3.4: part 0 names parts 1 ..
+    // K, part j the part j + K) by the chunk bytes of the layer before each
+    // and its size, in bypass bits, so that no context depends on them:
+    // finish the parts from the last.
+    std::vector<uint64_t> layer_bytes(J, 0);
+    for (uint32_t j = 0; j < J; ++j)
+        for (uint32_t s = 0; s < S; ++s) layer_bytes[j] += sizes[j][s];
     std::vector<std::vector<uint8_t>> parts(J);
     for (uint32_t j = J; j-- > 0;) {
-        if (j + 1 < J) enc[j].uint_bypass(uint32_t(parts[j + 1].size() - 4));
+        const uint32_t first = j == 0 ? 1 : j + SRM_PARTS_AHEAD, last = j == 0 ? SRM_PARTS_AHEAD : first;
+        for (uint32_t i = first; i <= last && i < J; ++i) {
+            if (i >= 2) {
+                if (layer_bytes[i - 1] > 0xFFFFFFFEu) throw Error("a layer exceeds 4 GiB");
+                enc[j].uint_bypass(uint32_t(layer_bytes[i - 1]));
+            }
+            enc[j].uint_bypass(uint32_t(parts[i].size() - 4));
+        }
         std::vector<uint8_t> payload = enc[j].finish();
         std::vector<uint8_t> &part = parts[j];
         if (j == 0) {

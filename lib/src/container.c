@@ -279,6 +279,7 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     }
     d->part_offset[0] = part0;
     d->part_size[0] = info.part0_size;
+    d->parts_known = 1;
     srm_index_ctx_init(&d->ctx);
     if ((e = srm_index_part(d, 0, h + part0, (size_t)info.part0_size - 4)) != SRM_OK) return e;
     d->held_bytes = info.head_size;
@@ -475,6 +476,7 @@ srm_error srm_decoder_status(const srm_decoder *dec, srm_status *out)
     if (!dec || !out) return SRM_E_INVALID_ARGUMENT;
     memset(out, 0, sizeof *out);
     out->parts_held = dec->parts_held;
+    out->parts_known = dec->parts_known;
     if (dec->parts_held < dec->J) {
         out->next_part_offset = dec->part_offset[dec->parts_held];
         out->next_part_size = dec->part_size[dec->parts_held];
@@ -497,6 +499,14 @@ srm_error srm_decoder_status(const srm_decoder *dec, srm_status *out)
         at = dec->layer_end[j];
     }
     out->prefix_held = at;
+    return SRM_OK;
+}
+
+srm_error srm_decoder_part(const srm_decoder *dec, uint32_t part, uint64_t *offset, uint64_t *size)
+{
+    if (!dec || part >= dec->parts_known) return SRM_E_INVALID_ARGUMENT;
+    if (offset) *offset = dec->part_offset[part];
+    if (size) *size = dec->part_size[part];
     return SRM_OK;
 }
 

@@ -14,6 +14,7 @@
 
 #define SRM_CODE_MAX 4095u   /* largest distortion code (section 3.3) */
 #define SRM_CHUNK_UNIT 4u    /* chunks but a stream's last are multiples of this */
+#define SRM_PARTS_AHEAD 4u   /* a part names the part this many after it (3.4) */
 
 /* Segment states: before its first chunk (its G0 not known yet), between
  * its first and its last, after its last; without wavelets (known once the
@@ -57,8 +58,10 @@ struct srm_decoder {
     int32_t slope;                /* the last part's slope code */
     int32_t last_g0;              /* the last G0 code read */
     uint32_t parts_held;          /* parts 0 .. parts_held - 1 are held */
-    uint64_t part_offset[SRM_MAX_LAYERS + 1]; /* for parts 0 .. parts_held (the next one) */
-    uint64_t part_size[SRM_MAX_LAYERS + 1];
+    uint32_t parts_known;         /* parts 0 .. parts_known - 1 are placed */
+    uint64_t part_offset[SRM_MAX_LAYERS];    /* of the parts known */
+    uint64_t part_size[SRM_MAX_LAYERS];
+    uint64_t layer_bytes[SRM_MAX_LAYERS];    /* chunk bytes of layer j, as announced (j >= 1) */
     uint64_t layer_end[SRM_MAX_LAYERS];      /* end of layer j's chunks, j < parts_held */
     srm_index_ctx ctx;
     /* Chunk bytes, stored at file offset - head_size. */

@@ -66,7 +66,8 @@ srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t
     uint16_t *code = d->seg_code + S, *g0 = d->seg_g0_code + S, *rises = d->seg_rise + S;
     uint8_t *state = d->seg_state + S;
     srm_index_ctx ctx = d->ctx;
-    uint32_t s, next = 0, neighbour = 0;
+    uint32_t s, neighbour = 0, n_ahead = 0, i;
+    uint64_t ahead_bytes[SRM_PARTS_AHEAD], ahead_size[SRM_PARTS_AHEAD], ahead_offset[SRM_PARTS_AHEAD];
     int32_t last_g0 = d->last_g0, slope = d->slope, delta;
     uint64_t at, end;
     float g_max = d->g_max;
@@ -139,10 +140,22 @@ srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t
             d->chunk_g[c] = srm_g_from_code(g_max, code[s]);
         }
     }
-    if (j + 1 < J) {
-        if ((e = srm_rc_uint_bypass(&rc, &next)) != SRM_OK) return e;
-        if (next > 0xFFFFFFFFu - 4) return SRM_E_CORRUPT;
-        next += 4;
+    /* 3.4: the parts named ahead: part 0 names parts 1 .. K, part j the part
+     * j + K, each by the chunk bytes of the layer before it (for part 1:
+     * layer 0's, known already) and its size. */
+    {
+        const uint32_t first = j == 0 ? 1u : j + SRM_PARTS_AHEAD, last = j == 0 ? SRM_PARTS_AHEAD : first;
+        for (i = first; i <= last && i < J; ++i) {
+            uint32_t v;
+            ahead_bytes[n_ahead] = 0;
+            if (i >= 2) {
+                if ((e = srm_rc_uint_bypass(&rc, &v)) != SRM_OK) return e;
+                ahead_bytes[n_ahead] = v;
+            }
+            if ((e = srm_rc_uint_bypass(&rc, &v)) != SRM_OK) return e;
+            if (v > 0xFFFFFFFFu - 4) return SRM_E_CORRUPT;
+            ahead_size[n_ahead++] = (uint64_t)v + 4;
+        }
     }
     /* The layer's chunks follow the part, segment by segment; the next part
      * follows them, and the last layer ends the file. */
@@ -154,14 +167,30 @@ srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t
         at += d->chunk_size[c];
     }
     end = at;
-    if (j + 1 < J) {
-        if (next > d->info.file_size - end) return SRM_E_CORRUPT;
-    } else {
+    /* A layer's bytes were named ahead (all but the first and the last,
+     * which ends the file): they must be what its part says. */
+    if (j > 0 && j + 1 < J && end - (d->part_offset[j] + d->part_size[j]) != d->layer_bytes[j]) return SRM_E_CORRUPT;
+    if (j + 1 == J) {
         for (s = 0; s < S; ++s) {
             if (state[s] == SEG_OPEN) return SRM_E_CORRUPT; /* a stream without an end */
             if (state[s] == SEG_WAITING) state[s] = SEG_EMPTY;  /* never a chunk: no wavelets */
         }
         if (end != d->info.file_size) return SRM_E_CORRUPT;
+    }
+    /* The parts named ahead lie in the file: each starts where the layer
+     * before it ends (the one just read, or one named ahead). */
+    {
+        uint32_t k = d->parts_known;
+        uint64_t off = d->part_offset[k - 1], size = d->part_size[k - 1];
+        for (i = 0; i < n_ahead; ++i, ++k) {
+            const uint64_t bytes = k - 1 == j ? end - (d->part_offset[j] + d->part_size[j]) : ahead_bytes[i];
+            if (bytes > d->info.file_size - (off + size)) return SRM_E_CORRUPT;
+            off += size + bytes;
+            size = ahead_size[i];
+            if (size > d->info.file_size - off) return SRM_E_CORRUPT;
+            ahead_bytes[i] = bytes;
+            ahead_offset[i] = off;
+        }
     }
     /* Valid: take it. A segment open before this part has one entry more
      * (this layer's); one that starts here has entries from layer 0 on, its
@@ -187,9 +216,11 @@ srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t
     d->last_g0 = last_g0;
     d->layer_end[j] = end;
     d->parts_held = j + 1;
-    if (j + 1 < J) {
-        d->part_offset[j + 1] = end;
-        d->part_size[j + 1] = next;
+    for (i = 0; i < n_ahead; ++i) {
+        const uint32_t k = d->parts_known++;
+        d->layer_bytes[k - 1] = ahead_bytes[i];
+        d->part_offset[k] = ahead_offset[i];
+        d->part_size[k] = ahead_size[i];
     }
     return SRM_OK;
 }
