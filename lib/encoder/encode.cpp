@@ -266,6 +266,23 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         }
         if (next->psnr > best->psnr) best = std::move(next);
     }
+    // Which faces the fit turns over depends on where the simplifier
+    // stops, and erratically so on coarse bases (camelhead: 1 face at 39
+    // and 49 base faces, 54 at 45): where more than one fitted face in
+    // 10,000 is turned, a base a sixth smaller, once, and the better kept
+    // (fewer turned faces, then the better fit).
+    if (o.base_faces == 0 && best->flipped * 10000 > size_t(best->bt.topo.num_faces) << (2 * best->L) &&
+        want_base * 5 / 6 >= 16) {
+        const size_t fewer = want_base * 5 / 6;
+        progress.say("%zu fitted faces turned over: again with a base of %zu faces", best->flipped, fewer);
+        try {
+            std::unique_ptr<Attempt> next = attempt(fewer);
+            if (next->flipped < best->flipped || (next->flipped == best->flipped && next->psnr > best->psnr))
+                best = std::move(next);
+        } catch (const Error &err) {
+            progress.say("note: a base of %zu faces fails (%s); keeping the fit made", fewer, err.what());
+        }
+    }
     const SurfaceMap &map = best->map;
     const std::vector<uint8_t> &draco = best->draco;
     const srm_draco_mesh &dm = best->dm;
