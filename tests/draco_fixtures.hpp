@@ -50,6 +50,15 @@ inline std::vector<uint8_t> libdraco_encode(const draco::Mesh &dm, int method, i
     return std::vector<uint8_t>(buf.data(), buf.data() + buf.size());
 }
 
+// Two meshes as one, the second's vertices after the first's.
+inline srm::Mesh concat(const srm::Mesh &a, const srm::Mesh &b) {
+    srm::Mesh m = a;
+    const uint32_t base = static_cast<uint32_t>(a.num_vertices());
+    m.positions.insert(m.positions.end(), b.positions.begin(), b.positions.end());
+    for (uint32_t i : b.indices) m.indices.push_back(i + base);
+    return m;
+}
+
 }  // namespace fixtures
 
 #endif

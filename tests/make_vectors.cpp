@@ -75,14 +75,7 @@ struct Writer {
 
 }  // namespace
 
-// Two meshes as one, the second's vertices after the first's.
-srm::Mesh concat(const srm::Mesh &a, const srm::Mesh &b) {
-    srm::Mesh m = a;
-    const uint32_t base = static_cast<uint32_t>(a.num_vertices());
-    m.positions.insert(m.positions.end(), b.positions.begin(), b.positions.end());
-    for (uint32_t i : b.indices) m.indices.push_back(i + base);
-    return m;
-}
+using fixtures::concat;
 
 // ---- Container vectors (spec/container.md, section 10) -------------------
 //
