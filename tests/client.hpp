@@ -75,6 +75,14 @@ struct Client {
         if (target_out) *target_out = target;
         return used;
     }
+    // Every index part, no chunk.
+    void feed_parts() {
+        for (;;) {
+            const srm_status st = status();
+            if (st.next_part_size == 0) return;
+            feed(st.next_part_offset, st.next_part_size);
+        }
+    }
     // The file's first `bytes` bytes as a front-to-back read has them.
     uint64_t feed_prefix(uint64_t bytes) {
         uint64_t taken = 0;

@@ -75,6 +75,7 @@ const char kHelp[] =
     "  --size PX        render cells of PX x PX pixels (default 320; quick 192)\n"
     "  --layer-ratio R  encode with this layer ratio (default: the encoder's)\n"
     "  --segment-trees N  encode with N trees a segment (default: the encoder's)\n"
+    "  --base-faces N, --levels L  encode with these (default: the encoder's)\n"
     "  --help           this text\n";
 
 // ---- small things -----------------------------------------------------------
@@ -359,6 +360,7 @@ struct Options {
     int jobs = 2, size = 0;
     double layer_ratio = 0;     // 0: the encoder's default
     int segment_trees = 0;      // 0: the encoder's default
+    int base_faces = 0, levels = 0;  // 0: the encoder's default
 };
 
 // Headline figures of one mesh.
@@ -476,6 +478,8 @@ Summary evaluate(const std::string &path, const Options &opt) {
         srm::EncodeOptions o;
         o.layer_ratio = opt.layer_ratio;
         o.segment_trees = opt.segment_trees;
+        o.base_faces = opt.base_faces;
+        o.levels = opt.levels;
         o.scaled = u == 0;
         const double t0 = now();
         enc[u].file = srm::encode(input, o, &enc[u].report);
@@ -574,6 +578,10 @@ Summary evaluate(const std::string &path, const Options &opt) {
                         ref9 += el[l] * std::pow(W9, double(L - l));
                         plain += el[l];
                     }
+                    // The tables' distortion of what is held: every part is
+                    // fed first (chunks aside), since a segment's G0 comes
+                    // with the part of its first chunk.
+                    d.feed_parts();
                     const double tables = d.table_distortion();
                     const double total = double(e.info.head_size + spent);
                     if (choice == 0 && s == 0) base[0] = measured;
@@ -1113,6 +1121,8 @@ int main(int argc, char **argv) {
         else if (a == "--jobs") opt.jobs = std::max(1, std::atoi(value().c_str()));
         else if (a == "--layer-ratio") opt.layer_ratio = std::atof(value().c_str());
         else if (a == "--segment-trees") opt.segment_trees = std::atoi(value().c_str());
+        else if (a == "--base-faces") opt.base_faces = std::atoi(value().c_str());
+        else if (a == "--levels") opt.levels = std::atoi(value().c_str());
         else if (a == "--size") opt.size = std::min(2048, std::max(32, std::atoi(value().c_str())));
         else {
             std::fprintf(stderr, "eval: unknown option %s (see --help)\n", a.c_str());

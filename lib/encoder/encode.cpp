@@ -217,42 +217,31 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         A->L = L;
         return A;
     };
-    // The base mesh and the segments from the head's budget: what a client
-    // needs before its first picture (header, base mesh, index part 0) is
-    // to cost at most a quarter bit per input vertex. A base of F faces
-    // costs about 95 + 2.6 F bytes at 14 bits (edgebreaker), and part 0
-    // about 1.6 bytes for each of its 1.5 F / G segments of G trees. The
-    // base is the largest that fits, within the old bounds (input faces /
-    // 32 within 64..512) and at least 16 faces; where even that does not
-    // fit, segments take more trees (up to 8). Small inputs thus get a
-    // coarse base with more levels above it.
+    // The base mesh from the head's budget: what a client needs before its
+    // first picture (header, base mesh, index part 0) is to cost at most a
+    // quarter bit per input vertex. A base of F faces costs about 95 + 2.8 F
+    // bytes at 14 bits (edgebreaker, 2.4 to 2.8 a face on the shared meshes);
+    // the header about 30 and part 0 about 30. The base is the
+    // largest that fits, within the old bounds (input faces / 32 within
+    // 64..512) and at least 16 faces: small inputs get a coarse base with
+    // more levels above it. Segments start at one tree each (step 5 may
+    // group them).
     const double head_budget = double(mesh.num_vertices()) / 32.0;
-    auto head_estimate = [](double faces, double trees_per_segment) {
-        return 26 + 8 + 95 + 2.6 * faces + 1.6 * 1.5 * faces / trees_per_segment;
-    };
+    auto head_estimate = [](double faces) { return 30 + 30 + 95 + 2.8 * faces; };
     const size_t base_cap = std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
     size_t want_base = o.base_faces > 0 ? size_t(o.base_faces) : base_cap;
-    int trees_per_segment = o.segment_trees > 0 ? o.segment_trees : 1;
+    const int trees_per_segment = o.segment_trees > 0 ? o.segment_trees : 1;
     if (o.base_faces == 0) {
-        const double fit = (head_budget - head_estimate(0, 1)) / (head_estimate(1, 1) - head_estimate(0, 1));
+        const double fit = (head_budget - head_estimate(0)) / (head_estimate(1) - head_estimate(0));
         want_base = size_t(std::max(16.0, std::min(double(base_cap), std::floor(fit))));
         want_base = std::min(want_base, mesh.num_faces());
-    }
-    // Segments take more trees only as far as that meets the budget: where
-    // even the base mesh alone exceeds it (small inputs), finer segments
-    // cost part 0 little against the base and make layers finer grained.
-    if (o.segment_trees == 0) {
-        const double floor_head = head_estimate(double(want_base), 1e9);
-        while (trees_per_segment < 8 && head_estimate(double(want_base), trees_per_segment) > head_budget &&
-               head_estimate(double(want_base), trees_per_segment) > 1.25 * floor_head)
-            ++trees_per_segment;
     }
     progress.say("head budget %.0f bytes (0.25 bits per input vertex): a base of %zu faces, %d trees per segment",
                  head_budget, want_base, trees_per_segment);
     std::unique_ptr<Attempt> best = attempt(want_base);
     for (int grow = 0; grow < 2 && o.base_faces == 0 && o.levels == 0 && best->psnr < o.fit_target_db &&
                        want_base < mesh.num_faces() &&
-                       head_estimate(double(std::min(mesh.num_faces(), 4 * want_base)), trees_per_segment) <= head_budget;
+                       head_estimate(double(std::min(mesh.num_faces(), 4 * want_base))) <= head_budget;
          ++grow) {
         want_base = std::min(mesh.num_faces(), 4 * want_base);
         progress.say("the fit misses %.1f dB at %.1f dB: again with a base of %zu faces", o.fit_target_db, best->psnr,
