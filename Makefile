@@ -6,6 +6,7 @@
 #   make demo             the main job on a generated mesh
 #   make fuzz             libFuzzer harnesses (clang)
 #   make fuzz-smoke       each harness for FUZZ_SECONDS on its seed corpus
+#   make fuzz-long        each harness for an hour (FUZZ_LONG_SECONDS, FUZZ_RUNS)
 #   make bench            decode speed against libdraco, code size
 #   make eval             paper figures, peers and renders into build/eval
 #   make vectors          regenerate spec/vectors/draco from libdraco (maintainers)
@@ -65,7 +66,7 @@ CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp
 REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container $(BUILD)/fuzz/replay_select
 FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container build/fuzz/fuzz_select
 
-.PHONY: all test demo fuzz fuzz-smoke bench bench-smoke size report eval vectors vectors-container install deps clean check-c99
+.PHONY: all test demo fuzz fuzz-smoke fuzz-long bench bench-smoke size report eval vectors vectors-container install deps clean check-c99
 
 all: $(LIB_A) $(LIB_SO) $(ENC_A) $(CLI) $(EXAMPLES)
 
@@ -156,6 +157,14 @@ build/fuzz/fuzz_%: fuzz/fuzz_%.c $(DEC_SRC)
 	$(FUZZ_CC) $(FUZZ_FLAGS) $^ -lm -o $@
 
 fuzz: $(FUZZERS)
+
+# Long runs, outside CI: each harness for FUZZ_LONG_SECONDS (3600) or, with
+# FUZZ_RUNS=N, for N inputs; new inputs go to build/fuzz/work-NAME, not to
+# the committed corpora. Two harnesses at a time (FUZZ_JOBS).
+FUZZ_LONG_SECONDS ?= 3600
+FUZZ_JOBS ?= 2
+fuzz-long: fuzz
+	FUZZ_LONG_SECONDS=$(FUZZ_LONG_SECONDS) FUZZ_RUNS=$(FUZZ_RUNS) FUZZ_JOBS=$(FUZZ_JOBS) sh scripts/fuzz-long.sh $(FUZZERS)
 
 fuzz-smoke: fuzz
 	@set -e; for f in $(FUZZERS); do \
