@@ -205,7 +205,7 @@ size:
 	@size -t build/size/x86-64/*.o > build/size/x86-64.txt
 	@echo "decoder code size (text data bss dec), x86-64 gcc -Os:"; tail -1 build/size/x86-64.txt
 	@if command -v arm-none-eabi-gcc >/dev/null; then \
-	  for f in $(DEC_SRC); do arm-none-eabi-gcc -std=c99 -Os -mcpu=cortex-m4 -mthumb -mfloat-abi=hard \
+	  for f in $(DEC_SRC); do arm-none-eabi-gcc -std=c99 -Os -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -ffreestanding -isystem scripts/freestanding \
 	    -mfpu=fpv4-sp-d16 -c $$f -o build/size/m4/$$(basename $$f .c).o || exit 1; done; \
 	  arm-none-eabi-size -t build/size/m4/*.o > build/size/m4.txt; \
 	  echo "decoder code size, Cortex-M4 arm-none-eabi-gcc -Os:"; tail -1 build/size/m4.txt; \
