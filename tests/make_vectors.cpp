@@ -356,13 +356,13 @@ std::vector<uint64_t> prefix_points(const Layout &lay) {
 // change), or 0 when the file has none: each chunk is tried, one byte
 // more at a time, with its segment's chunks before it.
 struct SplitFinder {
-    srm_bit_reader reader{};
+    srm_rc rc{};
     int prev = -1, prev2 = -1;
     uint32_t prev_bits = 0;
     bool found = false;
-    static int32_t symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits) {
+    static int32_t symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits, srm_ctx *c) {
         SplitFinder &f = *static_cast<SplitFinder *>(ctx);
-        const int32_t v = srm_bit_reader_symbol(&f.reader, kind, node, plane, bits);
+        const int32_t v = srm_spiht_rc_symbol(&f.rc, kind, node, plane, bits, c);
         if (v < 0 && kind == SRM_SYM_DIR_Y && f.prev == SRM_SYM_DIR_X && f.prev2 == SRM_SYM_REFINE) f.found = true;
         if (kind != SRM_SYM_PASS_END) {
             f.prev2 = f.prev;
@@ -392,7 +392,7 @@ uint64_t split_refinement_point(const std::vector<uint8_t> &file, const Layout &
                 std::vector<srm_piece> held = pieces;
                 held.push_back(srm_piece{file.data() + c.offset, uint32_t(n)});
                 SplitFinder finder;
-                srm_bit_reader_init(&finder.reader, held.data(), uint32_t(held.size()));
+                srm_rc_init_pieces(&finder.rc, held.data(), uint32_t(held.size()), 1);
                 const srm_spiht_io io{SplitFinder::symbol, &finder};
                 ok(srm_spiht_run(&f, lay.info.dir_bits, &io, coef.data(), scratch.data()), "SPIHT");
                 if (finder.found) return c.offset + n;

@@ -23,20 +23,30 @@ void RangeEncoder::shift_low() {
     low_ = (low_ & 0x00FFFFFFu) << 8;
 }
 
-void RangeEncoder::bit(srm_prob &p, uint32_t b) {
-    const uint32_t bound = (range_ >> SRM_PROB_BITS) * p;
-    cost -= std::log2(b ? 1.0 - p / double(SRM_PROB_ONE) : p / double(SRM_PROB_ONE));
+void RangeEncoder::code(uint32_t p0, uint32_t k, uint32_t b) {
+    const uint32_t bound = (range_ >> k) * p0;
+    cost -= std::log2(b ? 1.0 - p0 / double(1u << k) : p0 / double(1u << k));
     if (b) {
         low_ += bound;
         range_ -= bound;
     } else {
         range_ = bound;
     }
-    srm_prob_update(&p, b);
     while (range_ < (1u << 24)) {
         range_ <<= 8;
+        ++shifts_;
         shift_low();
     }
+}
+
+void RangeEncoder::bit(srm_prob &p, uint32_t b) {
+    code(p, SRM_PROB_BITS, b);
+    srm_prob_update(&p, b);
+}
+
+void RangeEncoder::bit(srm_ctx &c, uint32_t b) {
+    code(c.p, SRM_CTX_BITS, b);
+    srm_ctx_update(&c, b);
 }
 
 void RangeEncoder::bypass(uint32_t b) {
@@ -45,6 +55,7 @@ void RangeEncoder::bypass(uint32_t b) {
     if (b) low_ += range_;
     while (range_ < (1u << 24)) {
         range_ <<= 8;
+        ++shifts_;
         shift_low();
     }
 }

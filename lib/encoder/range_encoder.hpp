@@ -16,6 +16,7 @@ namespace srm {
 class RangeEncoder {
 public:
     void bit(srm_prob &p, uint32_t b);
+    void bit(srm_ctx &c, uint32_t b);     // a SPIHT context (srm_rc_ctx_bit)
     void bypass(uint32_t b);
     void uint(srm_uctx &c, uint32_t v);   // srm_rc_uint's code
     void uint_bypass(uint32_t v);         // srm_rc_uint_bypass's code
@@ -24,9 +25,14 @@ public:
     // (the decoder reads zeros past the end).
     std::vector<uint8_t> finish();
     double cost = 0;  // bits coded so far, ideally (-log2 of each bit's probability)
+    // Renormalizing shifts so far: a decoder decides the next bit once it
+    // has read the first 4 + shifts() bytes (section 7).
+    uint64_t shifts() const { return shifts_; }
 
 private:
+    void code(uint32_t p0, uint32_t k, uint32_t b);
     void shift_low();
+    uint64_t shifts_ = 0;
     uint64_t low_ = 0;
     uint32_t range_ = 0xFFFFFFFFu;
     uint8_t cache_ = 0;

@@ -4,6 +4,7 @@
 // that knows the coefficients: the encoder cannot drift from the decoder.
 #include <algorithm>
 
+#include "range_encoder.hpp"
 #include "segment_writer.hpp"
 
 extern "C" {
@@ -18,22 +19,21 @@ struct Writer {
     const std::vector<const Coef *> *nodes;
     std::vector<uint32_t> desc, grand;  // largest magnitude below a node / below its children
     uint32_t top = 0, dir_bits = 0;
-    std::vector<uint8_t> bytes;
-    uint64_t bit = 0;
-    std::vector<uint64_t> pass_ends;  // in bits
+    RangeEncoder enc;
+    uint64_t decided = 0;              // bytes a decoder needs for the last symbol coded
+    std::vector<uint64_t> pass_ends;   // those bytes at each pass end
     std::vector<uint8_t> sent_x, sent_y;  // direction bits written per node and axis
 
     size_t at(uint32_t node) const { return size_t(SRM_NODE_TREE(node)) * f->stride + SRM_NODE_INDEX(node); }
 
-    void put(uint32_t value, uint32_t n) {
+    void bypass(uint32_t value, uint32_t n) {
         for (uint32_t i = n; i-- > 0;) {
-            if (bit % 8 == 0) bytes.push_back(0);
-            if ((value >> i) & 1u) bytes.back() |= static_cast<uint8_t>(0x80u >> (bit % 8));
-            ++bit;
+            decided = 4 + enc.shifts();
+            enc.bypass((value >> i) & 1u);
         }
     }
 
-    static int32_t symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits) {
+    static int32_t symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits, srm_ctx *cx) {
         Writer &w = *static_cast<Writer *>(ctx);
         // TOP and PASS_END name no node: look one up only for the others.
         auto coef = [&]() -> const Coef & { return *(*w.nodes).at(w.at(node)); };
@@ -57,14 +57,20 @@ struct Writer {
             break;
         }
         case SRM_SYM_REFINE: v = (coef().mag >> plane) & 1u; break;
-        case SRM_SYM_PASS_END: w.pass_ends.push_back(w.bit); return 0;
+        case SRM_SYM_PASS_END: w.pass_ends.push_back(w.decided); return 0;
         default: throw Error("internal: unknown SPIHT symbol");
         }
         // The quantizer picked as many direction bits as the decoder reads
         // in all for the plane the node turns significant at.
         if (kind == SRM_SYM_SIGN && w.dir_bits && coef().bits != srm_direction_bits(plane, w.dir_bits))
             throw Error("internal: direction bits disagree with the significance plane");
-        w.put(v, n);
+        if (cx) {
+            if (n != 1) throw Error("internal: a context for a symbol of several bits");
+            w.decided = 4 + w.enc.shifts();
+            w.enc.bit(*cx, v);
+        } else {
+            w.bypass(v, n);
+        }
         return static_cast<int32_t>(v);
     }
 };
@@ -102,14 +108,18 @@ SegmentStream write_segment(const srm_forest &f, uint32_t levels, bool scaled, u
     srm_spiht_io io{Writer::symbol, &w};
     if (srm_spiht_run(&f, dir_bits, &io, coef.data(), scratch.data()) != SRM_OK)
         throw Error("internal: SPIHT refused the encoder's segment");
-    out.bytes = w.bytes;
+    // The decoder reads a stream as a prefix (section 7): the last symbol
+    // needs the bytes it is decided with, zeros the encoder would drop
+    // included.
+    out.bytes = w.enc.finish();
+    if (out.bytes.size() < w.decided) out.bytes.resize(w.decided, 0);
 
-    // Candidate cuts: pass ends rounded up to whole units of chunk bytes
-    // (section 3.4), or the end of the stream.
+    // Candidate cuts: the bytes a decoder needs for each pass, rounded up to
+    // whole units of chunk bytes (section 3.4), or the end of the stream.
     std::vector<size_t> cand;
     for (uint64_t b : w.pass_ends) {
-        const size_t at = static_cast<size_t>((b + 8 * SRM_CHUNK_UNIT - 1) / (8 * SRM_CHUNK_UNIT) * SRM_CHUNK_UNIT);
-        cand.push_back(std::min(at, w.bytes.size()));
+        const size_t at = static_cast<size_t>((b + SRM_CHUNK_UNIT - 1) / SRM_CHUNK_UNIT * SRM_CHUNK_UNIT);
+        cand.push_back(std::min(at, out.bytes.size()));
     }
     cand.push_back(out.bytes.size());
     std::sort(cand.begin(), cand.end());
@@ -124,7 +134,8 @@ SegmentStream write_segment(const srm_forest &f, uint32_t levels, bool scaled, u
     for (size_t i = 0; i < cand.size(); ++i) {
         const size_t b = cand[i];
         const bool final = i + 1 == cand.size();
-        const double g = segment_distortion6(f, levels, scaled, dir_bits, nodes, out.bytes.data(), b) / 6.0;
+        const double g =
+            segment_distortion6(f, levels, scaled, dir_bits, nodes, out.bytes.data(), b) / 6.0;
         if (final && g != 0) throw Error("internal: the whole segment stream does not decode exactly");
         if (!(g < g_last)) continue;
         out.cut_bytes.push_back(b);

@@ -1,60 +1,46 @@
 /* rangecoder.c - adaptive binary range decoder (see rangecoder.h). */
 #include "rangecoder.h"
 
-#define TOP (1u << 24)
-
-static uint32_t next_byte(srm_rc *rc)
+uint32_t srm_rc_byte(srm_rc *rc)
 {
-    const uint32_t b = rc->pos < rc->size ? rc->data[rc->pos] : 0u;
-    ++rc->pos;
-    return b;
+    while (rc->p == rc->end) {
+        if (rc->next == rc->last) {
+            if (rc->strict) rc->over = 1;
+            return 0;
+        }
+        rc->p = rc->next->data;
+        rc->end = rc->p + rc->next->size;
+        ++rc->next;
+    }
+    return *rc->p++;
+}
+
+void srm_rc_init_pieces(srm_rc *rc, const srm_piece *pieces, uint32_t num_pieces, uint32_t strict)
+{
+    int i;
+    rc->p = rc->end = 0;
+    rc->next = pieces;
+    rc->last = pieces ? pieces + num_pieces : pieces;
+    rc->strict = strict;
+    rc->over = 0;
+    rc->range = 0xFFFFFFFFu;
+    rc->code = 0;
+    for (i = 0; i < 4; ++i) rc->code = (rc->code << 8) | srm_rc_byte(rc);
 }
 
 void srm_rc_init(srm_rc *rc, const void *data, size_t size)
 {
-    int i;
-    rc->data = (const uint8_t *)data;
-    rc->size = data ? size : 0;
-    rc->pos = 0;
-    rc->range = 0xFFFFFFFFu;
-    rc->code = 0;
-    for (i = 0; i < 4; ++i) rc->code = (rc->code << 8) | next_byte(rc);
-}
-
-static void normalize(srm_rc *rc)
-{
-    while (rc->range < TOP) {
-        rc->range <<= 8;
-        rc->code = (rc->code << 8) | next_byte(rc);
-    }
+    /* An index part is far below 4 GiB (the header's sizes say so); a
+     * larger size reads as its first 4 GiB. */
+    rc->one.data = (const uint8_t *)data;
+    rc->one.size = data ? (uint32_t)(size > 0xFFFFFFFFu ? 0xFFFFFFFFu : size) : 0u;
+    srm_rc_init_pieces(rc, &rc->one, 1, 0);
 }
 
 uint32_t srm_rc_bit(srm_rc *rc, srm_prob *p)
 {
-    const uint32_t bound = (rc->range >> SRM_PROB_BITS) * *p;
-    uint32_t bit;
-    if (rc->code < bound) {
-        rc->range = bound;
-        bit = 0;
-    } else {
-        rc->code -= bound;
-        rc->range -= bound;
-        bit = 1;
-    }
+    const uint32_t bit = srm_rc_decide(rc, *p, SRM_PROB_BITS);
     srm_prob_update(p, bit);
-    normalize(rc);
-    return bit;
-}
-
-uint32_t srm_rc_bypass(srm_rc *rc)
-{
-    uint32_t bit = 0;
-    rc->range >>= 1;
-    if (rc->code >= rc->range) {
-        rc->code -= rc->range;
-        bit = 1;
-    }
-    normalize(rc);
     return bit;
 }
 

@@ -1,12 +1,19 @@
 /*
  * rangecoder.h - the adaptive binary range decoder of the container
- * (spec/container.md, section 3), and the value codes built on it.
+ * (spec/container.md, section 3.2), and the value codes built on it.
  *
- * One coder reads one byte string; past its end it reads zero bytes, so an
- * encoder may drop trailing zeros and any prefix decodes to something. A
- * probability is the chance of a 0 in 12 bits; it moves 1/16 of the way
- * towards each bit seen. The update below is the one both sides run: the
- * host encoder includes this header for it.
+ * One coder reads one byte string, which may lie in pieces (a segment's
+ * chunks, each where it was stored). Past its end it reads zero bytes, so
+ * an encoder may drop trailing zeros. A coder reading a prefix of a longer
+ * string is *strict*: a byte past the end marks it `over`, and its reader
+ * stops before the next decision, since every decision made with real bytes
+ * only is the one the whole string gives (section 7).
+ *
+ * Two context kinds: the index's (12 bits, 1/16 of the way towards each
+ * bit) and SPIHT's (15 bits, a rate that starts at 1/2 and slows to 1/32
+ * as the context sees bits, so that a context seen a few times in a short
+ * stream still learns). The updates below are the ones both sides run: the
+ * host encoder includes this header for them.
  */
 #ifndef SRM_RANGECODER_H
 #define SRM_RANGECODER_H
@@ -27,19 +34,102 @@ static inline void srm_prob_update(srm_prob *p, uint32_t bit)
     else *p = (srm_prob)(*p + ((SRM_PROB_ONE - *p) >> SRM_PROB_SHIFT));
 }
 
-typedef struct srm_rc {
+/* A SPIHT context: the chance of a 0 in 15 bits, and how many bits it has
+ * seen (up to SRM_CTX_SEEN_MAX). */
+#define SRM_CTX_BITS 15
+#define SRM_CTX_ONE (1u << SRM_CTX_BITS)
+#define SRM_CTX_SEEN_MAX 15u
+typedef struct srm_ctx {
+    uint16_t p, seen;
+} srm_ctx;
+
+static inline void srm_ctx_init(srm_ctx *c)
+{
+    c->p = (uint16_t)(SRM_CTX_ONE / 2);
+    c->seen = 0;
+}
+
+/* Rate 2^-(1 + floor(log2(seen + 1))): 1/2, 1/4, 1/4, 1/8 (x4), 1/16 (x8),
+ * then 1/32. */
+static inline void srm_ctx_update(srm_ctx *c, uint32_t bit)
+{
+    const uint32_t n = c->seen, shift = n < 1u ? 1u : n < 3u ? 2u : n < 7u ? 3u : n < 15u ? 4u : 5u;
+    if (bit) c->p = (uint16_t)(c->p - (c->p >> shift));
+    else c->p = (uint16_t)(c->p + ((SRM_CTX_ONE - c->p) >> shift));
+    if (n < SRM_CTX_SEEN_MAX) c->seen = (uint16_t)(n + 1u);
+}
+
+/* A byte string in pieces. */
+typedef struct srm_piece {
     const uint8_t *data;
-    size_t size, pos;  /* pos counts bytes read, zeros past the end included */
+    uint32_t size;
+} srm_piece;
+
+typedef struct srm_rc {
+    const uint8_t *p, *end;            /* unread bytes of the current piece */
+    const srm_piece *next, *last;      /* pieces still to load: [next, last) */
+    srm_piece one;                     /* the piece of srm_rc_init */
     uint32_t range, code;
+    uint32_t strict, over;
 } srm_rc;
 
+/* One contiguous string, zeros past its end. */
 void srm_rc_init(srm_rc *rc, const void *data, size_t size);
+
+/* The concatenation of pieces; strict: a prefix (see above). */
+void srm_rc_init_pieces(srm_rc *rc, const srm_piece *pieces, uint32_t num_pieces, uint32_t strict);
+
+/* The next byte, 0 past the end (then `over` in a strict coder). */
+uint32_t srm_rc_byte(srm_rc *rc);
+
+static inline void srm_rc_normalize(srm_rc *rc)
+{
+    while (rc->range < (1u << 24)) {
+        rc->range <<= 8;
+        rc->code = (rc->code << 8) | (rc->p < rc->end ? *rc->p++ : srm_rc_byte(rc));
+    }
+}
+
+/* One bit with the chance p0 / 2^k of a 0. */
+static inline uint32_t srm_rc_decide(srm_rc *rc, uint32_t p0, uint32_t k)
+{
+    const uint32_t bound = (rc->range >> k) * p0;
+    uint32_t bit;
+    if (rc->code < bound) {
+        rc->range = bound;
+        bit = 0;
+    } else {
+        rc->code -= bound;
+        rc->range -= bound;
+        bit = 1;
+    }
+    srm_rc_normalize(rc);
+    return bit;
+}
 
 /* One bit with probability *p of a 0, which then adapts. */
 uint32_t srm_rc_bit(srm_rc *rc, srm_prob *p);
 
+/* One bit with a SPIHT context, which then adapts. */
+static inline uint32_t srm_rc_ctx_bit(srm_rc *rc, srm_ctx *c)
+{
+    const uint32_t bit = srm_rc_decide(rc, c->p, SRM_CTX_BITS);
+    srm_ctx_update(c, bit);
+    return bit;
+}
+
 /* One bit of probability 1/2 (no adaptation). */
-uint32_t srm_rc_bypass(srm_rc *rc);
+static inline uint32_t srm_rc_bypass(srm_rc *rc)
+{
+    uint32_t bit = 0;
+    rc->range >>= 1;
+    if (rc->code >= rc->range) {
+        rc->code -= rc->range;
+        bit = 1;
+    }
+    srm_rc_normalize(rc);
+    return bit;
+}
 
 /* The value codes of section 3.2. A context set for them: */
 #define SRM_UCODE_PREFIX 16

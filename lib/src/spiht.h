@@ -17,6 +17,7 @@
 
 #include "tree.h"
 #include "wavelet.h"
+#include "rangecoder.h"
 
 #define SRM_NODE(t, i) ((uint32_t)(t) << 16 | (uint32_t)(i))
 #define SRM_NODE_TREE(n) (((n) >> 16) & 0x7FFFu)
@@ -36,9 +37,26 @@ enum {
     SRM_SYM_PASS_END = 8 /* no bits: node 0 = sorting pass ended, 1 = refinement */
 };
 
+/* SPIHT's contexts (section 7.1), one array per segment stream, each
+ * starting at srm_ctx_init. A node's class is 3 (level - 1) + component
+ * (vectors: component 0). */
+#define SRM_KLASSES 24
+enum {
+    SRM_CTX_LIP = 0,                              /* class * 3 + parent state */
+    SRM_CTX_CHILD = SRM_CTX_LIP + 3 * SRM_KLASSES, /* class * 8 + parent significant * 4 + siblings */
+    SRM_CTX_DESC = SRM_CTX_CHILD + 8 * SRM_KLASSES, /* class * 6 + significant * 3 + parent state */
+    SRM_CTX_GRAND = SRM_CTX_DESC + 6 * SRM_KLASSES, /* class * 4 + significant children, at most 3 */
+    SRM_CTX_SIGN = SRM_CTX_GRAND + 4 * SRM_KLASSES, /* class * 3 + the parent's sign */
+    SRM_CTX_REFINE = SRM_CTX_SIGN + 3 * SRM_KLASSES, /* class * 2 + first refinement */
+    SRM_SPIHT_CONTEXTS = SRM_CTX_REFINE + 2 * SRM_KLASSES
+};
+
 typedef struct srm_spiht_io {
-    /* Returns the symbol's value (>= 0), or -1 when the stream ends. */
-    int32_t (*symbol)(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits);
+    /* Returns the symbol's value (>= 0), or -1 when the stream ends. A
+     * one-bit symbol comes with its context c, which the io codes it with
+     * and updates (srm_ctx_update); TOP and direction bits have none and are
+     * coded as bypass bits, most significant first. */
+    int32_t (*symbol)(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits, srm_ctx *c);
     void *ctx;
 } srm_spiht_io;
 
@@ -74,16 +92,16 @@ size_t srm_spiht_scratch_size(uint32_t num_trees, uint32_t stride);
 srm_error srm_spiht_run(const srm_forest *f, uint32_t max_dir_bits, const srm_spiht_io *io, srm_coef *coef,
                         void *scratch);
 
-/* A stream in pieces (a segment's chunks, each where it was stored). */
-typedef struct srm_piece {
-    const uint8_t *data;
-    uint32_t size;
-} srm_piece;
-
-/* srm_spiht_run() with the bit reader below over the pieces: the same
- * result, faster. */
+/* srm_spiht_run() with the range decoder over the pieces (a segment's
+ * chunks, each where it was stored): the same result, faster. The stream
+ * decodes as far as its bytes decide (section 7). */
 srm_error srm_spiht_decode(const srm_forest *f, uint32_t max_dir_bits, const srm_piece *pieces,
                            uint32_t num_pieces, srm_coef *coef, void *scratch);
+
+/* The range decoder as an srm_spiht_io (ctx: a strict srm_rc, from
+ * srm_rc_init_pieces): once a decision would need a byte past the end, it
+ * and every later read return -1. */
+int32_t srm_spiht_rc_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits, srm_ctx *c);
 
 /* The reconstruction magnitude of a coefficient (0 if not significant):
  * its known bits plus half the step below the lowest known plane. */
@@ -99,17 +117,5 @@ int32_t srm_coef_value(const srm_coef *c, uint32_t scale_q16);
  * of a partly known code set to the middle of the codes it may still be
  * (section 6), under scale s (Q16). */
 void srm_coef_wavelet(const srm_coef *c, uint32_t scale_q16, int32_t out[3]);
-
-/* MSB-first bit reader over the concatenation of pieces, as an srm_spiht_io.
- * Once a read finds too few bits left, it and every later read return -1. */
-typedef struct srm_bit_reader {
-    const srm_piece *pieces;
-    uint32_t num_pieces, next;  /* next piece to load */
-    const uint8_t *p, *end;     /* unread bytes of the current piece */
-    uint64_t buf;               /* bits not yet returned, from the top */
-    uint32_t nbits;
-} srm_bit_reader;
-void srm_bit_reader_init(srm_bit_reader *r, const srm_piece *pieces, uint32_t num_pieces);
-int32_t srm_bit_reader_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits);
 
 #endif

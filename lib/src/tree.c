@@ -28,6 +28,8 @@ size_t srm_shape_workspace_size(uint32_t levels, int boundary)
     size_t w = srm_ws_array(n, sizeof(uint32_t));
     w = srm_ws_add(w, srm_ws_array(n, 1));
     w = srm_ws_add(w, srm_ws_array(n, 1));
+    w = srm_ws_add(w, srm_ws_array(n, sizeof(uint16_t)));
+    w = srm_ws_add(w, srm_ws_array(n, 1));
     return srm_ws_add(w, srm_ws_array(n, 1)); /* kinds, temporary */
 }
 
@@ -44,11 +46,17 @@ srm_error srm_shape_build(srm_shape *s, uint32_t levels, int boundary, srm_arena
     s->first_child = (uint32_t *)srm_arena_alloc(ws, (size_t)n * sizeof(uint32_t));
     s->num_children = (uint8_t *)srm_arena_alloc(ws, n);
     s->level = (uint8_t *)srm_arena_alloc(ws, n);
+    s->parent = (uint16_t *)srm_arena_alloc(ws, (size_t)n * sizeof(uint16_t));
+    s->klass = (uint8_t *)srm_arena_alloc(ws, n);
     mark = srm_arena_mark(ws);
     kind = (uint8_t *)srm_arena_alloc(ws, n);
-    if (!s->first_child || !s->num_children || !s->level || !kind) return SRM_E_WORKSPACE_TOO_SMALL;
+    if (!s->first_child || !s->num_children || !s->level || !s->parent || !s->klass || !kind)
+        return SRM_E_WORKSPACE_TOO_SMALL;
+    /* Parents are 16-bit: at 8 levels a shape has 21845 nodes. */
+    if (n > 0x10000u) return SRM_E_LIMIT;
     kind[0] = boundary ? KIND_BOUNDARY : KIND_INTERIOR;
     s->level[0] = 1;
+    s->parent[0] = 0;
     for (i = 0; i < n; ++i) {
         const uint8_t k = kind[i];
         uint8_t c, nc = s->level[i] < levels ? (k == KIND_BOUNDARY ? 3 : 4) : 0;
@@ -58,8 +66,10 @@ srm_error srm_shape_build(srm_shape *s, uint32_t levels, int boundary, srm_arena
             /* Halves keep the kind; parallel edges lie inside a face. */
             kind[next] = c < 2 ? k : (uint8_t)KIND_FACE;
             s->level[next] = (uint8_t)(s->level[i] + 1);
+            s->parent[next] = (uint16_t)i;
             ++next;
         }
+        s->klass[i] = (uint8_t)(3u * (s->level[i] - 1u));
     }
     s->through[0] = 0;
     for (l = 1; l <= SRM_MAX_LEVELS; ++l) {
@@ -77,6 +87,8 @@ size_t srm_shape_frame_workspace_size(uint32_t levels, int boundary)
     size_t w = srm_ws_array(n, sizeof(uint32_t));
     w = srm_ws_add(w, srm_ws_array(n, 1));
     w = srm_ws_add(w, srm_ws_array(n, 1));
+    w = srm_ws_add(w, srm_ws_array(n, sizeof(uint16_t)));
+    w = srm_ws_add(w, srm_ws_array(n, 1));
     return srm_ws_add(w, srm_ws_array(n, sizeof(uint32_t)));
 }
 
@@ -93,12 +105,17 @@ srm_error srm_shape_build_frame(srm_shape *s, const srm_shape *v, srm_arena *ws)
     s->num_children = (uint8_t *)srm_arena_alloc(ws, n);
     s->level = (uint8_t *)srm_arena_alloc(ws, n);
     s->vnode = (uint32_t *)srm_arena_alloc(ws, (size_t)n * sizeof(uint32_t));
-    if (!s->first_child || !s->num_children || !s->level || !s->vnode) return SRM_E_WORKSPACE_TOO_SMALL;
+    s->parent = (uint16_t *)srm_arena_alloc(ws, (size_t)n * sizeof(uint16_t));
+    s->klass = (uint8_t *)srm_arena_alloc(ws, n);
+    if (!s->first_child || !s->num_children || !s->level || !s->vnode || !s->parent || !s->klass)
+        return SRM_E_WORKSPACE_TOO_SMALL;
     s->vnode[0] = 0;
+    s->parent[0] = 0;
     for (j = 0; j < n; ++j) {
-        const uint32_t i = s->vnode[j] >> 2;
+        const uint32_t i = s->vnode[j] >> 2, first = next;
         uint32_t c;
         s->level[j] = v->level[i];
+        s->klass[j] = (uint8_t)(3u * (v->level[i] - 1u) + ((s->vnode[j] & 3u) != 0));
         s->first_child[j] = next;
         s->num_children[j] = 0;
         if (s->vnode[j] & 3u) continue;
@@ -108,6 +125,7 @@ srm_error srm_shape_build_frame(srm_shape *s, const srm_shape *v, srm_arena *ws)
         s->vnode[next++] = i << 2 | 1u;
         s->vnode[next++] = i << 2 | 2u;
         s->num_children[j] = (uint8_t)(2 + v->num_children[i]);
+        for (c = first; c < next; ++c) s->parent[c] = (uint16_t)j;
     }
     /* Nodes of level <= l, though not the first ones: the vertex shape's
      * through[] says which vertex nodes an output level has. */

@@ -22,6 +22,8 @@ typedef struct srm_shape {
     uint8_t *num_children;                 /* per node: 0, 3 or 4 */
     uint8_t *level;                        /* per node: 1..levels */
     uint32_t *vnode;                       /* frame shapes: per node, vertex node * 4 + component */
+    uint16_t *parent;                      /* per node: its parent (the root: 0) */
+    uint8_t *klass;                        /* per node: SPIHT's context class (section 7.1) */
 } srm_shape;
 
 /* Nodes of one tree of `levels` levels (boundary: its base edge has one face). */
