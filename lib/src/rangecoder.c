@@ -1,20 +1,6 @@
 /* rangecoder.c - adaptive binary range decoder (see rangecoder.h). */
 #include "rangecoder.h"
 
-uint32_t srm_rc_byte(srm_rc *rc)
-{
-    while (rc->p == rc->end) {
-        if (rc->next == rc->last) {
-            if (rc->strict) rc->over = 1;
-            return 0;
-        }
-        rc->p = rc->next->data;
-        rc->end = rc->p + rc->next->size;
-        ++rc->next;
-    }
-    return *rc->p++;
-}
-
 void srm_rc_init_pieces(srm_rc *rc, const srm_piece *pieces, uint32_t num_pieces, uint32_t strict)
 {
     int i;

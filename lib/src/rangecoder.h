@@ -53,10 +53,10 @@ static inline void srm_ctx_init(srm_ctx *c)
  * then 1/32. */
 static inline void srm_ctx_update(srm_ctx *c, uint32_t bit)
 {
-    const uint32_t n = c->seen, shift = n < 1u ? 1u : n < 3u ? 2u : n < 7u ? 3u : n < 15u ? 4u : 5u;
-    if (bit) c->p = (uint16_t)(c->p - (c->p >> shift));
-    else c->p = (uint16_t)(c->p + ((SRM_CTX_ONE - c->p) >> shift));
-    if (n < SRM_CTX_SEEN_MAX) c->seen = (uint16_t)(n + 1u);
+    static const uint8_t shift_of[SRM_CTX_SEEN_MAX + 1] = {1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5};
+    const uint32_t n = c->seen, shift = shift_of[n], p = c->p;
+    c->p = (uint16_t)(bit ? p - (p >> shift) : p + ((SRM_CTX_ONE - p) >> shift));
+    c->seen = (uint16_t)(n + (n < SRM_CTX_SEEN_MAX));
 }
 
 /* A byte string in pieces. */
@@ -79,14 +79,27 @@ void srm_rc_init(srm_rc *rc, const void *data, size_t size);
 /* The concatenation of pieces; strict: a prefix (see above). */
 void srm_rc_init_pieces(srm_rc *rc, const srm_piece *pieces, uint32_t num_pieces, uint32_t strict);
 
-/* The next byte, 0 past the end (then `over` in a strict coder). */
-uint32_t srm_rc_byte(srm_rc *rc);
+/* The next byte, 0 past the end (then `over` in a strict coder). Inline,
+ * so that a decoder's state can live in registers. */
+static inline uint32_t srm_rc_byte(srm_rc *rc)
+{
+    while (rc->p == rc->end) {
+        if (rc->next == rc->last) {
+            if (rc->strict) rc->over = 1;
+            return 0;
+        }
+        rc->p = rc->next->data;
+        rc->end = rc->p + rc->next->size;
+        ++rc->next;
+    }
+    return *rc->p++;
+}
 
 static inline void srm_rc_normalize(srm_rc *rc)
 {
     while (rc->range < (1u << 24)) {
         rc->range <<= 8;
-        rc->code = (rc->code << 8) | (rc->p < rc->end ? *rc->p++ : srm_rc_byte(rc));
+        rc->code = (rc->code << 8) | srm_rc_byte(rc);
     }
 }
 

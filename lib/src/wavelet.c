@@ -101,7 +101,10 @@ static int scale15(const int64_t v[3], int64_t out[3])
     if (m == 0) return 0;
     b = bit_length((uint64_t)m);
     if (b > 15) {
-        for (c = 0; c < 3; ++c) out[c] = div_round(v[c], (int64_t)1 << (b - 15));
+        /* div_round by 2^(b - 15), in shifts. */
+        const int k = b - 15;
+        const int64_t half = (int64_t)1 << (k - 1);
+        for (c = 0; c < 3; ++c) out[c] = v[c] >= 0 ? (v[c] + half) >> k : -((-v[c] + half) >> k);
         return 1;
     }
     for (c = 0; c < 3; ++c) out[c] = v[c] * ((int64_t)1 << (15 - b));
