@@ -102,7 +102,12 @@ static void rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3], const
     if (r->d->comps == 3 && (x[0] | x[1] | x[2])) {
         /* Values in the frame of the coarse positions around the edge. */
         int32_t axes[9], v[3];
-        srm_frame_axes(r->d->positions, stencil, axes);
+        if (x[1] | x[2]) {
+            srm_frame_axes(r->d->positions, stencil, axes);
+        } else {
+            srm_frame_normal(r->d->positions, stencil, axes);
+            axes[3] = axes[4] = axes[5] = axes[6] = axes[7] = axes[8] = 0; /* times 0 */
+        }
         v[0] = x[0];
         v[1] = x[1];
         v[2] = x[2];

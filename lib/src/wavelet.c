@@ -124,11 +124,13 @@ static int unit15(const int64_t v[3], int32_t out[3])
     return 1;
 }
 
-void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
+/* The normal axis (axes[0..2]) and the edge scaled to 15 bits (es); 0 for
+ * the grid's axes instead (a degenerate edge, side or normal). */
+static int frame_normal(const int32_t *pos, const uint32_t st[4], int32_t axes[9], int64_t es[3])
 {
     const int32_t *p = pos + 3 * (size_t)st[0], *q = pos + 3 * (size_t)st[1];
-    int64_t e[3], f[3], es[3], fs[3], n[3], t[3];
-    int c, ok = 0;
+    int64_t e[3], f[3], fs[3], n[3];
+    int c;
     for (c = 0; c < 3 && (st[2] != SRM_NO_VERTEX || st[3] != SRM_NO_VERTEX); ++c) {
         /* A missing side is the other one mirrored through the edge's midpoint. */
         const int64_t mid2 = (int64_t)p[c] + q[c];
@@ -141,9 +143,18 @@ void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
         n[0] = es[1] * fs[2] - es[2] * fs[1];
         n[1] = es[2] * fs[0] - es[0] * fs[2];
         n[2] = es[0] * fs[1] - es[1] * fs[0];
-        ok = unit15(n, axes) && unit15(es, axes + 3);
+        if (unit15(n, axes)) return 1;
     }
-    if (!ok) {
+    for (c = 0; c < 9; ++c) axes[c] = c % 4 == 0 ? 32768 : 0;
+    return 0;
+}
+
+void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
+{
+    int64_t es[3], t[3];
+    int c;
+    if (!frame_normal(pos, st, axes, es)) return;
+    if (!unit15(es, axes + 3)) { /* not reached: scale15 made es non-zero */
         for (c = 0; c < 9; ++c) axes[c] = c % 4 == 0 ? 32768 : 0;
         return;
     }
@@ -151,6 +162,12 @@ void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
     t[1] = (int64_t)axes[2] * axes[3] - (int64_t)axes[0] * axes[5];
     t[2] = (int64_t)axes[0] * axes[4] - (int64_t)axes[1] * axes[3];
     for (c = 0; c < 3; ++c) axes[6 + c] = (int32_t)floor_pow2(t[c] + 16384, 15);
+}
+
+void srm_frame_normal(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
+{
+    int64_t es[3];
+    frame_normal(pos, st, axes, es);
 }
 
 void srm_frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3])
