@@ -113,6 +113,12 @@ SegmentStream write_segment(const srm_forest &f, uint32_t levels, bool scaled, u
     // included.
     out.bytes = w.enc.finish();
     if (out.bytes.size() < w.decided) out.bytes.resize(w.decided, 0);
+    const auto g_at = [&](size_t b) {
+        return segment_distortion6(f, levels, scaled, dir_bits, nodes, out.bytes.data(), b) / 6.0;
+    };
+    // Those bytes are a bound: the decoder decides a bit as soon as the
+    // bytes it holds leave one answer (3.2), often a byte or two earlier.
+    while (out.bytes.size() > 1 && g_at(out.bytes.size() - 1) == 0) out.bytes.pop_back();
 
     // Candidate cuts: the bytes a decoder needs for each pass, rounded up to
     // whole units of chunk bytes (section 3.4), or the end of the stream.
@@ -130,14 +136,16 @@ SegmentStream write_segment(const srm_forest &f, uint32_t levels, bool scaled, u
     // partly refined coefficient can sit further from its value than
     // before). The stream ends where the distortion first reaches 0: the
     // bits after it only confirm what is already exact.
+    // A pass end's cut moves a unit earlier while that decodes the same.
     double g_last = out.g0;
     for (size_t i = 0; i < cand.size(); ++i) {
-        const size_t b = cand[i];
+        size_t b = cand[i];
         const bool final = i + 1 == cand.size();
-        const double g =
-            segment_distortion6(f, levels, scaled, dir_bits, nodes, out.bytes.data(), b) / 6.0;
+        const double g = g_at(b);
         if (final && g != 0) throw Error("internal: the whole segment stream does not decode exactly");
         if (!(g < g_last)) continue;
+        const size_t floor = out.cut_bytes.empty() ? 0 : out.cut_bytes.back();
+        while (!final && b > floor + SRM_CHUNK_UNIT && g_at(b - SRM_CHUNK_UNIT) == g) b -= SRM_CHUNK_UNIT;
         out.cut_bytes.push_back(b);
         out.cut_g.push_back(g);
         g_last = g;

@@ -8,7 +8,7 @@ void srm_rc_init_pieces(srm_rc *rc, const srm_piece *pieces, uint32_t num_pieces
     rc->next = pieces;
     rc->last = pieces ? pieces + num_pieces : pieces;
     rc->strict = strict;
-    rc->over = 0;
+    rc->past = 0;
     rc->range = 0xFFFFFFFFu;
     rc->code = 0;
     for (i = 0; i < 4; ++i) rc->code = (rc->code << 8) | srm_rc_byte(rc);

@@ -5,9 +5,10 @@
  * One coder reads one byte string, which may lie in pieces (a segment's
  * chunks, each where it was stored). Past its end it reads zero bytes, so
  * an encoder may drop trailing zeros. A coder reading a prefix of a longer
- * string is *strict*: a byte past the end marks it `over`, and its reader
- * stops before the next decision, since every decision made with real bytes
- * only is the one the whole string gives (section 7).
+ * string is *strict*: it counts the bytes it reads past the end (`past`),
+ * and its reader takes a decision only when every value those bytes could
+ * have gives the same bit (srm_rc_decided), so that every decision it takes
+ * is the one the whole string gives (section 3.2).
  *
  * Two context kinds: the index's (12 bits, 1/16 of the way towards each
  * bit) and SPIHT's (15 bits, a rate that starts at 1/2 and slows to 1/32
@@ -70,7 +71,7 @@ typedef struct srm_rc {
     const srm_piece *next, *last;      /* pieces still to load: [next, last) */
     srm_piece one;                     /* the piece of srm_rc_init */
     uint32_t range, code;
-    uint32_t strict, over;
+    uint32_t strict, past;             /* past: bytes read past the end (strict only) */
 } srm_rc;
 
 /* One contiguous string, zeros past its end. */
@@ -79,13 +80,13 @@ void srm_rc_init(srm_rc *rc, const void *data, size_t size);
 /* The concatenation of pieces; strict: a prefix (see above). */
 void srm_rc_init_pieces(srm_rc *rc, const srm_piece *pieces, uint32_t num_pieces, uint32_t strict);
 
-/* The next byte, 0 past the end (then `over` in a strict coder). Inline,
- * so that a decoder's state can live in registers. */
+/* The next byte, 0 past the end (counted in a strict coder). Inline, so
+ * that a decoder's state can live in registers. */
 static inline uint32_t srm_rc_byte(srm_rc *rc)
 {
     while (rc->p == rc->end) {
         if (rc->next == rc->last) {
-            if (rc->strict) rc->over = 1;
+            if (rc->strict && rc->past < 4u) ++rc->past;
             return 0;
         }
         rc->p = rc->next->data;
@@ -101,6 +102,16 @@ static inline void srm_rc_normalize(srm_rc *rc)
         rc->range <<= 8;
         rc->code = (rc->code << 8) | srm_rc_byte(rc);
     }
+}
+
+/* Whether the bytes held decide a comparison of the code with `bound`: the
+ * code's low 8 * past bits stand for bytes not held (read as 0), so the bit
+ * is known when the code is at least bound already, or stays below it
+ * whatever those bits are. */
+static inline int srm_rc_decided(const srm_rc *rc, uint32_t bound)
+{
+    const uint32_t unknown = rc->past >= 4u ? 0xFFFFFFFFu : (1u << (8u * rc->past)) - 1u;
+    return rc->code >= bound || bound - rc->code > unknown;
 }
 
 /* One bit with the chance p0 / 2^k of a 0. */

@@ -62,12 +62,12 @@ SRM_ALWAYS_INLINE int32_t read_symbol(void *ctx, int kind, uint32_t node, uint32
     (void)plane;
     if (kind == SRM_SYM_PASS_END) return 0;
     if (c) {
-        if (rc->over) return -1;
+        if (rc->past && !srm_rc_decided(rc, (rc->range >> SRM_CTX_BITS) * c->p)) return -1;
         return (int32_t)srm_rc_ctx_bit(rc, c);
     }
     n = kind == SRM_SYM_TOP ? 5u : bits;
     while (n--) {
-        if (rc->over) return -1;
+        if (rc->past && !srm_rc_decided(rc, rc->range >> 1)) return -1;
         v = v << 1 | srm_rc_bypass(rc);
     }
     return (int32_t)v;
