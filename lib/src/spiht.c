@@ -108,11 +108,10 @@ SRM_ALWAYS_INLINE int make_significant(symbol_fn symbol, void *ctx, const srm_fo
     const srm_coef *pc;
     srm_coef *c = COEF(f, coef, node);
     const uint32_t ps = parent_state(f, coef, s, node, &pc);
-    const uint32_t sc = ps == 2 ? 1u + pc->neg : 0u;
+    const uint32_t sc = ps == 2 ? 1u + pc->neg : 0u; /* the parent's sign, if known */
+    srm_ctx *k = &cx[SRM_CTX_SIGN + 3u * (s->klass[SRM_NODE_INDEX(node)] % 3u) + sc];
     int32_t sign, x, y;
-    if ((sign = symbol(ctx, SRM_SYM_SIGN, node, plane, 1, &cx[SRM_CTX_SIGN + 3u * (s->klass[SRM_NODE_INDEX(node)] % 3u) + sc])) <
-        0)
-        return 0;
+    if ((sign = symbol(ctx, SRM_SYM_SIGN, node, plane, 1, k)) < 0) return 0;
     x = y = 0;
     if (full && (x = symbol(ctx, SRM_SYM_DIR_X, node, plane, bits, 0)) < 0) return 0;
     if (full && (y = symbol(ctx, SRM_SYM_DIR_Y, node, plane, bits, 0)) < 0) return 0;
@@ -173,19 +172,20 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_forest *f, uint32_t max_dir_bits, sy
             const uint32_t isig = COEF(f, coef, i)->sig;
             uint32_t c;
             if (!(e & TYPE_B)) {
-                const srm_coef *pc;
-                const uint32_t ps = parent_state(f, coef, s, i, &pc);
-                uint32_t found = 0;
-                if ((bit = symbol(ctx, SRM_SYM_DESC, i, p, 1, &cx[SRM_CTX_DESC + 6u * s->klass[ii] + 3u * isig + (ps != 0)])) < 0)
-                    return SRM_OK;
+                const uint32_t root = ii == 0;
+                uint32_t found = 0; /* significant children so far */
+                srm_ctx *k = &cx[SRM_CTX_DESC + 6u * s->klass[ii] + 3u * isig + !root];
+                if ((bit = symbol(ctx, SRM_SYM_DESC, i, p, 1, k)) < 0) return SRM_OK;
                 if (!bit) {
                     lis[w++] = e;
                     continue;
                 }
                 for (c = c0; c < c0 + nc; ++c) {
                     const uint32_t node = tree | c;
+                    /* The last child of a set with none found yet is
+                     * likely the one that made the set significant. */
                     const uint32_t sib = found == 0 && c + 1 == c0 + nc ? 3u : found != 0;
-                    srm_ctx *k = &cx[SRM_CTX_CHILD + 8u * s->klass[c] + 4u * isig + sib];
+                    k = &cx[SRM_CTX_CHILD + 8u * s->klass[c] + 4u * isig + sib];
                     if ((bit = symbol(ctx, SRM_SYM_COEF, node, p, 1, k)) < 0) return SRM_OK;
                     if (bit) {
                         if (!make_significant(symbol, ctx, f, coef, cx, node, p, max_dir_bits)) return SRM_OK;
@@ -199,9 +199,10 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_forest *f, uint32_t max_dir_bits, sy
                 if (s->num_children[c0]) lis[nlis++] = i | TYPE_B;
             } else {
                 uint32_t sc = 0;
+                srm_ctx *k;
                 for (c = c0; c < c0 + nc; ++c) sc += COEF(f, coef, tree | c)->sig;
-                if ((bit = symbol(ctx, SRM_SYM_GRAND, i, p, 1, &cx[SRM_CTX_GRAND + 4u * s->klass[ii] + (sc < 3 ? sc : 3)])) < 0)
-                    return SRM_OK;
+                k = &cx[SRM_CTX_GRAND + 4u * s->klass[ii] + (sc < 3 ? sc : 3)];
+                if ((bit = symbol(ctx, SRM_SYM_GRAND, i, p, 1, k)) < 0) return SRM_OK;
                 if (!bit) {
                     lis[w++] = e;
                     continue;

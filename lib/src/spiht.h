@@ -38,15 +38,16 @@ enum {
 };
 
 /* SPIHT's contexts (section 7.1), one array per segment stream, each
- * starting at srm_ctx_init. A node's class is 3 (level - 1) + component
- * (vectors: component 0). */
+ * starting at srm_ctx_init. A node's class is 3 (level - 1), plus 1 for
+ * an along-surface value of a frame shape. Parent state: 0 for a root, 1
+ * for a parent not significant, 2 for one that is. */
 #define SRM_KLASSES 24
 enum {
-    SRM_CTX_LIP = 0,                              /* class * 3 + parent state */
-    SRM_CTX_CHILD = SRM_CTX_LIP + 3 * SRM_KLASSES, /* class * 8 + parent significant * 4 + siblings */
-    SRM_CTX_DESC = SRM_CTX_CHILD + 8 * SRM_KLASSES, /* class * 6 + significant * 3 + parent state */
-    SRM_CTX_GRAND = SRM_CTX_DESC + 6 * SRM_KLASSES, /* class * 4 + significant children, at most 3 */
-    SRM_CTX_SIGN = SRM_CTX_GRAND + 4 * SRM_KLASSES, /* class * 3 + the parent's sign */
+    SRM_CTX_LIP = 0,                                 /* class * 3 + parent state */
+    SRM_CTX_CHILD = SRM_CTX_LIP + 3 * SRM_KLASSES,   /* class * 8 + set significant * 4 + siblings (7.1) */
+    SRM_CTX_DESC = SRM_CTX_CHILD + 8 * SRM_KLASSES,  /* class * 6 + significant * 3 + not a root */
+    SRM_CTX_GRAND = SRM_CTX_DESC + 6 * SRM_KLASSES,  /* class * 4 + significant children, at most 3 */
+    SRM_CTX_SIGN = SRM_CTX_GRAND + 4 * SRM_KLASSES,  /* (class mod 3) * 3 + the parent's sign (0: unknown) */
     SRM_CTX_REFINE = SRM_CTX_SIGN + 3 * SRM_KLASSES, /* class * 2 + first refinement */
     SRM_SPIHT_CONTEXTS = SRM_CTX_REFINE + 2 * SRM_KLASSES
 };
