@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "../lib/encoder/codec_internal.hpp"
+#include "../lib/encoder/range_encoder.hpp"
 #include "client.hpp"
 #include "srmesh.h"
 #include "srmesh_encoder.hpp"
@@ -821,6 +822,66 @@ void test_segment_normals_and_spreads(void **) {
     }
 }
 
+// Section 3.2's prefix rule: a strict reader of any prefix of a range-coded
+// string takes only the decisions the whole string gives, in order, more of
+// them as the prefix grows, and all of them from the whole string. Random
+// bits of random skews under eight contexts, and bypass bits; each prefix
+// read whole and split into two pieces.
+void test_prefix_decides_what_the_stream_says(void **) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int trial = 0; trial < 30; ++trial) {
+        const size_t n = 1 + rng() % 2000;
+        double skew[8];
+        for (double &k : skew) k = 0.01 + 0.98 * unit(rng);
+        std::vector<uint32_t> bits(n), kind(n);  // kind: a context 0..7, or 8 for bypass
+        for (size_t i = 0; i < n; ++i) {
+            kind[i] = rng() % 9;
+            bits[i] = kind[i] == 8 ? rng() & 1u : uint32_t(unit(rng) < skew[kind[i]]);
+        }
+        srm::RangeEncoder enc;
+        srm_ctx ec[8];
+        for (srm_ctx &c : ec) srm_ctx_init(&c);
+        for (size_t i = 0; i < n; ++i) {
+            if (kind[i] == 8) enc.bypass(bits[i]);
+            else enc.bit(ec[kind[i]], bits[i]);
+        }
+        std::vector<uint8_t> stream = enc.finish();
+        // Decisions a strict reader takes from the first m bytes, split at
+        // `cut`; every one must be the bit coded.
+        const auto decided = [&](size_t m, size_t cut) {
+            const srm_piece pieces[2] = {{stream.data(), uint32_t(cut)}, {stream.data() + cut, uint32_t(m - cut)}};
+            srm_rc rc;
+            srm_rc_init_pieces(&rc, pieces, 2, 1);
+            srm_ctx dc[8];
+            for (srm_ctx &c : dc) srm_ctx_init(&c);
+            size_t k = 0;
+            for (; k < n; ++k) {
+                const int32_t v = kind[k] == 8 ? srm_spiht_rc_symbol(&rc, SRM_SYM_DIR_X, 0, 0, 1, nullptr)
+                                               : srm_spiht_rc_symbol(&rc, SRM_SYM_COEF, 0, 0, 1, &dc[kind[k]]);
+                if (v < 0) break;
+                if (uint32_t(v) != bits[k]) fail_msg("trial %d: prefix of %zu bytes decodes bit %zu wrong", trial, m, k);
+            }
+            return k;
+        };
+        // The whole string, with the zeros the encoder dropped given back
+        // (a segment's stream keeps them, section 7): a few at most.
+        size_t pad = 0;
+        while (decided(stream.size(), 0) < n) {
+            assert_true(++pad <= 4);
+            stream.push_back(0);
+        }
+        size_t last = 0;
+        for (size_t m = 0; m <= stream.size(); ++m) {
+            const size_t k = decided(m, 0);
+            assert_int_equal(decided(m, m / 2), k);  // pieces are one string
+            assert_true(k >= last);
+            last = k;
+        }
+        assert_int_equal(last, n);
+    }
+}
+
 // srm_isqrt64 (section 6's isqrt) is the floor of the square root for
 // every 64-bit value: against a bit-at-a-time reference on random values of
 // every size, on squares and their neighbours (small ones, and those up to
@@ -874,6 +935,7 @@ int main(int argc, char **argv) {
         cmocka_unit_test(test_levels_below_the_finest),
         cmocka_unit_test(test_segment_normals_and_spreads),
         cmocka_unit_test(test_isqrt_is_the_floor),
+        cmocka_unit_test(test_prefix_decides_what_the_stream_says),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
