@@ -144,8 +144,8 @@ SegmentStream write_segment(const srm_forest &f, uint32_t levels, bool scaled, u
         const double g = g_at(b);
         if (final && g != 0) throw Error("internal: the whole segment stream does not decode exactly");
         if (!(g < g_last)) continue;
-        const size_t floor = out.cut_bytes.empty() ? 0 : out.cut_bytes.back();
-        while (!final && b > floor + SRM_CHUNK_UNIT && g_at(b - SRM_CHUNK_UNIT) == g) b -= SRM_CHUNK_UNIT;
+        const size_t kept = out.cut_bytes.empty() ? 0 : out.cut_bytes.back();
+        while (!final && b > kept + SRM_CHUNK_UNIT && g_at(b - SRM_CHUNK_UNIT) == g) b -= SRM_CHUNK_UNIT;
         out.cut_bytes.push_back(b);
         out.cut_g.push_back(g);
         g_last = g;
