@@ -23,6 +23,14 @@ void RangeEncoder::shift_low() {
     low_ = (low_ & 0x00FFFFFFu) << 8;
 }
 
+void RangeEncoder::normalize() {
+    while (range_ < (1u << 24)) {
+        range_ <<= 8;
+        ++shifts_;
+        shift_low();
+    }
+}
+
 void RangeEncoder::code(uint32_t p0, uint32_t k, uint32_t b) {
     const uint32_t bound = (range_ >> k) * p0;
     cost -= std::log2(b ? 1.0 - p0 / double(1u << k) : p0 / double(1u << k));
@@ -32,11 +40,7 @@ void RangeEncoder::code(uint32_t p0, uint32_t k, uint32_t b) {
     } else {
         range_ = bound;
     }
-    while (range_ < (1u << 24)) {
-        range_ <<= 8;
-        ++shifts_;
-        shift_low();
-    }
+    normalize();
 }
 
 void RangeEncoder::bit(srm_prob &p, uint32_t b) {
@@ -53,11 +57,7 @@ void RangeEncoder::bypass(uint32_t b) {
     cost += 1;
     range_ >>= 1;
     if (b) low_ += range_;
-    while (range_ < (1u << 24)) {
-        range_ <<= 8;
-        ++shifts_;
-        shift_low();
-    }
+    normalize();
 }
 
 void RangeEncoder::uint(srm_uctx &c, uint32_t v) {

@@ -31,6 +31,7 @@ public:
 
 private:
     void code(uint32_t p0, uint32_t k, uint32_t b);
+    void normalize();
     void shift_low();
     uint64_t shifts_ = 0;
     uint64_t low_ = 0;

@@ -40,6 +40,7 @@ srm_error srm_shape_build(srm_shape *s, uint32_t levels, int boundary, srm_arena
     uint32_t i, next = 1, l;
     size_t mark;
     if (levels < 1 || levels > SRM_MAX_LEVELS || n == 0) return SRM_E_LIMIT;
+    /* So n <= 21845 (8 levels): parents fit 16 bits. */
     s->levels = levels;
     s->count = n;
     s->vnode = 0;
@@ -52,8 +53,6 @@ srm_error srm_shape_build(srm_shape *s, uint32_t levels, int boundary, srm_arena
     kind = (uint8_t *)srm_arena_alloc(ws, n);
     if (!s->first_child || !s->num_children || !s->level || !s->parent || !s->klass || !kind)
         return SRM_E_WORKSPACE_TOO_SMALL;
-    /* Parents are 16-bit: at 8 levels a shape has 21845 nodes. */
-    if (n > 0x10000u) return SRM_E_LIMIT;
     kind[0] = boundary ? KIND_BOUNDARY : KIND_INTERIOR;
     s->level[0] = 1;
     s->parent[0] = 0;
