@@ -428,7 +428,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         // one SPIHT stream over its trees; 6. layers, index parts and header
         // (container_writer.cpp). Where the index comes to more than 2.5 % of
         // the file (many segments, each with many small chunks), segments take
-        // one more tree and the streams are coded again, up to 8 trees.
+        // one more tree and the streams are coded again, up to 16 trees.
         TreeShape shapes[2], fshapes[2];
         shapes[0].build(L, false);
         shapes[1].build(L, true);
@@ -490,7 +490,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             progress.say("layers: %zu, head %zu bytes (header %zu, base %zu, index part 0 %zu), index %zu bytes in all (%.1f %%)",
                          layout.part_bytes.size(), layout.head, layout.header, layout.base, layout.part_bytes[0], layout.index,
                          100.0 * double(layout.index) / double(file.size()));
-            if (o.segment_trees > 0 || G >= 8 || G >= T || double(layout.index) <= 0.025 * double(file.size())) break;
+            if (o.segment_trees > 0 || G >= 16 || G >= T || double(layout.index) <= 0.025 * double(file.size())) break;
             ++G;
         }
         return out;
