@@ -239,18 +239,13 @@ static void add_zorin(int64_t acc[3], const int32_t *pos, const srm_topo *t, uin
     add(acc, pos, t, n, x, centre);
 }
 
-static inline int32_t floor_div(int64_t v, int64_t den)
-{
-    return (int32_t)(v >= 0 ? v / den : -((-v + den - 1) / den));
-}
-
-/* floor(v / 2^shift); the shifts the rules use as constants, so that the
- * divisions compile to shifts. */
+/* floor(v / 2^shift) for |v| < 2^61 (predictions sum at most about 2^50):
+ * v moved up by 2^61, a multiple of 2^shift, so that an unsigned shift
+ * floors it, whatever the sign, without a branch. */
 static int32_t floor_shift(int64_t v, int shift)
 {
-    if (shift == 16) return floor_div(v, 65536);
-    if (shift == 17) return floor_div(v, 131072);
-    return floor_div(v, (int64_t)1 << shift);
+    const uint64_t bias = (uint64_t)1 << 61;
+    return (int32_t)((int64_t)(((uint64_t)v + bias) >> shift) - (int64_t)(bias >> shift));
 }
 
 /* Edge p -> q's spacing s and direction, and the opposite points of its
@@ -490,7 +485,7 @@ typedef struct level_ctx {
     void *ctx;
     const uint32_t *rv; /* per ring entry: the vertex at distance S along it */
     const uint32_t *g;  /* the face's table */
-    int32_t dr[6];      /* R_k in table steps */
+    int32_t dr[12];     /* R_(k mod 6) in table steps, k < 12 */
     uint32_t f;
     int32_t m, S;
 } level_ctx;
@@ -509,13 +504,13 @@ static void predict_edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
     const uint32_t *g = L->g;
     const int32_t *dr = L->dr, *pos = L->pos;
     const uint32_t vp = g[ip], vq = g[iq];
-    const uint32_t a = g[ip + dr[(d + 1) % 6]], b = g[ip + dr[(d + 5) % 6]];
+    const uint32_t a = g[ip + dr[d + 1]], b = g[ip + dr[d + 5]];
     int64_t acc[3] = {0, 0, 0};
     int32_t pred[3];
     int c, shift = 16;
     if (a == NO_VERTEX || b == NO_VERTEX) {
         /* A boundary edge: p's and q's neighbours along it. */
-        const uint32_t pp = cp >= 0 ? corner_boundary_next(t, L->rv, vp, vq) : g[ip + dr[(d + 3) % 6]];
+        const uint32_t pp = cp >= 0 ? corner_boundary_next(t, L->rv, vp, vq) : g[ip + dr[d + 3]];
         const uint32_t qn = cq >= 0 ? corner_boundary_next(t, L->rv, vq, vp) : g[iq + dr[d]];
         if (pp != NO_VERTEX && qn != NO_VERTEX) {
             acc_add(acc, pos, pp, -4096);
@@ -539,10 +534,10 @@ static void predict_edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
                 p4 = ring_point(&rp, 4);
             }
         } else {
-            p2 = g[ip + dr[(d + 2) % 6]];
-            p4 = g[ip + dr[(d + 4) % 6]];
+            p2 = g[ip + dr[d + 2]];
+            p4 = g[ip + dr[d + 4]];
             rp.extra = 0;
-            rp.regular = p2 != NO_VERTEX && p4 != NO_VERTEX && g[ip + dr[(d + 3) % 6]] != NO_VERTEX;
+            rp.regular = p2 != NO_VERTEX && p4 != NO_VERTEX && g[ip + dr[d + 3]] != NO_VERTEX;
         }
         if (cq >= 0) {
             corner_ring(t, L->rv, vq, vp, &rq);
@@ -551,20 +546,25 @@ static void predict_edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
                 q4 = ring_point(&rq, 4);
             }
         } else {
-            q2 = g[iq + dr[(d + 5) % 6]];
-            q4 = g[iq + dr[(d + 1) % 6]];
+            q2 = g[iq + dr[d + 5]];
+            q4 = g[iq + dr[d + 1]];
             rq.extra = 0;
             rq.regular = q2 != NO_VERTEX && q4 != NO_VERTEX && g[iq + dr[d]] != NO_VERTEX;
         }
-        if (rp.regular && rq.regular) { /* the 8-point butterfly */
-            acc_add(acc, pos, vp, 32768);
-            acc_add(acc, pos, vq, 32768);
-            acc_add(acc, pos, a, 8192);
-            acc_add(acc, pos, b, 8192);
-            acc_add(acc, pos, p2, -4096);
-            acc_add(acc, pos, p4, -4096);
-            acc_add(acc, pos, q2, -4096);
-            acc_add(acc, pos, q4, -4096);
+        if (rp.regular && rq.regular) {
+            /* The 8-point butterfly: its weights are 4096 times 8, 2 and
+             * -1, so (sum + 2^15) / 2^16 is (8 (p + q) + 2 (a + b) - ... + 8) / 16. */
+            const int32_t *xp = pos + 3 * (size_t)vp, *xq = pos + 3 * (size_t)vq, *xa = pos + 3 * (size_t)a,
+                          *xb = pos + 3 * (size_t)b, *x2 = pos + 3 * (size_t)p2, *x4 = pos + 3 * (size_t)p4,
+                          *y2 = pos + 3 * (size_t)q2, *y4 = pos + 3 * (size_t)q4;
+            const uint32_t st[4] = {vp, vq, a, b};
+            for (c = 0; c < 3; ++c) {
+                const int64_t v = 8 * ((int64_t)xp[c] + xq[c]) + 2 * ((int64_t)xa[c] + xb[c]) -
+                                  ((int64_t)x2[c] + x4[c] + y2[c] + y4[c]);
+                pred[c] = floor_shift(v + 8, 4);
+            }
+            L->fn(L->ctx, vid, pred, st);
+            return;
         } else if (rp.extra && rq.regular) {
             acc_zorin(acc, pos, vp, &rp);
         } else if (rp.regular && rq.extra) {
@@ -611,7 +611,7 @@ void srm_predict_level(const srm_topo *t, uint32_t n, uint32_t spacing, const in
     L.m = m;
     L.S = S;
     /* R_k in table steps: b1 and b2 change by kDir[k][1], kDir[k][2]. */
-    for (k = 0; k < 6; ++k) L.dr[k] = kDir[k][1] * W + kDir[k][2];
+    for (k = 0; k < 12; ++k) L.dr[k] = kDir[k % 6][1] * W + kDir[k % 6][2];
     for (f = 0; f < t->num_faces; ++f) {
         int32_t i, j, c;
         L.f = f;

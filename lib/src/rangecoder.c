@@ -1,19 +1,6 @@
 /* rangecoder.c - adaptive binary range decoder (see rangecoder.h). */
 #include "rangecoder.h"
 
-void srm_rc_init_pieces(srm_rc *rc, const srm_piece *pieces, uint32_t num_pieces, uint32_t strict)
-{
-    int i;
-    rc->p = rc->end = 0;
-    rc->next = pieces;
-    rc->last = pieces ? pieces + num_pieces : pieces;
-    rc->strict = strict;
-    rc->past = 0;
-    rc->range = 0xFFFFFFFFu;
-    rc->code = 0;
-    for (i = 0; i < 4; ++i) rc->code = (rc->code << 8) | srm_rc_byte(rc);
-}
-
 void srm_rc_init(srm_rc *rc, const void *data, size_t size)
 {
     /* An index part is far below 4 GiB (the header's sizes say so); a

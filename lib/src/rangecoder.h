@@ -77,8 +77,6 @@ typedef struct srm_rc {
 /* One contiguous string, zeros past its end. */
 void srm_rc_init(srm_rc *rc, const void *data, size_t size);
 
-/* The concatenation of pieces; strict: a prefix (see above). */
-void srm_rc_init_pieces(srm_rc *rc, const srm_piece *pieces, uint32_t num_pieces, uint32_t strict);
 
 /* The next byte, 0 past the end (counted in a strict coder). Inline, so
  * that a decoder's state can live in registers. */
@@ -94,6 +92,22 @@ static inline uint32_t srm_rc_byte(srm_rc *rc)
         ++rc->next;
     }
     return *rc->p++;
+}
+
+/* The concatenation of pieces; strict: a prefix (see above). Inline, so
+ * that a decoder's coder never has its address taken and can live in
+ * registers. */
+static inline void srm_rc_init_pieces(srm_rc *rc, const srm_piece *pieces, uint32_t num_pieces, uint32_t strict)
+{
+    int i;
+    rc->p = rc->end = 0;
+    rc->next = pieces;
+    rc->last = pieces ? pieces + num_pieces : pieces;
+    rc->strict = strict;
+    rc->past = 0;
+    rc->range = 0xFFFFFFFFu;
+    rc->code = 0;
+    for (i = 0; i < 4; ++i) rc->code = (rc->code << 8) | srm_rc_byte(rc);
 }
 
 static inline void srm_rc_normalize(srm_rc *rc)

@@ -50,7 +50,8 @@ srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
 {
     const uint32_t G = d->info.segment_trees, C = d->comps;
     const int scaled = (d->info.flags & SRM_FLAG_SCALED) != 0;
-    uint32_t s;
+    uint32_t s, scale[SRM_MAX_LEVELS + 1], l;
+    for (l = 0; l <= SRM_MAX_LEVELS; ++l) scale[l] = l <= d->info.levels ? srm_scale_q16(l, d->info.levels, scaled) : 65536u;
     for (s = 0; s < d->S; ++s) {
         const uint32_t k0 = s * G;
         const srm_forest f = srm_segment_forest(d, s);
@@ -66,8 +67,7 @@ srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
             srm_tree_vids(&d->topo, k0 + t, sh, d->level, d->tree_scratch, d->vids);
             if (C == 1) {
                 for (i = 0; i < count; ++i)
-                    srm_coef_wavelet(&coef[i], srm_scale_q16(sh->level[i], d->info.levels, scaled),
-                                     w + 3 * (size_t)d->vids[i]);
+                    srm_coef_wavelet(&coef[i], scale[sh->level[i]], w + 3 * (size_t)d->vids[i]);
             } else {
                 /* Node j of the frame shape is component vnode & 3 of node vnode >> 2. */
                 const srm_shape *fs = f.shapes[f.boundary[t]];
@@ -75,7 +75,7 @@ srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
                     const uint32_t v = fs->vnode[i] >> 2;
                     if (v < count)
                         w[3 * (size_t)d->vids[v] + (fs->vnode[i] & 3u)] =
-                            srm_coef_value(&coef[i], srm_scale_q16(fs->level[i], d->info.levels, scaled));
+                            coef[i].sig ? srm_coef_value(&coef[i], scale[fs->level[i]]) : 0;
                 }
             }
         }
@@ -102,16 +102,18 @@ static void rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3], const
     if (r->d->comps == 3 && (x[0] | x[1] | x[2])) {
         /* Values in the frame of the coarse positions around the edge. */
         int32_t axes[9], v[3];
-        if (x[1] | x[2]) {
-            srm_frame_axes(r->d->positions, stencil, axes);
-        } else {
-            srm_frame_normal(r->d->positions, stencil, axes);
-            axes[3] = axes[4] = axes[5] = axes[6] = axes[7] = axes[8] = 0; /* times 0 */
-        }
         v[0] = x[0];
         v[1] = x[1];
         v[2] = x[2];
-        srm_frame_apply(axes, v, x);
+        if (x[1] | x[2]) {
+            srm_frame_axes(r->d->positions, stencil, axes);
+            srm_frame_apply(axes, v, x);
+        } else {
+            /* Most values: the normal one alone, which needs neither
+             * tangent (srm_frame_apply with the others 0). */
+            srm_frame_normal(r->d->positions, stencil, axes);
+            srm_frame_apply_normal(axes, v[0], x);
+        }
     }
     for (c = 0; c < 3; ++c) {
         *r->energy += (double)x[c] * (double)x[c];

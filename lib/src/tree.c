@@ -158,17 +158,15 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
     for (i = 0; i < count; ++i) {
         const tedge e = q[i];
         srm_pt m;
-        int32_t step = 0;
-        int k, dir;
+        int32_t hd[3]; /* half the edge: (q - p) / 2 */
+        int k;
         m.f = e.p.f;
         for (k = 0; k < 3; ++k) {
-            m.b[k] = (e.p.b[k] + e.q.b[k]) / 2;
-            if (e.q.b[k] - e.p.b[k] > step) step = e.q.b[k] - e.p.b[k];
+            hd[k] = (e.q.b[k] - e.p.b[k]) / 2;
+            m.b[k] = e.p.b[k] + hd[k];
         }
         vids[i] = srm_face_vid(t, n, m.f, m.b[0], m.b[1], m.b[2]);
         if (s->level[i] >= out_level || s->num_children[i] == 0) continue;
-        dir = srm_pt_dir(&e.p, &e.q, step);
-        step /= 2;
         /* Halves. */
         q[tail].p = e.p;
         q[tail++].q = m;
@@ -177,20 +175,25 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
         /* Parallel edges: in the triangle (p, q, a) on the left, from the
          * midpoint of p-a to that of q-a, a half-length edge in the same
          * direction; then the same on the right, which for an edge on a base
-         * edge lies in the next face. */
-        q[tail].p = e.p;
-        srm_pt_step(&q[tail].p, dir + 1, step);
-        q[tail].q = q[tail].p;
-        srm_pt_step(&q[tail].q, dir, step);
+         * edge lies in the next face. The step from p to the first is the
+         * half edge turned 60 degrees counter-clockwise, (-h1, -h2, -h0)
+         * (R_d to R_(d+1)), or clockwise, (-h2, -h0, -h1). */
+        q[tail].p.f = q[tail].q.f = e.p.f;
+        q[tail].p.b[0] = e.p.b[0] - hd[1];
+        q[tail].p.b[1] = e.p.b[1] - hd[2];
+        q[tail].p.b[2] = e.p.b[2] - hd[0];
+        for (k = 0; k < 3; ++k) q[tail].q.b[k] = q[tail].p.b[k] + hd[k];
         ++tail;
         if (s->num_children[i] == 4) {
-            q[tail].p = e.p;
-            srm_pt_step(&q[tail].p, dir + 5, step);
-            q[tail].q = q[tail].p;
-            srm_pt_step(&q[tail].q, dir, step);
+            srm_pt *a = &q[tail].p, *b = &q[tail].q;
+            a->f = b->f = e.p.f;
+            a->b[0] = e.p.b[0] - hd[2];
+            a->b[1] = e.p.b[1] - hd[0];
+            a->b[2] = e.p.b[2] - hd[1];
+            for (k = 0; k < 3; ++k) b->b[k] = a->b[k] + hd[k];
             /* Only a point with a negative weight needs bringing across. */
-            if (q[tail].p.b[0] < 0 || q[tail].p.b[1] < 0 || q[tail].p.b[2] < 0) srm_pt_normalize(t, &q[tail].p);
-            if (q[tail].q.b[0] < 0 || q[tail].q.b[1] < 0 || q[tail].q.b[2] < 0) srm_pt_normalize(t, &q[tail].q);
+            if (a->b[0] < 0 || a->b[1] < 0 || a->b[2] < 0) srm_pt_normalize(t, a);
+            if (b->b[0] < 0 || b->b[1] < 0 || b->b[2] < 0) srm_pt_normalize(t, b);
             ++tail;
         }
     }

@@ -68,16 +68,20 @@ void srm_wavelet_vector(uint32_t mag, int negative, uint32_t bits, uint32_t cx, 
     }
 }
 
-/* floor(v / 2^k) for a constant k: shifts, whatever the sign of v. */
+/* floor(v / 2^k) for |v| < 2^61: v moved up by 2^61, a multiple of 2^k,
+ * so that an unsigned shift floors it without a branch on the sign. */
 static int64_t floor_pow2(int64_t v, int k)
 {
-    const int64_t d = (int64_t)1 << k;
-    return (v >= 0 ? v : v - d + 1) / d;
+    const uint64_t bias = (uint64_t)1 << 61;
+    return (int64_t)(((uint64_t)v + bias) >> k) - (int64_t)(bias >> k);
 }
 
 /* The number of bits of m > 0. */
 static int bit_length(uint64_t m)
 {
+#if defined(__GNUC__)
+    return 64 - __builtin_clzll(m);
+#else
     int n = 0;
     if (m >> 32) { m >>= 32; n += 32; }
     if (m >> 16) { m >>= 16; n += 16; }
@@ -86,6 +90,7 @@ static int bit_length(uint64_t m)
     if (m >> 2) { m >>= 2; n += 2; }
     if (m >> 1) { m >>= 1; n += 1; }
     return n + (int)m;
+#endif
 }
 
 /* v scaled by a power of two so that its largest |component| is in
@@ -130,16 +135,26 @@ static int frame_normal(const int32_t *pos, const uint32_t st[4], int32_t axes[9
 {
     const int32_t *p = pos + 3 * (size_t)st[0], *q = pos + 3 * (size_t)st[1];
     int64_t e[3], f[3], fs[3], n[3];
-    int c;
-    for (c = 0; c < 3 && (st[2] != SRM_NO_VERTEX || st[3] != SRM_NO_VERTEX); ++c) {
-        /* A missing side is the other one mirrored through the edge's midpoint. */
-        const int64_t mid2 = (int64_t)p[c] + q[c];
-        const int64_t l = st[2] != SRM_NO_VERTEX ? pos[3 * (size_t)st[2] + c] : mid2 - pos[3 * (size_t)st[3] + c];
-        const int64_t r = st[3] != SRM_NO_VERTEX ? pos[3 * (size_t)st[3] + c] : mid2 - l;
-        e[c] = (int64_t)q[c] - p[c];
-        f[c] = l - r;
+    int c, sides = 1;
+    if (st[2] != SRM_NO_VERTEX && st[3] != SRM_NO_VERTEX) { /* most edges */
+        const int32_t *l = pos + 3 * (size_t)st[2], *r = pos + 3 * (size_t)st[3];
+        for (c = 0; c < 3; ++c) {
+            e[c] = (int64_t)q[c] - p[c];
+            f[c] = (int64_t)l[c] - r[c];
+        }
+    } else if (st[2] != SRM_NO_VERTEX || st[3] != SRM_NO_VERTEX) {
+        /* A missing side is the other one mirrored through the edge's
+         * midpoint: l - r = 2 l - (p + q), or (p + q) - 2 r. */
+        const int32_t *o = pos + 3 * (size_t)(st[2] != SRM_NO_VERTEX ? st[2] : st[3]);
+        const int64_t sign = st[2] != SRM_NO_VERTEX ? 1 : -1;
+        for (c = 0; c < 3; ++c) {
+            e[c] = (int64_t)q[c] - p[c];
+            f[c] = sign * (2 * (int64_t)o[c] - ((int64_t)p[c] + q[c]));
+        }
+    } else {
+        sides = 0;
     }
-    if (c == 3 && scale15(e, es) && scale15(f, fs)) {
+    if (sides && scale15(e, es) && scale15(f, fs)) {
         n[0] = es[1] * fs[2] - es[2] * fs[1];
         n[1] = es[2] * fs[0] - es[0] * fs[2];
         n[2] = es[0] * fs[1] - es[1] * fs[0];
@@ -176,6 +191,15 @@ void srm_frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3])
     for (c = 0; c < 3; ++c) {
         const int64_t s = (int64_t)v[0] * axes[0 + c] + (int64_t)v[1] * axes[3 + c] + (int64_t)v[2] * axes[6 + c];
         const int64_t w = floor_pow2(s + 16384, 15);
+        out[c] = (int32_t)(w > 0x7FFFFFFF ? 0x7FFFFFFF : w < -0x7FFFFFFF ? -0x7FFFFFFF : w);
+    }
+}
+
+void srm_frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3])
+{
+    int c;
+    for (c = 0; c < 3; ++c) {
+        const int64_t w = floor_pow2((int64_t)v * axes[c] + 16384, 15);
         out[c] = (int32_t)(w > 0x7FFFFFFF ? 0x7FFFFFFF : w < -0x7FFFFFFF ? -0x7FFFFFFF : w);
     }
 }

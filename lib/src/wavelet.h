@@ -43,4 +43,7 @@ void srm_frame_normal(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
 /* out = div(sum_k v[k] axes[k], 2^15) per component, saturated. */
 void srm_frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3]);
 
+/* srm_frame_apply of (v, 0, 0): the normal axis alone. */
+void srm_frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3]);
+
 #endif
