@@ -646,19 +646,24 @@ void srm_lattice_triangles(const srm_topo *t, uint32_t n, uint32_t *out)
     uint32_t f;
     for (f = 0; f < t->num_faces; ++f) {
         int32_t i, j;
-        for (j = 0; j < N; ++j)
+        for (j = 0; j < N; ++j) {
+            /* Along the row, a point's right neighbours become the next
+             * step's a and c. */
+            uint32_t a = srm_face_vid(t, n, f, N - j, 0, j), c = srm_face_vid(t, n, f, N - j - 1, 0, j + 1);
             for (i = 0; i < N - j; ++i) {
-                const uint32_t a = srm_face_vid(t, n, f, N - i - j, i, j);
                 const uint32_t b = srm_face_vid(t, n, f, N - i - j - 1, i + 1, j);
-                const uint32_t c = srm_face_vid(t, n, f, N - i - j - 1, i, j + 1);
                 out[o++] = a;
                 out[o++] = b;
                 out[o++] = c;
                 if (i + j < N - 1) {
+                    const uint32_t d = srm_face_vid(t, n, f, N - i - j - 2, i + 1, j + 1);
                     out[o++] = b;
-                    out[o++] = srm_face_vid(t, n, f, N - i - j - 2, i + 1, j + 1);
+                    out[o++] = d;
                     out[o++] = c;
+                    c = d;
                 }
+                a = b;
             }
+        }
     }
 }

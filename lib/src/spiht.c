@@ -123,6 +123,7 @@ SRM_ALWAYS_INLINE int make_significant(symbol_fn symbol, void *ctx, const srm_fo
     c->cy = (uint16_t)y;
     c->mag = 1u << plane;
     c->plane = (uint8_t)plane;
+    if (pc) ++COEF(f, coef, (node & ~0xFFFFu) | s->parent[SRM_NODE_INDEX(node)])->sig_children;
     return 1;
 }
 
@@ -198,10 +199,8 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_forest *f, uint32_t max_dir_bits, sy
                 /* L(i) is not empty when the children have children. */
                 if (s->num_children[c0]) lis[nlis++] = i | TYPE_B;
             } else {
-                uint32_t sc = 0;
-                srm_ctx *k;
-                for (c = c0; c < c0 + nc; ++c) sc += COEF(f, coef, tree | c)->sig;
-                k = &cx[SRM_CTX_GRAND + 4u * s->klass[ii] + (sc < 3 ? sc : 3)];
+                const uint32_t sc = COEF(f, coef, i)->sig_children;
+                srm_ctx *k = &cx[SRM_CTX_GRAND + 4u * s->klass[ii] + (sc < 3 ? sc : 3)];
                 if ((bit = symbol(ctx, SRM_SYM_GRAND, i, p, 1, k)) < 0) return SRM_OK;
                 if (!bit) {
                     lis[w++] = e;

@@ -69,6 +69,7 @@ typedef struct srm_coef {
     uint8_t bits;   /* direction bits per axis known so far */
     uint16_t cx, cy;/* their codes: the leading `bits` bits of the full codes */
     uint8_t full;   /* direction bits per axis in all (B of section 6) */
+    uint8_t sig_children; /* children significant so far (a type-B set's context) */
 } srm_coef;
 
 /* Direction bits per axis read with the significance; the rest come one
