@@ -122,6 +122,10 @@ struct EncodeOptions {
     // midpoints in the parameter domain.
     bool normal_placement = true;
     int relax_passes = 0;        // passes of relaxation in the parameter domain (0: none)
+    // Passes moving the last two levels' vertices across the surface, each
+    // towards the input points its triangles pass by (least squares), so
+    // that the fitted surface cuts fewer corners (0: none).
+    int reach_passes = 2;
     double fit_target_db = 70;   // automatic levels: add levels until the fitted mesh reaches this PSNR
     // Called with a line of progress now and then (nullptr: silent).
     void (*progress)(void *ctx, const char *line) = nullptr;

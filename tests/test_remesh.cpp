@@ -166,6 +166,39 @@ void test_normal_placement(void **) {
     });
 }
 
+// Reach (reach.cpp): moving the last two levels' vertices across the
+// surface towards the input points their triangles pass by brings the
+// fitted surface closer, in the mean and at its worst, turns no face over
+// and, the moves being along the vertex normals, puts little energy along
+// the surface.
+void test_reach(void **) {
+    run([] {
+        const srm::Mesh bumpy = srm::make_bumpy_sphere(5, 0.1f);
+        srm::EncodeOptions o;
+        o.base_faces = 320;
+        o.levels = 3;
+        srm::EncodeReport none, reach;
+        o.reach_passes = 0;
+        srm::encode(bumpy, o, &none);
+        o.reach_passes = 2;
+        srm::encode(bumpy, o, &reach);
+        double t_none = 0, t_reach = 0, e_reach = 0;
+        for (size_t l = 0; l < none.wavelet_energy.size(); ++l) {
+            t_none += none.wavelet_tangential[l], t_reach += reach.wavelet_tangential[l];
+            e_reach += reach.wavelet_energy[l];
+        }
+        std::printf("  bumpy sphere, 3 levels: fit %.1f -> %.1f dB RMS, %.1f -> %.1f dB Hausdorff, %zu -> %zu "
+                    "flipped, along the surface %.4g -> %.4g of %.4g, %zu -> %zu bytes\n",
+                    none.remesh_psnr, reach.remesh_psnr, none.remesh_psnr_hausdorff, reach.remesh_psnr_hausdorff,
+                    none.remesh_flipped, reach.remesh_flipped, t_none, t_reach, e_reach, none.file_bytes,
+                    reach.file_bytes);
+        EXPECT(reach.remesh_psnr > none.remesh_psnr + 1);
+        EXPECT(reach.remesh_psnr_hausdorff > none.remesh_psnr_hausdorff);
+        EXPECT(reach.remesh_flipped <= none.remesh_flipped);
+        EXPECT(t_reach < t_none + 0.05 * e_reach);
+    });
+}
+
 // The bars the shared meshes must clear with the default encoder: the
 // fitted semi-regular mesh's PSNR against the input (RMS surface distance
 // over the bounding-box diagonal) and its faces facing against the surface
@@ -238,6 +271,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_map_is_a_bijection),
         cmocka_unit_test(test_normal_placement),
+        cmocka_unit_test(test_reach),
         cmocka_unit_test(test_shared_meshes_fidelity),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -37,6 +37,8 @@ static const char kHelp[] =
     "                     prediction meets the surface; default) or midpoint (their parents'\n"
     "                     midpoint in the parameter domain)\n"
     "  --relax N          N passes evening out the vertices in the parameter domain (default 0)\n"
+    "  --reach N          N passes moving the last two levels' vertices across the surface\n"
+    "                     towards the input points their triangles cut past (default 2; 0: none)\n"
     "  --fit-target DB    automatic levels: add levels until the fitted mesh is within DB dB\n"
     "                     PSNR of the input, while a level gains 1.5 dB (default 70)\n"
     "  --quiet            no progress\n";
@@ -65,6 +67,7 @@ int cmd_encode(Args args) {
     o.layer_ratio = args.number("--layer-ratio", 0, 1.01, 100);
     o.repair_passes = static_cast<int>(args.integer("--repair", 20, 0, 1000));
     o.relax_passes = static_cast<int>(args.integer("--relax", 0, 0, 100));
+    o.reach_passes = static_cast<int>(args.integer("--reach", 2, 0, 100));
     const std::string placement = args.value("--placement", "normal");
     if (placement != "normal" && placement != "midpoint")
         throw UsageError("--placement is normal or midpoint, not '" + placement + "'");

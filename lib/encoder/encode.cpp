@@ -218,6 +218,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         fo.repair_passes = o.repair_passes;
         fo.relax_passes = o.relax_passes;
         fo.normal_placement = o.normal_placement;
+        fo.reach_passes = o.reach_passes;
         // Half the RMS distance of the fidelity target.
         fo.relax_tolerance = bbox_diagonal(mesh) * std::pow(10.0, -(o.fit_target_db + 6.0) / 20.0);
         struct LevelProgress {
@@ -236,17 +237,18 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
                 throw Error("the semi-regular mesh would have more than 2^31 vertices; use fewer levels");
             FitResult f = fit_semiregular(topo, tryL, dm.positions, grid, mesh, surface, map, fo);
             Mesh fm;
-            fm.positions.assign(f.targets.begin(), f.targets.end());
             fm.indices.resize(3 * size_t(topo.num_faces) * tn * tn);
             srm_lattice_triangles(&topo, tn, fm.indices.data());
+            fm.positions.assign(f.targets.begin(), f.targets.end());
             const Mesh basef = basef_of(grid, dm);
             const FaceChecks fid = check_faces(fm, f.surface_normal, surface, mesh, size_t(tn) * tn, &basef);
             const SurfaceDistance d = surface_distance(mesh, fm, 200000, 1);
             progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
                          "%zu vertices through the map, %zu outside it, %zu relaxation moves, %zu repair moves, "
-                         "%zu moved off the surface, %zu normal moves, %zu base faces at midpoints",
+                         "%zu moved off the surface, %zu normal moves, %zu base faces at midpoints, %zu moves across towards the input",
                          tryL, d.psnr_rms, d.psnr_hausdorff, fid.flipped, fid.degenerate, f.stats.mapped,
-                         f.stats.unmapped, f.stats.relaxed, f.stats.moved, f.stats.untangled, f.stats.normal_moves, f.stats.plain_faces);
+                         f.stats.unmapped, f.stats.relaxed, f.stats.moved, f.stats.untangled, f.stats.normal_moves, f.stats.plain_faces,
+                         f.stats.reached);
             if (tryL > L && d.psnr_rms < fit_psnr + 1.5) {
                 progress.say("keeping %u levels: one more buys too little", L);
                 break;

@@ -23,6 +23,7 @@
 // surface (within half the fidelity target, or no further than before: on
 // creases and flat faces the even spread would cut corners).
 #include "remesh.hpp"
+#include "reach.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -1178,6 +1179,23 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
         r = std::move(r2);
         near = std::move(near2);
         plain = std::move(next);
+    }
+    if (o.reach_passes > 0) {
+        // The vertices of the last two levels (midpoints of the lattice edges
+        // of spacing 2 and 4): the finest triangles are where the surface is
+        // cut across; coarser vertices stay where the coarse approximations
+        // a low rate shows want them, on the surface.
+        const uint32_t n = 1u << levels;
+        std::vector<uint32_t> indices(3 * size_t(topo.num_faces) * n * n);
+        srm_lattice_triangles(&topo, n, indices.data());
+        std::vector<uint8_t> movable(r.targets.size() / 3, 0);
+        struct Mark {
+            static void fn(void *ctx, const srm_pt *, const srm_pt *, uint32_t vid) {
+                (*static_cast<std::vector<uint8_t> *>(ctx))[vid] = 1;
+            }
+        };
+        for (uint32_t l = 1; l <= 2 && l <= levels; ++l) srm_for_each_edge(&topo, n, 1u << l, Mark::fn, &movable);
+        r.stats.reached = reach_input(input, surface, indices, r.surface_normal, movable, o.reach_passes, r.targets);
     }
     return r;
 }

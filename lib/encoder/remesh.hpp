@@ -16,6 +16,7 @@ struct FitOptions {
     int repair_passes = 20;  // most passes that move vertices of flipped faces
     int relax_passes = 0;    // passes of relaxation in the parameter domain
     bool normal_placement = true;  // new vertices where the normal through their prediction meets the surface
+    int reach_passes = 0;    // passes moving the last two levels' vertices across towards the input (reach.hpp)
     // Relaxation moves a vertex only where the midpoints of its edges stay
     // this close to the input surface, or no further than before.
     double relax_tolerance = 0;
@@ -31,6 +32,7 @@ struct FitStats {
     size_t normal_moves = 0;  // vertices moved from their parents' midpoint towards the normal through their prediction
     size_t plain_faces = 0;   // base faces left at midpoint placement, around faces it turned over
     size_t untangled = 0; // moves off the surface that turned the last flipped faces
+    size_t reached = 0;   // moves across the surface towards the input, over all reach passes
 };
 
 struct FitResult {

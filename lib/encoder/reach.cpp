@@ -1,0 +1,162 @@
+// reach.cpp - moving the fitted vertices so that the fitted surface reaches
+// the parts of the input it cuts across.
+//
+// The fit puts every vertex on the input surface; its flat triangles then
+// cut corners wherever the input curves or creases between vertices, and
+// the input's far points (tips, creases, boundaries) are where the
+// Hausdorff distance and much of the RMS distance come from. Each pass is
+// one Jacobi step of the least-squares fit of mesh optimization (Hoppe et
+// al. 1993) with the correspondences held: every input vertex pulls the
+// corners of the fitted face nearest to it by its barycentric weights
+// towards itself, and every fitted vertex is held by its own nearest point
+// on the input; each vertex moves to the weighted mean. A move is kept
+// across the surface (along the fitted vertex normal), where normal-mesh
+// wavelets carry it, so that the along-surface values stay zero.
+#include <algorithm>
+#include <cmath>
+
+#include "reach.hpp"
+
+namespace srm {
+
+size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::vector<uint32_t> &indices,
+                   const std::vector<double> &reference, const std::vector<uint8_t> &movable, int passes,
+                   std::vector<double> &x) {
+    const size_t V = x.size() / 3;
+    size_t moved = 0;
+    // Boundary vertices (on an edge of one face) move freely: the input's
+    // boundary lies beside theirs, along the surface.
+    std::vector<uint8_t> boundary(V, 0);
+    {
+        std::vector<uint64_t> edges;
+        edges.reserve(indices.size());
+        for (size_t f = 0; f < indices.size() / 3; ++f)
+            for (int c = 0; c < 3; ++c) {
+                const uint64_t a = indices[3 * f + size_t(c)], b = indices[3 * f + size_t((c + 1) % 3)];
+                edges.push_back(a < b ? a << 32 | b : b << 32 | a);
+            }
+        std::sort(edges.begin(), edges.end());
+        for (size_t i = 0; i < edges.size();) {
+            size_t j = i;
+            while (j < edges.size() && edges[j] == edges[i]) ++j;
+            if (j - i == 1) boundary[edges[i] >> 32] = boundary[edges[i] & 0xFFFFFFFFu] = 1;
+            i = j;
+        }
+    }
+    for (int pass = 0; pass < passes; ++pass) {
+        Mesh fitted;
+        fitted.positions.assign(x.begin(), x.end());
+        fitted.indices = indices;
+        const SurfaceIndex here(fitted);
+        std::vector<double> num(3 * V, 0.0), den(V, 0.0), normal(3 * V, 0.0);
+        for (size_t f = 0; f < indices.size() / 3; ++f) {
+            const uint32_t a = indices[3 * f], b = indices[3 * f + 1], c = indices[3 * f + 2];
+            double e[3], g[3];
+            for (int k = 0; k < 3; ++k) {
+                e[k] = x[3 * size_t(b) + size_t(k)] - x[3 * size_t(a) + size_t(k)];
+                g[k] = x[3 * size_t(c) + size_t(k)] - x[3 * size_t(a) + size_t(k)];
+            }
+            const double n[3] = {e[1] * g[2] - e[2] * g[1], e[2] * g[0] - e[0] * g[2], e[0] * g[1] - e[1] * g[0]};
+            for (uint32_t v : {a, b, c})
+                for (int k = 0; k < 3; ++k) normal[3 * size_t(v) + size_t(k)] += n[k];  // area-weighted
+        }
+        for (size_t i = 0; i < input.num_vertices(); ++i) {
+            const double p[3] = {input.positions[3 * i], input.positions[3 * i + 1], input.positions[3 * i + 2]};
+            const SurfaceIndex::Hit h = here.closest(p);
+            for (int c = 0; c < 3; ++c) {
+                const uint32_t v = indices[3 * size_t(h.face) + size_t(c)];
+                const double w = h.bary[c];
+                for (int k = 0; k < 3; ++k) num[3 * size_t(v) + size_t(k)] += w * (p[k] - h.point[k]);
+                den[v] += w * w;
+            }
+        }
+        // Faces around each vertex, to refuse a move that turns one over.
+        std::vector<uint32_t> start(V + 1, 0), around(indices.size());
+        for (uint32_t v : indices) ++start[v + 1];
+        for (size_t v = 0; v < V; ++v) start[v + 1] += start[v];
+        {
+            std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+            for (size_t i = 0; i < indices.size(); ++i) around[fill[indices[i]]++] = uint32_t(i / 3);
+        }
+        auto face_normal = [&](uint32_t f, double n[3]) {
+            const double *a = &x[3 * size_t(indices[3 * size_t(f)])], *b = &x[3 * size_t(indices[3 * size_t(f) + 1])],
+                         *c = &x[3 * size_t(indices[3 * size_t(f) + 2])];
+            const double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, g[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            n[0] = e[1] * g[2] - e[2] * g[1];
+            n[1] = e[2] * g[0] - e[0] * g[2];
+            n[2] = e[0] * g[1] - e[1] * g[0];
+        };
+        // Each fitted face's reference: the mean normal of the input it
+        // stands for, where the fit knows it; else the normal of the input
+        // face nearest its centroid.
+        std::vector<double> ref(reference.begin(), reference.end());
+        for (size_t f = 0; f < indices.size() / 3; ++f) {
+            if (ref[3 * f] != 0 || ref[3 * f + 1] != 0 || ref[3 * f + 2] != 0) continue;
+            double c[3] = {0, 0, 0};
+            for (int k = 0; k < 3; ++k)
+                for (int j = 0; j < 3; ++j) c[j] += x[3 * size_t(indices[3 * f + size_t(k)]) + size_t(j)] / 3;
+            const SurfaceIndex::Hit h = surface.closest(c);
+            const uint32_t *t = &input.indices[3 * size_t(h.face)];
+            const float *a = &input.positions[3 * size_t(t[0])], *b = &input.positions[3 * size_t(t[1])],
+                        *d = &input.positions[3 * size_t(t[2])];
+            const double e[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]},
+                         g[3] = {double(d[0]) - a[0], double(d[1]) - a[1], double(d[2]) - a[2]};
+            ref[3 * f] = e[1] * g[2] - e[2] * g[1];
+            ref[3 * f + 1] = e[2] * g[0] - e[0] * g[2];
+            ref[3 * f + 2] = e[0] * g[1] - e[1] * g[0];
+        }
+        // Whether moving v to p keeps every face around it within 60 degrees
+        // of where it faced, and facing the same side of the input as before.
+        auto keeps_faces = [&](size_t v, const double p[3]) {
+            double before[64][3];
+            const uint32_t k = start[v + 1] - start[v];
+            if (k > 64) return false;
+            for (uint32_t i = 0; i < k; ++i) face_normal(around[start[v] + i], before[i]);
+            double saved[3] = {x[3 * v], x[3 * v + 1], x[3 * v + 2]};
+            for (int c = 0; c < 3; ++c) x[3 * v + size_t(c)] = p[c];
+            bool ok = true;
+            for (uint32_t i = 0; i < k && ok; ++i) {
+                double n[3];
+                face_normal(around[start[v] + i], n);
+                const double d = n[0] * before[i][0] + n[1] * before[i][1] + n[2] * before[i][2];
+                const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2],
+                             bb = before[i][0] * before[i][0] + before[i][1] * before[i][1] + before[i][2] * before[i][2];
+                const double *r = &ref[3 * size_t(around[start[v] + i])];
+                const bool was_with = before[i][0] * r[0] + before[i][1] * r[1] + before[i][2] * r[2] > 0;
+                const bool is_with = n[0] * r[0] + n[1] * r[1] + n[2] * r[2] > 0;
+                ok = d > 0 && d * d >= 0.25 * nn * bb && (is_with || !was_with);
+            }
+            for (int c = 0; c < 3; ++c) x[3 * v + size_t(c)] = saved[c];
+            return ok;
+        };
+        size_t pass_moved = 0;
+        for (size_t v = 0; v < V; ++v) {
+            if (!movable[v] || den[v] <= 0) continue;
+            const double u[3] = {x[3 * v], x[3 * v + 1], x[3 * v + 2]};
+            const SurfaceIndex::Hit h = surface.closest(u);
+            double d[3], n[3], len = 0;
+            for (int k = 0; k < 3; ++k) {
+                d[k] = (num[3 * v + size_t(k)] + (h.point[k] - u[k])) / (den[v] + 1.0);
+                n[k] = normal[3 * v + size_t(k)];
+                len += n[k] * n[k];
+            }
+            double p[3];
+            if (boundary[v]) {
+                for (int k = 0; k < 3; ++k) p[k] = u[k] + d[k];
+            } else {
+                if (!(len > 0)) continue;
+                len = std::sqrt(len);
+                const double t = (d[0] * n[0] + d[1] * n[1] + d[2] * n[2]) / len;
+                if (t == 0) continue;
+                for (int k = 0; k < 3; ++k) p[k] = u[k] + t * n[k] / len;
+            }
+            if (!keeps_faces(v, p)) continue;
+            for (int k = 0; k < 3; ++k) x[3 * v + size_t(k)] = p[k];
+            ++pass_moved;
+        }
+        moved += pass_moved;
+    }
+    return moved;
+}
+
+}  // namespace srm
