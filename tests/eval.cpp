@@ -75,8 +75,8 @@ const char kHelp[] =
     "  --size PX        render cells of PX x PX pixels (default 320; quick 192)\n"
     "  --layer-ratio R  encode with this layer ratio (default: the encoder's)\n"
     "  --segment-trees N  encode with N trees a segment (default: the encoder's)\n"
-    "  --base-faces N, --levels L, --fit-target DB, --grid-bits B  encode with these (default: the\n"
-    "                   encoder's)\n"
+    "  --base-faces N, --levels L, --fit-target DB, --grid-bits B, --reach N  encode with these\n"
+    "                   (default: the encoder's)\n"
     "  --help           this text\n";
 
 // ---- small things -----------------------------------------------------------
@@ -364,6 +364,7 @@ struct Options {
     int base_faces = 0, levels = 0;  // 0: the encoder's default
     double fit_target = 0;           // 0: the encoder's default
     int grid_bits = 0;               // 0: the encoder's default
+    int reach = -1;                  // -1: the encoder's default
 };
 
 // Headline figures of one mesh.
@@ -485,6 +486,7 @@ Summary evaluate(const std::string &path, const Options &opt) {
         o.levels = opt.levels;
         if (opt.fit_target > 0) o.fit_target_db = opt.fit_target;
         if (opt.grid_bits > 0) o.grid_bits = opt.grid_bits;
+        if (opt.reach >= 0) o.reach_passes = opt.reach;
         o.scaled = u == 0;
         const double t0 = now();
         enc[u].file = srm::encode(input, o, &enc[u].report);
@@ -1130,6 +1132,7 @@ int main(int argc, char **argv) {
         else if (a == "--levels") opt.levels = std::atoi(value().c_str());
         else if (a == "--fit-target") opt.fit_target = std::atof(value().c_str());
         else if (a == "--grid-bits") opt.grid_bits = std::atoi(value().c_str());
+        else if (a == "--reach") opt.reach = std::atoi(value().c_str());
         else if (a == "--size") opt.size = std::min(2048, std::max(32, std::atoi(value().c_str())));
         else {
             std::fprintf(stderr, "eval: unknown option %s (see --help)\n", a.c_str());
