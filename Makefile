@@ -66,7 +66,7 @@ CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp
 REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container $(BUILD)/fuzz/replay_select
 FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container build/fuzz/fuzz_select
 
-.PHONY: all test demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-smoke size report study eval vectors vectors-container install deps clean check-c99
+.PHONY: all test demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
 
 all: $(LIB_A) $(LIB_SO) $(ENC_A) $(CLI) $(EXAMPLES)
 
@@ -207,6 +207,14 @@ build/bench/%.srm: $(CLI)
 bench: $(BUILD)/tests/bench_draco $(BUILD)/tests/bench_select $(BENCH_SRM) size
 	$(BUILD)/tests/bench_draco --json build/bench/decode.json --size-dir build/size
 	$(BUILD)/tests/bench_select $(BENCH_SRM)
+
+$(BUILD)/tests/decode_count: $(BUILD)/tests/decode_count.o $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -o $@
+
+# Instructions of one decode against libdraco's (valgrind): steadier than
+# the timings of make bench on a shared machine.
+bench-count: $(BUILD)/tests/decode_count $(BENCH_SRM)
+	sh scripts/count-decode.sh $(BUILD)/tests/decode_count $(BENCH_SRM)
 
 # A few seconds on a generated mesh: the benchmark still builds and runs.
 bench-smoke: $(BUILD)/tests/bench_draco
