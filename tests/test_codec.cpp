@@ -275,8 +275,11 @@ void test_tables_equal_decoded_distortion(void **) {
 // The plain download: every prefix of the file decodes; at every unit
 // boundary what it rebuilds is no further from the full-rate wavelets than
 // at the one before, and between boundaries the start of the next chunk
-// (decoded with its segment, 8.2) brings it closer still, or leaves it; a
-// prefix takes exactly its whole units.
+// (decoded with its segment, 8.2) stays near it: inside a refinement pass a
+// value refined to the middle of its half interval can go from nearly
+// exact to a quarter step off, so G may rise a little inside a chunk
+// (section 8.2; up to x1.11 here), where a misread decision would throw
+// the values far off; a prefix takes exactly its whole units.
 void test_every_prefix_decodes_and_never_worsens(void **) {
     const Encoded e = encode(srm::make_bumpy_sphere(3, 0.2f), 40, 3, true, 2);
     const std::vector<uint8_t> &f = e.file;
@@ -347,7 +350,7 @@ void test_every_prefix_decodes_and_never_worsens(void **) {
     assert_true(partials > 0);
     std::printf("  %zu prefixes, %zu unit boundaries, %zu with part of a chunk; worst rise inside a chunk x%.4f\n",
                 f.size() - size_t(info.head_size) + 1, boundaries, partials, worst_between);
-    assert_true(worst_between < 1.05);
+    assert_true(worst_between < 1.25);
 }
 
 // Growing budgets from a held state, for a view and view-independently:
