@@ -127,6 +127,11 @@ struct EncodeOptions {
     // that the fitted surface cuts fewer corners (0: none).
     int reach_passes = 2;
     double fit_target_db = 70;   // automatic levels: add levels until the fitted mesh reaches this PSNR
+    // Automatic levels: where the finest level has four times the input's
+    // faces or more, also code a level fewer over the same base and keep
+    // the file whose prefixes come closer to the input at 0.5 to 8 bits per
+    // input vertex (false: the fit target's levels).
+    bool level_choice = true;
     // Called with a line of progress now and then (nullptr: silent).
     void (*progress)(void *ctx, const char *line) = nullptr;
     void *progress_ctx = nullptr;

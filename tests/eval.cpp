@@ -488,6 +488,12 @@ Summary evaluate(const std::string &path, const Options &opt) {
         if (opt.grid_bits > 0) o.grid_bits = opt.grid_bits;
         if (opt.reach >= 0) o.reach_passes = opt.reach;
         o.scaled = u == 0;
+        // Fig. 9 compares the same mesh coded both ways: the unscaled file
+        // takes the scaled one's base and levels.
+        if (u == 1 && opt.levels == 0) {
+            o.levels = int(enc[0].report.levels);
+            o.base_faces = int(enc[0].report.base_faces);
+        }
         const double t0 = now();
         enc[u].file = srm::encode(input, o, &enc[u].report);
         enc[u].report.seconds = now() - t0;

@@ -889,6 +889,67 @@ void test_prefix_decides_what_the_stream_says(void **) {
 // every 64-bit value: against a bit-at-a-time reference on random values of
 // every size, on squares and their neighbours (small ones, and those up to
 // (2^32 - 1)^2, where a double rounds), and on 2^64 - 1.
+// The level choice: where the fit target's levels make the finest level
+// four times the input's faces or more, the encoder also codes a level
+// fewer over the same base and keeps the file whose prefixes come closer
+// to the input at 0.5 to 8 bits per input vertex. Measured here on its
+// own: the file kept is never further from the input, on average over
+// those budgets, than the other.
+double prefix_distance_psnr(const std::vector<uint8_t> &f, size_t bytes, const srm::Mesh &input) {
+    srm_info info;
+    assert_int_equal(srm_read_header(f.data(), f.size(), &info), SRM_OK);
+    Dec d(f, info.levels);
+    uint64_t taken = 0;
+    bytes = std::min(bytes, f.size());
+    if (bytes > info.head_size)
+        assert_int_equal(srm_decoder_feed_stream(d.d, info.head_size, f.data() + info.head_size,
+                                                 bytes - size_t(info.head_size), &taken),
+                         SRM_OK);
+    srm_mesh m;
+    assert_int_equal(srm_decoder_reconstruct(d.d, &m), SRM_OK);
+    srm::Mesh out;
+    out.positions.assign(m.positions, m.positions + 3 * size_t(m.num_vertices));
+    out.indices.assign(m.indices, m.indices + 3 * size_t(m.num_faces));
+    return srm::compare_surfaces(out, input).psnr_rms;
+}
+
+void test_level_choice(void **) {
+    struct Case {
+        const char *name;
+        srm::Mesh m;
+    };
+    std::vector<Case> cases;
+    cases.push_back({"bumpy sphere", srm::make_bumpy_sphere(3, 0.15f)});
+    if (have_shared()) cases.push_back({"spot", srm::load_mesh(std::string(kShared) + "/spot.obj")});
+    for (const Case &c : cases) {
+        srm::EncodeOptions o;
+        srm::EncodeReport fixed, chosen;
+        o.level_choice = false;
+        const std::vector<uint8_t> a = srm::encode(c.m, o, &fixed);
+        o.level_choice = true;
+        const std::vector<uint8_t> b = srm::encode(c.m, o, &chosen);
+        double pa = 0, pb = 0;
+        int used = 0;
+        for (double bpv : {0.5, 1.0, 2.0, 4.0, 8.0}) {
+            const size_t bytes = size_t(bpv * double(fixed.input_vertices) / 8);
+            if (bytes < std::max(fixed.head_bytes, chosen.head_bytes)) continue;
+            pa += prefix_distance_psnr(a, bytes, c.m);
+            pb += prefix_distance_psnr(b, bytes, c.m);
+            ++used;
+        }
+        std::printf("  %-12s %6zu faces: %zu levels (%zu faces) -> %zu levels kept; prefixes %.2f -> %.2f dB on "
+                    "average at %d budgets\n",
+                    c.name, fixed.input_faces, fixed.levels, fixed.faces, chosen.levels, used ? pa / used : 0.0,
+                    used ? pb / used : 0.0, used);
+        assert_true(fixed.faces >= 4 * fixed.input_faces);  // the choice applies to these meshes
+        assert_true(chosen.levels == fixed.levels || chosen.levels + 1 == fixed.levels);
+        assert_int_equal(chosen.base_faces, fixed.base_faces);
+        assert_true(used > 0);
+        assert_true(pb >= pa - 0.05 * used);  // the two measures differ in their sampling only
+        if (chosen.levels == fixed.levels) assert_true(a == b);
+    }
+}
+
 void test_isqrt_is_the_floor(void **) {
     const auto reference = [](uint64_t v) {
         uint64_t r = 0, b = uint64_t(1) << 62;
@@ -937,6 +998,7 @@ int main(int argc, char **argv) {
         cmocka_unit_test(test_garbage_streams),
         cmocka_unit_test(test_levels_below_the_finest),
         cmocka_unit_test(test_segment_normals_and_spreads),
+        cmocka_unit_test(test_level_choice),
         cmocka_unit_test(test_isqrt_is_the_floor),
         cmocka_unit_test(test_prefix_decides_what_the_stream_says),
     };

@@ -199,7 +199,9 @@ void test_reach(void **) {
     });
 }
 
-// The bars the shared meshes must clear with the default encoder: the
+// The bars the shared meshes must clear with the default encoder at the
+// levels the fit target asks for (the rate-distortion choice of a level
+// fewer is test_codec's): the
 // fitted semi-regular mesh's PSNR against the input (RMS surface distance
 // over the bounding-box diagonal) and its faces facing against the surface
 // they stand for.
@@ -244,7 +246,9 @@ void test_shared_meshes_fidelity(void **) {
                 continue;
             }
             srm::EncodeReport r;
-            const std::vector<uint8_t> file = srm::encode(input, srm::EncodeOptions(), &r);
+            srm::EncodeOptions o;
+            o.level_choice = false;  // the remesher at the fit target's levels
+            const std::vector<uint8_t> file = srm::encode(input, o, &r);
             const srm::Mesh full = srm::decode_full(file, r.levels);
             const srm::SurfaceComparison c = srm::compare_surfaces(full, input);
             std::printf("  %-24s %6zu %8.1f %8.1f %8zu %7zu %3ld/%-3ld %8.2f%s\n", name, r.levels, r.remesh_psnr,

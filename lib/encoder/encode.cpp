@@ -118,7 +118,7 @@ double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, c
 
 }  // namespace
 
-std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
+static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     const auto t0 = std::chrono::steady_clock::now();
     Progress progress{o};
     EncodeReport rep;
@@ -590,6 +590,53 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
                  rep.index_bytes, rep.stream_bytes, rep.fit_psnr);
     if (report) *report = rep;
     return file;
+}
+
+// With the levels left to the encoder, they are added to reach the fit
+// target; where that makes the finest level four times the input's faces
+// or more, the lattice samples the input more finely than the input has
+// detail, and a level fewer (still at least the input's faces) can give
+// more per byte at every rate but the highest: both are coded over the
+// same base, and the one whose prefixes come closer to the input at 0.5 to
+// 8 bits per input vertex is kept (mean RMS surface PSNR, as for the form
+// of the wavelets).
+std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
+    const auto t0 = std::chrono::steady_clock::now();
+    EncodeReport a;
+    std::vector<uint8_t> fa = encode_once(input, o, &a);
+    if (o.level_choice && o.levels == 0 && a.levels >= 2 && a.faces >= 4 * a.input_faces) {
+        Progress progress{o};
+        progress.say("%zu faces at %zu levels, %.1f times the input's: again with %zu levels", a.faces, a.levels,
+                     double(a.faces) / double(a.input_faces), a.levels - 1);
+        EncodeOptions o2 = o;
+        o2.levels = int(a.levels) - 1;
+        o2.base_faces = int(a.base_faces);
+        EncodeReport b;
+        std::vector<uint8_t> fb = encode_once(input, o2, &b);
+        if (b.base_faces == a.base_faces) {
+            const Mesh mesh = clean(input, nullptr);
+            const size_t head = std::max(a.head_bytes, b.head_bytes);
+            double sa = 0, sb = 0;
+            int used = 0;
+            for (double bpv : {0.5, 1.0, 2.0, 4.0, 8.0}) {
+                const size_t bytes = size_t(bpv * double(mesh.num_vertices()) / 8);
+                if (bytes < head) continue;
+                sa += prefix_psnr(fa, bytes, uint32_t(a.levels), mesh);
+                sb += prefix_psnr(fb, bytes, uint32_t(b.levels), mesh);
+                ++used;
+            }
+            progress.say("prefixes at %d of the budgets 0.5 to 8 bits per vertex: %zu levels %+.2f dB against %zu, "
+                         "on average",
+                         used, b.levels, used ? (sb - sa) / used : 0.0, a.levels);
+            if (used && sb > sa) {
+                a = std::move(b);
+                fa = std::move(fb);
+            }
+        }
+    }
+    a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (report) *report = std::move(a);
+    return fa;
 }
 
 Mesh decode_full(const std::vector<uint8_t> &container, uint32_t level) {
