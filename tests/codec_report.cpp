@@ -79,6 +79,10 @@ int main(int argc, char **argv) {
             for (int scaled = 1; scaled >= 0; --scaled) {
                 srm::EncodeOptions o;
                 o.scaled = scaled;
+                if (!scaled) {  // the same mesh coded without scaling: the scaled file's base and levels
+                    o.levels = int(rep.levels);
+                    o.base_faces = int(rep.base_faces);
+                }
                 srm::EncodeReport r;
                 const double t0 = now();
                 std::vector<uint8_t> f = srm::encode(mesh, o, &r);
