@@ -920,7 +920,9 @@ void test_level_choice(void **) {
     };
     std::vector<Case> cases;
     cases.push_back({"bumpy sphere", srm::make_bumpy_sphere(3, 0.15f)});
+#if !defined(__SANITIZE_ADDRESS__)  // ten times slower there: the release run covers it
     if (have_shared()) cases.push_back({"spot", srm::load_mesh(std::string(kShared) + "/spot.obj")});
+#endif
     for (const Case &c : cases) {
         srm::EncodeOptions o;
         srm::EncodeReport fixed, chosen;
