@@ -11,7 +11,9 @@
 // towards itself, and every fitted vertex is held by its own nearest point
 // on the input; each vertex moves to the weighted mean. A move is kept
 // across the surface (along the fitted vertex normal), where normal-mesh
-// wavelets carry it, so that the along-surface values stay zero.
+// wavelets carry it, so that the along-surface values stay zero; the moves
+// are made one vertex at a time, and one that would turn a face around it
+// against the surface it stands for, or by more than 60 degrees, is not.
 #include <algorithm>
 #include <cmath>
 
