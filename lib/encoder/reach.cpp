@@ -20,6 +20,17 @@
 #include "reach.hpp"
 
 namespace srm {
+namespace {
+
+// (b - a) x (c - a): twice the area times the unit normal.
+void cross_of(const double a[3], const double b[3], const double c[3], double n[3]) {
+    const double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, g[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    n[0] = e[1] * g[2] - e[2] * g[1];
+    n[1] = e[2] * g[0] - e[0] * g[2];
+    n[2] = e[0] * g[1] - e[1] * g[0];
+}
+
+}  // namespace
 
 size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::vector<uint32_t> &indices,
                    const std::vector<double> &reference, const std::vector<uint8_t> &movable, int passes,
@@ -45,6 +56,18 @@ size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::ve
             i = j;
         }
     }
+    // Faces around each vertex, to refuse a move that turns one over.
+    std::vector<uint32_t> start(V + 1, 0), around(indices.size());
+    for (uint32_t v : indices) ++start[v + 1];
+    for (size_t v = 0; v < V; ++v) start[v + 1] += start[v];
+    {
+        std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+        for (size_t i = 0; i < indices.size(); ++i) around[fill[indices[i]]++] = uint32_t(i / 3);
+    }
+    auto face_normal = [&](size_t f, double n[3]) {
+        cross_of(&x[3 * size_t(indices[3 * f])], &x[3 * size_t(indices[3 * f + 1])], &x[3 * size_t(indices[3 * f + 2])],
+                 n);
+    };
     for (int pass = 0; pass < passes; ++pass) {
         Mesh fitted;
         fitted.positions.assign(x.begin(), x.end());
@@ -52,15 +75,10 @@ size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::ve
         const SurfaceIndex here(fitted);
         std::vector<double> num(3 * V, 0.0), den(V, 0.0), normal(3 * V, 0.0);
         for (size_t f = 0; f < indices.size() / 3; ++f) {
-            const uint32_t a = indices[3 * f], b = indices[3 * f + 1], c = indices[3 * f + 2];
-            double e[3], g[3];
-            for (int k = 0; k < 3; ++k) {
-                e[k] = x[3 * size_t(b) + size_t(k)] - x[3 * size_t(a) + size_t(k)];
-                g[k] = x[3 * size_t(c) + size_t(k)] - x[3 * size_t(a) + size_t(k)];
-            }
-            const double n[3] = {e[1] * g[2] - e[2] * g[1], e[2] * g[0] - e[0] * g[2], e[0] * g[1] - e[1] * g[0]};
-            for (uint32_t v : {a, b, c})
-                for (int k = 0; k < 3; ++k) normal[3 * size_t(v) + size_t(k)] += n[k];  // area-weighted
+            double n[3];
+            face_normal(f, n);
+            for (int c = 0; c < 3; ++c)
+                for (int k = 0; k < 3; ++k) normal[3 * size_t(indices[3 * f + size_t(c)]) + size_t(k)] += n[k];  // area-weighted
         }
         for (size_t i = 0; i < input.num_vertices(); ++i) {
             const double p[3] = {input.positions[3 * i], input.positions[3 * i + 1], input.positions[3 * i + 2]};
@@ -72,22 +90,6 @@ size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::ve
                 den[v] += w * w;
             }
         }
-        // Faces around each vertex, to refuse a move that turns one over.
-        std::vector<uint32_t> start(V + 1, 0), around(indices.size());
-        for (uint32_t v : indices) ++start[v + 1];
-        for (size_t v = 0; v < V; ++v) start[v + 1] += start[v];
-        {
-            std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-            for (size_t i = 0; i < indices.size(); ++i) around[fill[indices[i]]++] = uint32_t(i / 3);
-        }
-        auto face_normal = [&](uint32_t f, double n[3]) {
-            const double *a = &x[3 * size_t(indices[3 * size_t(f)])], *b = &x[3 * size_t(indices[3 * size_t(f) + 1])],
-                         *c = &x[3 * size_t(indices[3 * size_t(f) + 2])];
-            const double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, g[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-            n[0] = e[1] * g[2] - e[2] * g[1];
-            n[1] = e[2] * g[0] - e[0] * g[2];
-            n[2] = e[0] * g[1] - e[1] * g[0];
-        };
         // Each fitted face's reference: the mean normal of the input it
         // stands for, where the fit knows it; else the normal of the input
         // face nearest its centroid.
@@ -98,14 +100,10 @@ size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::ve
             for (int k = 0; k < 3; ++k)
                 for (int j = 0; j < 3; ++j) c[j] += x[3 * size_t(indices[3 * f + size_t(k)]) + size_t(j)] / 3;
             const SurfaceIndex::Hit h = surface.closest(c);
-            const uint32_t *t = &input.indices[3 * size_t(h.face)];
-            const float *a = &input.positions[3 * size_t(t[0])], *b = &input.positions[3 * size_t(t[1])],
-                        *d = &input.positions[3 * size_t(t[2])];
-            const double e[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]},
-                         g[3] = {double(d[0]) - a[0], double(d[1]) - a[1], double(d[2]) - a[2]};
-            ref[3 * f] = e[1] * g[2] - e[2] * g[1];
-            ref[3 * f + 1] = e[2] * g[0] - e[0] * g[2];
-            ref[3 * f + 2] = e[0] * g[1] - e[1] * g[0];
+            double P[3][3];
+            for (int k = 0; k < 3; ++k)
+                for (int j = 0; j < 3; ++j) P[k][j] = input.positions[3 * size_t(input.indices[3 * size_t(h.face) + size_t(k)]) + size_t(j)];
+            cross_of(P[0], P[1], P[2], &ref[3 * f]);
         }
         // Whether moving v to p keeps every face around it within 60 degrees
         // of where it faced, and facing the same side of the input as before.
