@@ -185,6 +185,7 @@ srm_error srm_draco_decode(const void *src, size_t size, void *workspace,
 #define SRM_MAX_LAYERS 64   /* most layers (and index parts) a container has */
 #define SRM_FLAG_SCALED 1u  /* wavelets scaled by sqrt(W_l) (paper Eq. 6) */
 #define SRM_FLAG_FRAME 2u   /* wavelets as three scalars in a local frame, not vectors */
+#define SRM_FLAG_CREASES 4u /* some base edges are creases (index part 0 starts with their bits) */
 
 typedef struct srm_info {
     uint32_t version;            /* container version: 2 */

@@ -50,6 +50,10 @@ Mesh make_torus(int major_segments, int minor_segments, float R, float r);
 Mesh make_bumpy_sphere(int levels, float amplitude);
 // Open height field z = 0.2 sin(3x) cos(2y) over [-1, 1]^2, n x n quads.
 Mesh make_height_field(int n);
+// Cube [-1, 1]^3 with n x n quads a side, each side bulged out by
+// bulge (1 - u^2)(1 - v^2) over its (u, v) in [-1, 1]^2: twelve sharp,
+// straight edges (creases) meeting at eight corners.
+Mesh make_box(int n, float bulge);
 // Random positions in [-1, 1]^3 and random faces of distinct vertices; not a
 // manifold, only a stress test for coders.
 Mesh make_random_mesh(uint32_t num_vertices, uint32_t num_faces, uint32_t seed);
@@ -132,6 +136,14 @@ struct EncodeOptions {
     // the file whose prefixes come closer to the input at 0.5 to 8 bits per
     // input vertex (false: the fit target's levels).
     bool level_choice = true;
+    // Crease lines (chains of 8 or more input edges whose faces turn by 30
+    // degrees or more, where they hold three quarters of all such edges):
+    // kept as base edges that the decoder's prediction does not smooth
+    // across (keep), not looked for (ignore), or (best) both coded where
+    // the mesh has them and the file kept whose prefixes come closer to the
+    // input at 0.5 to 8 bits per input vertex.
+    enum class Creases { best, keep, ignore };
+    Creases creases = Creases::best;
     // Called with a line of progress now and then (nullptr: silent).
     void (*progress)(void *ctx, const char *line) = nullptr;
     void *progress_ctx = nullptr;
@@ -141,6 +153,7 @@ struct EncodeReport {
     size_t input_vertices = 0, input_faces = 0;    // after cleaning
     std::string cleaning;                          // what cleaning changed
     size_t base_vertices = 0, base_faces = 0, levels = 0;
+    size_t crease_edges = 0;                       // base edges on creases
     size_t vertices = 0, faces = 0;                // semi-regular, level L
     size_t trees = 0, segments = 0, segment_trees = 0, layers = 0, chunks = 0;
     size_t file_bytes = 0, header_bytes = 0, base_bytes = 0, part0_bytes = 0;

@@ -703,6 +703,7 @@ Crafted craft(const Base &b, const Lattice &lat, bool scaled, uint32_t D, uint32
     ci.trees = T;
     ci.segments = &segments;
     ci.layer_ratio = layer_ratio;
+    ci.creases = b.bt.creases.empty() ? nullptr : &b.bt.creases;
     out.file = srm::write_container(ci, nullptr);
 
     // The C99 decoder must rebuild the closed loop's mesh.
@@ -875,6 +876,7 @@ void write_containers(const std::string &dir) {
         bool scaled;
         const char *covers;
         bool frame = false;  // wavelets in local frames (dir_bits unused)
+        bool creases = false;  // the input's creases kept as base edges
     };
     const Case cases[] = {
         {"sphere-l3.srm", srm::make_bumpy_sphere(3, 0.2f), 40, 3, 12, 1, true,
@@ -891,6 +893,11 @@ void write_containers(const std::string &dir) {
         {"field-frame-l3.srm", srm::make_height_field(16), 32, 3, 0, 1, false,
          "encoder; local frames on an open surface (a boundary edge's missing side mirrored), 3 levels, unscaled",
          true},
+        {"box-creases-frame-l3.srm", srm::make_box(8, 0.15f), 12, 3, 0, 2, true,
+         "encoder; creases (flag bit 2): a bulged box whose 12 edges are creases, the 4-point rule along them, "
+         "corners of 3 creases, rings cut at creases, frames with a crease edge's far side missing; 3 levels, "
+         "scaled, 2 trees per segment",
+         true, true},
     };
     for (const Case &c : cases) {
         srm::EncodeOptions o;
@@ -900,7 +907,11 @@ void write_containers(const std::string &dir) {
         if (!c.frame) o.dir_bits = c.dir_bits;
         o.segment_trees = c.segment_trees;
         o.scaled = c.scaled;
-        v.add(c.file, srm::encode(c.mesh, o, nullptr), c.covers);
+        o.creases = c.creases ? srm::EncodeOptions::Creases::keep : srm::EncodeOptions::Creases::ignore;
+        srm::EncodeReport r;
+        const std::vector<uint8_t> file = srm::encode(c.mesh, o, &r);
+        if (c.creases != (r.crease_edges > 0)) fail(std::string(c.file) + ": creases other than asked for");
+        v.add(c.file, file, c.covers);
     }
 
     // Crafted: the tetrahedron, every vertex of valence 3 (Z_3 next to
@@ -1014,6 +1025,48 @@ void write_containers(const std::string &dir) {
         v.add("rounding.srm", c.file,
               "crafted; octahedron (Z_4, the mean rule), 2 levels, unscaled, D 12, one tree per segment, "
               "empty segments; div's halves away from zero, isqrt's floor");
+    }
+    // Crafted: creases on an octahedron. The four edges around one apex's
+    // neighbours (the equator, a closed line through base vertices of two
+    // crease edges each) and one from that apex to an equator vertex, which
+    // makes it a corner of three and the apex one of one: the 4-point rule
+    // along the equator through base vertices, the 2-point rule at corners,
+    // rings cut at the creases. 3 levels, scaled, D 12, 2 trees per segment;
+    // every node of levels 1 and 2 non-zero, half of level 3.
+    {
+        const std::unique_ptr<Base> b = make_base(bipyramid(4, 0.0f));
+        const srm_topo &t = b->bt.topo;
+        const uint32_t apex = 0;
+        std::vector<uint32_t> ring;
+        for (uint32_t e = 0; e < t.num_edges; ++e) {
+            const uint32_t a = srm_he_tail(&t, t.edge_he[e]), c = srm_he_head(&t, t.edge_he[e]);
+            if (a == apex || c == apex) ring.push_back(a == apex ? c : a);
+        }
+        std::vector<uint8_t> crease(t.num_edges, 0);
+        size_t equator = 0, meridian = 0;
+        for (uint32_t e = 0; e < t.num_edges; ++e) {
+            const uint32_t a = srm_he_tail(&t, t.edge_he[e]), c = srm_he_head(&t, t.edge_he[e]);
+            const bool ra = std::find(ring.begin(), ring.end(), a) != ring.end(),
+                       rc = std::find(ring.begin(), ring.end(), c) != ring.end();
+            if (ra && rc) crease[e] = 1, ++equator;
+            if ((a == apex && c == ring[0]) || (c == apex && a == ring[0])) crease[e] = 1, ++meridian;
+        }
+        if (ring.size() != 4 || equator != 4 || meridian != 1) fail("the octahedron's creases");
+        b->bt.set_creases(crease);
+        const Lattice lat(b->bt.topo, 3);
+        const Crafted c = craft(*b, lat, true, 12, 2, 1.2, [](uint32_t l, uint32_t i) {
+            const uint32_t h = mix(l + 40, i);
+            Pick p;
+            if (l == 3 && h % 2) return p;
+            p.mag = l == 1 ? 200000 + h % 200000 : l == 2 ? 5000 + h % 20000 : 1 + h % 3000;
+            p.neg = (h >> 20) & 1;
+            p.cx = h >> 8;
+            p.cy = h >> 14;
+            return p;
+        });
+        v.add("octahedron-creases-l3.srm", c.file,
+              "crafted; creases on an octahedron: a closed line through base vertices and a corner of three, "
+              "3 levels, scaled, D 12, 2 trees per segment");
     }
     // Crafted: huge magnitudes. An octahedron, 3 levels, unscaled, D 12,
     // segment_trees 255 above its 12 trees (one segment). Every level-1 node

@@ -18,6 +18,7 @@
 
 #include "../lib/encoder/codec_internal.hpp"
 #include "../lib/encoder/range_encoder.hpp"
+#include "../lib/encoder/remesh.hpp"
 #include "client.hpp"
 #include "srmesh.h"
 #include "srmesh_encoder.hpp"
@@ -532,7 +533,7 @@ void test_malformed_heads(void **) {
     assert_int_equal(read(header(2, P, F, L, D, G, J, 0, var)), SRM_OK);  // the generator itself is right
     assert_int_equal(read(header(1, P, F, L, D, G, J, 0, var)), SRM_E_VERSION);    // container version 1
     assert_int_equal(read(header(2, 7, F, L, D, G, J, 0, var)), SRM_E_VERSION);    // profile 7
-    assert_int_equal(read(header(2, P, F | 4, L, D, G, J, 0, var)), SRM_E_CORRUPT); // unknown flag
+    assert_int_equal(read(header(2, P, F | 8, L, D, G, J, 0, var)), SRM_E_CORRUPT); // unknown flag
     assert_int_equal(read(header(2, P, F, 9, D, G, J, 0, var)), SRM_E_CORRUPT);    // 9 levels
     assert_int_equal(read(header(2, P, F, 0, D, G, J, 0, var)), SRM_E_CORRUPT);    // no level
     assert_int_equal(read(header(2, P, F & ~2, L, 13, G, J, 0, var)), SRM_E_CORRUPT);  // 13 direction bits
@@ -952,6 +953,74 @@ void test_level_choice(void **) {
     }
 }
 
+// A box's twelve edges are creases: the encoder finds them, keeps them as
+// base edges and the decoder's prediction does not smooth across them, so
+// the box comes out sharper at every rate than with the creases ignored;
+// the default keeps them. Crease bits the spec forbids are refused.
+void test_creases(void **) {
+    const srm::Mesh box = srm::make_box(12, 0.15f);
+    {  // the crease lines: the cube's edges, 12 edges of the grid each, meeting at 8 corners of three
+        const srm::Mesh w = srm::weld(box);
+        const std::vector<std::vector<uint32_t>> g = srm::crease_graph(w);
+        size_t ends = 0, line = 0, edges = 0;
+        for (const auto &l : g) {
+            edges += l.size();
+            ends += l.size() == 3;
+            line += l.size() == 2;
+        }
+        assert_int_equal(edges / 2, 12 * 12);
+        assert_int_equal(ends, 8);
+        assert_int_equal(line, 12 * 11);
+        for (const auto &l : srm::crease_graph(srm::make_bumpy_sphere(3, 0.15f))) assert_true(l.empty());
+    }
+    srm::EncodeOptions o;
+    srm::EncodeReport kept, ignored, best;
+    o.creases = srm::EncodeOptions::Creases::keep;
+    const std::vector<uint8_t> a = srm::encode(box, o, &kept);
+    o.creases = srm::EncodeOptions::Creases::ignore;
+    const std::vector<uint8_t> b = srm::encode(box, o, &ignored);
+    o.creases = srm::EncodeOptions::Creases::best;
+    const std::vector<uint8_t> c = srm::encode(box, o, &best);
+    srm_info ia, ib;
+    assert_int_equal(srm_read_header(a.data(), a.size(), &ia), SRM_OK);
+    assert_int_equal(srm_read_header(b.data(), b.size(), &ib), SRM_OK);
+    assert_true(ia.flags & SRM_FLAG_CREASES);
+    assert_false(ib.flags & SRM_FLAG_CREASES);
+    assert_int_equal(ignored.crease_edges, 0);
+    assert_true(kept.crease_edges >= 12);  // the cube's edges, split where the base keeps more vertices
+    std::printf("  box: full rate %.1f dB with creases, %.1f without; prefixes", kept.fit_psnr, ignored.fit_psnr);
+    assert_true(kept.fit_psnr > ignored.fit_psnr);
+    for (double bpv : {2.0, 4.0, 8.0, 16.0}) {
+        const size_t bytes = size_t(bpv * double(kept.input_vertices) / 8);
+        const double pa = prefix_distance_psnr(a, bytes, box), pb = prefix_distance_psnr(b, bytes, box);
+        std::printf(" %.1f / %.1f", pa, pb);
+        assert_true(pa > pb + 3);
+    }
+    std::printf(" dB at 2, 4, 8, 16 bpv\n");
+    assert_true(c == a);
+    // A crease bit past the last edge (part 0's CRC made right again).
+    const size_t part0 = size_t(ia.header_size) + ia.base_size;
+    if (ia.num_trees % 8) {
+        std::vector<uint8_t> g = a;
+        g[part0 + ia.num_trees / 8] |= uint8_t(0x80);
+        g = with_crc(g, ia.header_size, part0 + ia.part0_size - 4);
+        assert_int_equal(Dec(g, ia.levels).error, SRM_E_CORRUPT);
+    }
+    // A crease on the boundary.
+    srm::BaseTopology bt;
+    const srm::Mesh field = srm::make_height_field(2);
+    bt.build(field.indices, uint32_t(field.num_vertices()));
+    std::vector<uint8_t> bits(bt.topo.num_edges, 0);
+    for (uint32_t e = 0; e < bt.topo.num_edges; ++e) bits[e] = bt.topo.twin[bt.topo.edge_he[e]] < 0;
+    bool refused = false;
+    try {
+        bt.set_creases(bits);
+    } catch (const srm::Error &) {
+        refused = true;
+    }
+    assert_true(refused);
+}
+
 void test_isqrt_is_the_floor(void **) {
     const auto reference = [](uint64_t v) {
         uint64_t r = 0, b = uint64_t(1) << 62;
@@ -1001,6 +1070,7 @@ int main(int argc, char **argv) {
         cmocka_unit_test(test_levels_below_the_finest),
         cmocka_unit_test(test_segment_normals_and_spreads),
         cmocka_unit_test(test_level_choice),
+        cmocka_unit_test(test_creases),
         cmocka_unit_test(test_isqrt_is_the_floor),
         cmocka_unit_test(test_prefix_decides_what_the_stream_says),
     };

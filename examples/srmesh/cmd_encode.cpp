@@ -6,7 +6,7 @@
 namespace cli {
 
 static const char kHelp[] =
-    "usage: srmesh encode (MESH | --generate bumpy|torus|icosphere|field) -o OUT.srm [options]\n"
+    "usage: srmesh encode (MESH | --generate bumpy|torus|icosphere|field|box) -o OUT.srm [options]\n"
     "\n"
     "Turns a mesh (OBJ, PLY, STL, OFF, .m, glTF, GLB) into an srmesh container:\n"
     "a Draco base mesh, a semi-regular mesh fitted to the input, its wavelets\n"
@@ -39,6 +39,10 @@ static const char kHelp[] =
     "  --relax N          N passes evening out the vertices in the parameter domain (default 0)\n"
     "  --reach N          N passes moving the last two levels' vertices across the surface\n"
     "                     towards the input points their triangles cut past (default 2; 0: none)\n"
+    "  --creases C        keep (the input's crease lines as base edges, which the\n"
+    "                     prediction does not smooth across), ignore, or best (default:\n"
+    "                     where the mesh has creases, both coded and the one kept whose\n"
+    "                     prefixes come closer to the input)\n"
     "  --fit-target DB    automatic levels: add levels until the fitted mesh is within DB dB\n"
     "                     PSNR of the input, while a level gains 1.5 dB (default 70)\n"
     "  --quiet            no progress\n";
@@ -73,6 +77,12 @@ int cmd_encode(Args args) {
         throw UsageError("--placement is normal or midpoint, not '" + placement + "'");
     o.normal_placement = placement == "normal";
     o.fit_target_db = args.number("--fit-target", 70, 0, 400);
+    const std::string creases = args.value("--creases", "best");
+    if (creases != "best" && creases != "keep" && creases != "ignore")
+        throw UsageError("--creases is best, keep or ignore, not '" + creases + "'");
+    o.creases = creases == "keep"     ? srm::EncodeOptions::Creases::keep
+                : creases == "ignore" ? srm::EncodeOptions::Creases::ignore
+                                      : srm::EncodeOptions::Creases::best;
     if (!args.has("--quiet")) o.progress = print_progress;
     std::string label;
     const srm::Mesh mesh = input_mesh(args, &label);
@@ -84,6 +94,7 @@ int cmd_encode(Args args) {
                 r.input_faces);
     std::printf("cleaning     %s\n", r.cleaning.c_str());
     std::printf("base mesh    %zu vertices, %zu faces, %zu bytes\n", r.base_vertices, r.base_faces, r.base_bytes);
+    if (r.crease_edges) std::printf("creases      %zu base edges\n", r.crease_edges);
     std::printf("semi-regular %zu levels: %zu vertices, %zu faces\n", r.levels, r.vertices, r.faces);
     std::printf("fitted mesh  %.1f dB RMS, %.1f dB Hausdorff to the input; %zu faces flipped, %zu degenerate\n",
                 r.remesh_psnr, r.remesh_psnr_hausdorff, r.remesh_flipped, r.remesh_degenerate);

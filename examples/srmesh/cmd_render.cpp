@@ -32,7 +32,7 @@ static const char kHelp[] =
     "  --flat           face normals instead of interpolated vertex normals\n"
     "  --two-sided      light faces seen from behind as if they faced the viewer\n"
     "  --color R,G,B    RGB output, this object colour (each 0..1)\n"
-    "  --generate NAME  a generated mesh (torus, icosphere, bumpy, field, random)\n"
+    "  --generate NAME  a generated mesh (torus, icosphere, bumpy, field, box, random)\n"
     "\n"
     "for a container:\n"
     "  --budget BYTES   total bytes to use, head and chunks held included\n"

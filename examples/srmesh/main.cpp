@@ -67,7 +67,8 @@ srm::Mesh input_mesh(Args &args, std::string *label) {
         if (gen == "random") return srm::make_random_mesh(2000, 4000, 1);
         if (gen == "bumpy") return srm::make_bumpy_sphere(5, 0.15f);
         if (gen == "field") return srm::make_height_field(64);
-        throw UsageError("--generate takes torus, icosphere, bumpy, field or random (got '" + gen + "')");
+        if (gen == "box") return srm::make_box(32, 0.15f);
+        throw UsageError("--generate takes torus, icosphere, bumpy, field, box or random (got '" + gen + "')");
     }
     std::vector<std::string> pos = args.positional();
     if (pos.size() != 1) throw UsageError("give one input mesh file, or --generate NAME");

@@ -26,8 +26,11 @@ struct BaseTopology {
     std::vector<uint32_t> faces;
     std::vector<uint8_t> memory;
     srm_topo topo{};
+    std::vector<uint8_t> creases;  // per edge: 1 on a crease (empty: none)
     // Throws srm::Error when the faces are not an oriented manifold.
     void build(const std::vector<uint32_t> &f, uint32_t num_vertices);
+    // Marks crease edges (per edge 0 or 1) for the predictions (spec 4.4).
+    void set_creases(const std::vector<uint8_t> &c);
 };
 
 // A tree shape, with its memory.

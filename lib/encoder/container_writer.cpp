@@ -292,6 +292,8 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
     for (uint32_t j = 0; j < J; ++j)
         for (uint32_t s = 0; s < S; ++s) layer_bytes[j] += sizes[j][s];
     std::vector<std::vector<uint8_t>> parts(J);
+    const bool creased = in.creases && std::count(in.creases->begin(), in.creases->end(), uint8_t(1)) > 0;
+    if (creased && in.creases->size() != in.trees) throw Error("internal: crease bits for another base");
     for (uint32_t j = J; j-- > 0;) {
         const uint32_t first = j == 0 ? 1 : j + SRM_PARTS_AHEAD, last = j == 0 ? SRM_PARTS_AHEAD : first;
         for (uint32_t i = first; i <= last && i < J; ++i) {
@@ -303,6 +305,10 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
         }
         std::vector<uint8_t> payload = enc[j].finish();
         std::vector<uint8_t> &part = parts[j];
+        if (j == 0 && creased) {  // the crease bits first, edge k at bit k mod 8 of byte k / 8
+            part.assign((in.trees + 7) / 8, 0);
+            for (uint32_t k = 0; k < in.trees; ++k) part[k / 8] |= uint8_t((*in.creases)[k] << (k % 8));
+        }
         if (j == 0) {
             uint32_t u;
             std::memcpy(&u, &g_max_f, 4);
@@ -328,7 +334,8 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
     std::vector<uint8_t> header(kMagic, kMagic + 4);
     header.push_back(2);  // version
     header.push_back(uint8_t(in.profile));
-    header.push_back(uint8_t((in.scaled ? SRM_FLAG_SCALED : 0) | (in.frame ? SRM_FLAG_FRAME : 0)));
+    header.push_back(uint8_t((in.scaled ? SRM_FLAG_SCALED : 0) | (in.frame ? SRM_FLAG_FRAME : 0) |
+                             (creased ? SRM_FLAG_CREASES : 0)));
     header.push_back(uint8_t(in.levels));
     header.push_back(uint8_t(in.frame ? 0 : in.dir_bits));
     header.push_back(uint8_t(in.segment_trees));

@@ -14,6 +14,8 @@ struct ContainerInput {
     uint32_t levels = 0, dir_bits = 0, segment_trees = 1;
     uint32_t base_vertices = 0, base_faces = 0, trees = 0;
     const std::vector<SegmentStream> *segments = nullptr;
+    // Per base edge, 1 for a crease (spec 4.1), or null (or all 0): none.
+    const std::vector<uint8_t> *creases = nullptr;
     // Each layer adds this many times the bytes the layer before added
     // (the first: (ratio - 1) / 4 of the head); the last ends the file.
     double layer_ratio = 1.2599210498948732;  // 2^(1/3)

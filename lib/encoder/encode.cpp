@@ -152,6 +152,17 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     // while the head stays within its budget, and the best fit is kept.
     const Topology tin = topology(mesh);
     const SurfaceIndex surface(mesh);
+    // Crease lines the base keeps as edges (creases.cpp), if the mesh has any.
+    const std::vector<std::vector<uint32_t>> creases =
+        o.creases == EncodeOptions::Creases::ignore ? std::vector<std::vector<uint32_t>>() : crease_graph(mesh);
+    {
+        size_t ends = 0, edges = 0;
+        for (const auto &l : creases) {
+            edges += l.size();
+            ends += !l.empty() && l.size() != 2;
+        }
+        if (edges) progress.say("creases: %zu edges, %zu corners, kept in the base", edges / 2, ends);
+    }
     DracoOptions dopt;
     dopt.quantization_bits = o.grid_bits;
     struct Attempt {
@@ -170,6 +181,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         // condition) and maps the input onto the base (parameterize.hpp).
         MapOptions mo;
         mo.target_faces = want_base;
+        mo.creases = creases;
         struct MapProgress {
             const Progress *p;
             static void say(void *ctx, size_t faces, size_t target) {
@@ -205,8 +217,14 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         const uint32_t V0 = dm.info.num_points;
         BaseTopology &bt = A->bt;
         bt.build(std::vector<uint32_t>(dm.indices, dm.indices + 3 * size_t(dm.info.num_faces)), V0);
-        const srm_topo &topo = bt.topo;
         const srm_grid grid = dm.grid;
+        if (!map.crease_edges.empty()) {
+            std::vector<double> xyz(3 * size_t(V0));
+            const double step = double(grid.range) / double((1u << grid.bits) - 1);
+            for (size_t i = 0; i < xyz.size(); ++i) xyz[i] = grid.origin[i % 3] + double(dm.positions[i]) * step;
+            bt.set_creases(crease_edges_of(bt.topo, match_base_vertices(xyz.data(), V0, map), map));
+        }
+        const srm_topo &topo = bt.topo;
 
         // 4. Fit the semi-regular mesh (remesh.cpp), then code it level by level
         // in closed loop: each wavelet is the fitted position minus the
@@ -486,6 +504,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             ci.base_vertices = V0;
             ci.base_faces = dm.info.num_faces;
             ci.trees = T;
+            ci.creases = best->bt.creases.empty() ? nullptr : &best->bt.creases;
             ci.segments = &segments;
             if (o.layer_ratio > 1) ci.layer_ratio = o.layer_ratio;
             file = write_container(ci, &layout);
@@ -569,6 +588,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     }
 
     rep.base_vertices = V0;
+    rep.crease_edges = size_t(std::count(best->bt.creases.begin(), best->bt.creases.end(), uint8_t(1)));
     rep.base_faces = dm.info.num_faces;
     rep.levels = L;
     rep.vertices = V;
@@ -592,6 +612,26 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     return file;
 }
 
+// The mean RMS surface PSNR of two containers' prefixes at 0.5 to 8 bits
+// per input vertex, over the budgets both heads fit in; false if none.
+static bool compare_prefixes(const std::vector<uint8_t> &fa, const EncodeReport &a, const std::vector<uint8_t> &fb,
+                             const EncodeReport &b, const Mesh &input, double *mean_a, double *mean_b, int *used) {
+    const Mesh mesh = clean(input, nullptr);
+    const size_t head = std::max(a.head_bytes, b.head_bytes);
+    double sa = 0, sb = 0;
+    *used = 0;
+    for (double bpv : {0.5, 1.0, 2.0, 4.0, 8.0}) {
+        const size_t bytes = size_t(bpv * double(mesh.num_vertices()) / 8);
+        if (bytes < head) continue;
+        sa += prefix_psnr(fa, bytes, uint32_t(a.levels), mesh);
+        sb += prefix_psnr(fb, bytes, uint32_t(b.levels), mesh);
+        ++*used;
+    }
+    *mean_a = *used ? sa / *used : 0;
+    *mean_b = *used ? sb / *used : 0;
+    return *used > 0;
+}
+
 // With the levels left to the encoder, they are added to reach the fit
 // target; where that makes the finest level four times the input's faces
 // or more, the lattice samples the input more finely than the input has
@@ -600,7 +640,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
 // same base, and the one whose prefixes come closer to the input at 0.5 to
 // 8 bits per input vertex is kept (mean RMS surface PSNR, as for the form
 // of the wavelets).
-std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
+static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     const auto t0 = std::chrono::steady_clock::now();
     EncodeReport a;
     std::vector<uint8_t> fa = encode_once(input, o, &a);
@@ -613,22 +653,48 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         o2.base_faces = int(a.base_faces);
         EncodeReport b;
         std::vector<uint8_t> fb = encode_once(input, o2, &b);
-        if (b.base_faces == a.base_faces) {
-            const Mesh mesh = clean(input, nullptr);
-            const size_t head = std::max(a.head_bytes, b.head_bytes);
-            double sa = 0, sb = 0;
-            int used = 0;
-            for (double bpv : {0.5, 1.0, 2.0, 4.0, 8.0}) {
-                const size_t bytes = size_t(bpv * double(mesh.num_vertices()) / 8);
-                if (bytes < head) continue;
-                sa += prefix_psnr(fa, bytes, uint32_t(a.levels), mesh);
-                sb += prefix_psnr(fb, bytes, uint32_t(b.levels), mesh);
-                ++used;
-            }
+        double sa, sb;
+        int used;
+        if (b.base_faces == a.base_faces && compare_prefixes(fa, a, fb, b, input, &sa, &sb, &used)) {
             progress.say("prefixes at %d of the budgets 0.5 to 8 bits per vertex: %zu levels %+.2f dB against %zu, "
                          "on average",
-                         used, b.levels, used ? (sb - sa) / used : 0.0, a.levels);
-            if (used && sb > sa) {
+                         used, b.levels, sb - sa, a.levels);
+            if (sb > sa) {
+                a = std::move(b);
+                fa = std::move(fb);
+            }
+        }
+    }
+    a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (report) *report = std::move(a);
+    return fa;
+}
+
+// Creases kept as base edges give a larger base (a head of more bytes) and
+// sharp edges from the first levels on; whether that buys more per byte
+// than a smaller base whose wavelets round the creases off depends on the
+// mesh, so where it has creases both are coded and compared as above.
+std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
+    if (o.creases != EncodeOptions::Creases::best) return encode_levels(input, o, report);
+    const auto t0 = std::chrono::steady_clock::now();
+    EncodeOptions ok = o;
+    ok.creases = EncodeOptions::Creases::keep;
+    EncodeReport a;
+    std::vector<uint8_t> fa = encode_levels(input, ok, &a);
+    if (a.crease_edges > 0) {
+        Progress progress{o};
+        progress.say("%zu base edges on creases: again without them", a.crease_edges);
+        EncodeOptions oi = o;
+        oi.creases = EncodeOptions::Creases::ignore;
+        EncodeReport b;
+        std::vector<uint8_t> fb = encode_levels(input, oi, &b);
+        double sa, sb;
+        int used;
+        if (compare_prefixes(fa, a, fb, b, input, &sa, &sb, &used)) {
+            progress.say("prefixes at %d of the budgets 0.5 to 8 bits per vertex: without creases %+.2f dB against "
+                         "with them, on average",
+                         used, sb - sa);
+            if (sb > sa) {
                 a = std::move(b);
                 fa = std::move(fb);
             }

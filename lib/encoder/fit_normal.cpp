@@ -42,6 +42,7 @@ void Fitter::place_normal() {
 }
 
 bool Fitter::move_to_normal(const EdgeItem &it, int32_t h, const std::vector<int32_t> &gpos) {
+    if (on_crease[it.vid]) return false;  // the map keeps it on the crease line
     const int32_t sp = 2 * h;
     const int dir = srm_pt_dir(&it.p, &it.q, sp);
     if (dir < 0) return false;

@@ -8,6 +8,7 @@ namespace srm {
 namespace fit {
 
 bool Fitter::relax_vertex(uint32_t v) {
+    if (on_crease[v]) return false;
     Neighbourhood nb;
     if (!neighbourhood(v, nb)) return false;
     V2 pc = {0, 0};

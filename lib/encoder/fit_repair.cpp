@@ -41,6 +41,7 @@ double Fitter::badness_at(uint32_t v, const Neighbourhood &nb, const V2 &w, cons
 }
 
 bool Fitter::unflip_vertex(uint32_t v) {
+    if (on_crease[v]) return false;
     Neighbourhood nb;
     if (!neighbourhood(v, nb)) return false;
     int now_flips;
@@ -115,7 +116,7 @@ bool Fitter::relayout_ring(uint32_t b) {
     }
     if (ring.size() != next.size()) return false;
     for (uint32_t r : ring)
-        if (r < V0 || on_boundary[r]) return false;
+        if (r < V0 || on_boundary[r] || on_crease[r]) return false;
     const V3 &nb = vnormal[b];
     const double nl = std::sqrt(nb[0] * nb[0] + nb[1] * nb[1] + nb[2] * nb[2]);
     if (!(nl > 0)) return false;

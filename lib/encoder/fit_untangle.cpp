@@ -9,6 +9,7 @@ namespace srm {
 namespace fit {
 
 bool Fitter::untangle_vertex(uint32_t v) {
+    if (on_crease[v]) return false;
     const double *now = &x[3 * size_t(v)];
     std::vector<std::array<double, 3>> steps;
     for (uint32_t i = tri_start[v]; i < tri_start[v + 1]; ++i) {

@@ -9,9 +9,16 @@ namespace srm {
 namespace fit {
 
 void Fitter::match_base() {
-    if (map.base.num_vertices() != V0 || map.base.num_faces() != topo.num_faces)
+    if (map.base.num_faces() != topo.num_faces)
         throw Error("internal: the decoded base mesh differs from the simplified one");
-    to_map.assign(V0, 0);
+    to_map = match_base_vertices(x.data(), V0, map);
+}
+
+}  // namespace fit
+
+std::vector<uint32_t> match_base_vertices(const double *xyz, uint32_t V0, const SurfaceMap &map) {
+    if (map.base.num_vertices() != V0) throw Error("internal: the decoded base mesh differs from the simplified one");
+    std::vector<uint32_t> to_map(V0, 0);
     std::vector<uint8_t> taken(V0, 0);
     for (uint32_t v = 0; v < V0; ++v) {
         double best = 1e300;
@@ -19,7 +26,7 @@ void Fitter::match_base() {
             if (taken[w]) continue;
             double d = 0;
             for (int c = 0; c < 3; ++c) {
-                const double e = x[3 * v + c] - double(map.base.positions[3 * w + c]);
+                const double e = xyz[3 * v + c] - double(map.base.positions[3 * w + c]);
                 d += e * e;
             }
             if (d < best) {
@@ -29,7 +36,22 @@ void Fitter::match_base() {
         }
         taken[to_map[v]] = 1;
     }
+    return to_map;
 }
+
+std::vector<uint8_t> crease_edges_of(const srm_topo &topo, const std::vector<uint32_t> &to_map, const SurfaceMap &map) {
+    std::vector<uint8_t> out(topo.num_edges, 0);
+    if (map.crease_edges.empty()) return out;
+    std::map<std::pair<uint32_t, uint32_t>, int> creased;
+    for (const auto &e : map.crease_edges) creased[{std::min(e[0], e[1]), std::max(e[0], e[1])}] = 1;
+    for (uint32_t e = 0; e < topo.num_edges; ++e) {
+        const uint32_t a = to_map[srm_he_tail(&topo, topo.edge_he[e])], b = to_map[srm_he_head(&topo, topo.edge_he[e])];
+        out[e] = uint8_t(creased.count({std::min(a, b), std::max(a, b)}));
+    }
+    return out;
+}
+
+namespace fit {
 
 void Fitter::place() {
     std::map<std::array<uint32_t, 3>, uint32_t> face_of;
@@ -41,6 +63,11 @@ void Fitter::place() {
         face_of[rotate_min({map.base.indices[3 * g], map.base.indices[3 * g + 1], map.base.indices[3 * g + 2]})] = g;
     std::vector<uint8_t> done(V, 0);
     frame_face.assign(topo.num_faces, 0);
+    on_crease.assign(V, 0);
+    const std::vector<uint8_t> creased = crease_edges_of(topo, to_map, map);
+    for (uint32_t e = 0; e < topo.num_edges; ++e)
+        if (creased[e])
+            for (uint32_t i = 1; i < n; ++i) on_crease[V0 + e * (n - 1) + i - 1] = 1;
     std::vector<std::array<double, 3>> bary;
     std::vector<uint32_t> vids;
     std::vector<double> out;

@@ -50,6 +50,10 @@ struct Fitter {
     std::vector<uint32_t> to_map;   // decoded base vertex -> the map's
     std::vector<uint32_t> frame_face;  // decoded base face -> the map's
     std::vector<uint8_t> on_boundary;
+    // Per vertex: on a base edge along an input crease (SurfaceMap::
+    // crease_edges). The map puts it on the crease line, and no stage moves
+    // it off: the lattice's edges there stay on the crease.
+    std::vector<uint8_t> on_crease;
     std::vector<uint32_t> tri, adj_start, adj, tri_start, tri_of;
     FitStats stats;
 

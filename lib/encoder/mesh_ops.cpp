@@ -1,4 +1,5 @@
 // mesh_ops.cpp - generated meshes, welding and simplification.
+#include <array>
 #include <cmath>
 #include <map>
 #include <random>
@@ -89,6 +90,49 @@ Mesh make_height_field(int n) {
             m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1)});
             m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j + 1), at(i, j + 1)});
         }
+    return m;
+}
+
+Mesh make_box(int n, float bulge) {
+    if (n < 1) throw Error("a box needs at least one quad a side");
+    Mesh m;
+    std::map<std::array<int, 3>, uint32_t> index;  // integer grid point -> vertex (sides share edges)
+    auto vertex = [&](std::array<int, 3> g) {
+        const auto it = index.find(g);
+        if (it != index.end()) return it->second;
+        float p[3];
+        for (int a = 0; a < 3; ++a) p[a] = -1.0f + 2.0f * float(g[a]) / float(n);
+        for (int a = 0; a < 3; ++a)
+            if (g[a] == 0 || g[a] == n) {  // on a side: out along its normal
+                const float u = p[(a + 1) % 3], v = p[(a + 2) % 3];
+                p[a] += (g[a] == n ? 1.0f : -1.0f) * bulge * (1 - u * u) * (1 - v * v);
+                break;
+            }
+        const uint32_t id = uint32_t(m.positions.size() / 3);
+        m.positions.insert(m.positions.end(), p, p + 3);
+        index[g] = id;
+        return id;
+    };
+    for (int a = 0; a < 3; ++a)
+        for (int side = 0; side < 2; ++side)
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i) {
+                    // Axes b, c of the side so that (b, c, a) is right-handed; the
+                    // low side runs them the other way round.
+                    const int b = (a + 1) % 3, c = (a + 2) % 3;
+                    auto at = [&](int di, int dj) {
+                        std::array<int, 3> g;
+                        g[a] = side ? n : 0;
+                        g[b] = i + di;
+                        g[c] = j + dj;
+                        return vertex(g);
+                    };
+                    const uint32_t q[4] = {at(0, 0), at(1, 0), at(1, 1), at(0, 1)};
+                    if (side)
+                        m.indices.insert(m.indices.end(), {q[0], q[1], q[2], q[0], q[2], q[3]});
+                    else
+                        m.indices.insert(m.indices.end(), {q[0], q[2], q[1], q[0], q[3], q[2]});
+                }
     return m;
 }
 

@@ -101,26 +101,31 @@ bool star(uint32_t v, const std::vector<uint32_t> &around, Corners corners, std:
 }
 
 // The z^a flattening of the star of a vertex at c with ring positions r.
-bool flatten(const V3 &c, const std::vector<V3> &r, bool closed, std::vector<V2> &out) {
+// With split (a closed star of a vertex on a crease, whose crease
+// neighbours are ring entries 0 and split): the angles on either side of
+// the crease scaled to pi each, so that the crease lies straight through
+// the centre, as a boundary would.
+bool flatten(const V3 &c, const std::vector<V3> &r, bool closed, std::vector<V2> &out, size_t split = 0) {
     const size_t nr = r.size(), nf = closed ? nr : nr - 1;
     std::vector<double> angle(nf);
-    double total = 0, mean = 0;
+    double total[2] = {0, 0}, mean = 0;
     for (size_t i = 0; i < nr; ++i) mean += norm(sub(r[i], c));
     mean /= double(nr);
     if (!(mean > 0)) return false;
     for (size_t i = 0; i < nf; ++i) {
         const V3 e0 = sub(r[i], c), e1 = sub(r[(i + 1) % nr], c);
         angle[i] = std::atan2(norm(cross(e0, e1)), dot(e0, e1));
-        total += angle[i];
+        total[split && i >= split] += angle[i];
     }
-    if (!(total > 1e-9)) return false;
-    const double a = (closed ? 2 * M_PI : M_PI) / total;
+    if (!(total[0] > 1e-9) || (split && !(total[1] > 1e-9))) return false;
+    const double a[2] = {split ? M_PI / total[0] : (closed ? 2 * M_PI : M_PI) / total[0],
+                         split ? M_PI / total[1] : 0};
     out.resize(nr);
     double phi = 0;
     for (size_t i = 0; i < nr; ++i) {
         const double rho = norm(sub(r[i], c)) / mean;
         out[i] = {rho * std::cos(phi), rho * std::sin(phi)};
-        if (i < nf) phi += angle[i] * a;
+        if (i < nf) phi += angle[i] * a[split && i >= split];
     }
     return true;
 }
@@ -141,6 +146,7 @@ struct Simplifier {
     std::vector<uint32_t> pface;                  // per removed vertex: its base face
     std::vector<std::array<double, 3>> pbary;     // ... and weights there
     std::vector<std::vector<uint32_t>> refused;   // per vertex: collapse targets that would fold the map
+    std::vector<std::vector<uint32_t>> crease;    // per vertex: its neighbours along creases
     std::vector<uint32_t> version, stamp;
     uint32_t clock = 0;
     size_t live_faces = 0, clamped = 0, folds = 0;
@@ -158,7 +164,7 @@ struct Simplifier {
     };
     std::priority_queue<Candidate> heap;
 
-    explicit Simplifier(const Mesh &m) {
+    Simplifier(const Mesh &m, const std::vector<std::vector<uint32_t>> &creases) {
         const size_t nv = m.num_vertices(), nf = m.num_faces();
         p.resize(nv);
         for (size_t v = 0; v < nv; ++v) p[v] = {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
@@ -179,6 +185,8 @@ struct Simplifier {
         pface.assign(nv, 0);
         pbary.assign(nv, {1, 0, 0});
         refused.resize(nv);
+        crease = creases;
+        crease.resize(nv);
         version.assign(nv, 0);
         stamp.assign(nf, 0);
         std::map<std::pair<uint32_t, uint32_t>, uint32_t> half;
@@ -189,12 +197,28 @@ struct Simplifier {
                 if (!half.count({f[i][(j + 1) % 3], f[i][j]})) boundary[f[i][j]] = boundary[f[i][(j + 1) % 3]] = 1;
     }
 
+    // A vertex on a crease line between two others, off the boundary: it
+    // may move along the line, and its star flattens straight along it.
+    bool on_crease_line(uint32_t v) const { return crease[v].size() == 2 && !boundary[v]; }
+
     bool star_of(uint32_t v, Star &s) const {
         if (!star(v, around[v], [&](uint32_t i) { return f[i]; }, s.ring, s.faces, s.closed)) return false;
         if (s.closed == bool(boundary[v])) return false;
+        size_t split = 0;
+        if (on_crease_line(v)) {
+            // Ring rotated to start at one crease neighbour; split at the other.
+            const auto a = std::find(s.ring.begin(), s.ring.end(), crease[v][0]);
+            if (a == s.ring.end()) return false;
+            const size_t k = size_t(a - s.ring.begin());
+            std::rotate(s.ring.begin(), a, s.ring.end());
+            std::rotate(s.faces.begin(), s.faces.begin() + std::ptrdiff_t(k), s.faces.end());
+            const auto b = std::find(s.ring.begin(), s.ring.end(), crease[v][1]);
+            if (b == s.ring.end()) return false;
+            split = size_t(b - s.ring.begin());
+        }
         std::vector<V3> r(s.ring.size());
         for (size_t i = 0; i < r.size(); ++i) r[i] = p[s.ring[i]];
-        return flatten(p[v], r, s.closed, s.flat);
+        return flatten(p[v], r, s.closed, s.flat, split);
     }
 
     bool adjacent(uint32_t a, uint32_t b) const {
@@ -255,6 +279,15 @@ struct Simplifier {
         const size_t nr = s.ring.size(), nf = s.faces.size();
         const uint32_t u = s.ring[j];
         if (!s.closed && j != 0 && j != nr - 1) return -1;  // boundary vertices move along the boundary
+        // Crease vertices move along their crease; its corners (ends, and
+        // meetings of three or more lines) and crease vertices on the
+        // boundary stay.
+        if (!crease[v].empty()) {
+            if (!on_crease_line(v) || (u != crease[v][0] && u != crease[v][1])) return -1;
+            // A loop of three crease edges stays a triangle.
+            const uint32_t w = crease[v][0] == u ? crease[v][1] : crease[v][0];
+            if (std::find(crease[u].begin(), crease[u].end(), w) != crease[u].end()) return -1;
+        }
         if (std::find(refused[v].begin(), refused[v].end(), u) != refused[v].end()) return -1;
         // Link condition: u and v share exactly the vertices of the faces
         // that vanish.
@@ -468,7 +501,25 @@ struct Simplifier {
             pface[m.id] = g;
             points[g].push_back(m.id);
         }
+        // A crease now runs from u to v's other neighbour on it (before the
+        // check: u's star flattens along it).
+        const std::vector<uint32_t> crease_v = crease[v];
+        const uint32_t w = crease_v.empty() ? v : crease_v[0] == u ? crease_v[1] : crease_v[0];
+        if (!crease_v.empty()) {
+            for (uint32_t x : {u, w}) {
+                std::replace(crease[x].begin(), crease[x].end(), v, x == u ? w : u);
+                std::sort(crease[x].begin(), crease[x].end());
+            }
+            crease[v].clear();
+        }
         if (map_holds(u)) return true;
+        if (!crease_v.empty()) {
+            for (uint32_t x : {u, w}) {
+                std::replace(crease[x].begin(), crease[x].end(), x == u ? w : u, v);
+                std::sort(crease[x].begin(), crease[x].end());
+            }
+            crease[v] = crease_v;
+        }
         // Undo.
         ++folds;
         for (size_t i = 0; i < s.faces.size(); ++i) {
@@ -529,7 +580,7 @@ struct Simplifier {
 }  // namespace
 
 SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o) {
-    Simplifier s(input);
+    Simplifier s(input, o.creases);
     SurfaceMap m;
     s.run(o.target_faces, o, &m.stage);
     m.clamped = s.clamped;
@@ -544,6 +595,10 @@ SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o) {
             m.base_input.push_back(v);
             for (int c = 0; c < 3; ++c) m.base.positions.push_back(input.positions[3 * v + c]);
         }
+    for (uint32_t v = 0; v < nv; ++v)
+        for (uint32_t w : s.crease[v])
+            if (v < w && m.base_vertex[v] >= 0 && m.base_vertex[w] >= 0)
+                m.crease_edges.push_back({uint32_t(m.base_vertex[v]), uint32_t(m.base_vertex[w])});
     std::vector<uint32_t> face_id(s.f.size(), 0);
     for (uint32_t g = 0; g < s.f.size(); ++g)
         if (s.face_alive[g]) {

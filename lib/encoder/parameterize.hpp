@@ -31,6 +31,9 @@ struct SurfaceMap {
     std::vector<int32_t> base_vertex;
     std::vector<uint32_t> face;
     std::vector<std::array<double, 3>> bary;
+    // Base edges that follow the input's creases (MapOptions::creases), as
+    // pairs of base vertices: the map sends each onto its crease line.
+    std::vector<std::array<uint32_t, 2>> crease_edges;
     size_t clamped = 0;   // vertices that fell outside every new triangle by rounding
     size_t refused_folds = 0;  // collapses undone because the map would have folded
     int stage = 0;        // how far the shape limits had to be eased (0: not at all)
@@ -38,6 +41,10 @@ struct SurfaceMap {
 
 struct MapOptions {
     size_t target_faces = 0;
+    // Per input vertex, its neighbours along crease lines (crease_graph()),
+    // or empty: the collapses keep the lines as chains of base edges, move
+    // crease vertices only along their line and never remove its corners.
+    std::vector<std::vector<uint32_t>> creases;
     void (*progress)(void *ctx, size_t faces, size_t target) = nullptr;
     void *progress_ctx = nullptr;
 };

@@ -196,7 +196,7 @@ FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_gr
                         for (double &ck : c) ck /= na ? na : 1;
                         for (int k = 0; k < 3; ++k) {
                             const double now = f.x[3 * size_t(v) + size_t(k)];
-                            next.push_back(v < f.V0 || !na ? now : 0.5 * now + 0.5 * c[k]);
+                            next.push_back(v < f.V0 || f.on_crease[v] || !na ? now : 0.5 * now + 0.5 * c[k]);
                         }
                     }
                     for (size_t i = 0; i < region.size(); ++i)
@@ -235,6 +235,7 @@ FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_gr
     FitResult r;
     r.surface_normal = f.stands_for();
     r.targets = std::move(f.x);
+    r.on_crease = std::move(f.on_crease);
     r.stats = f.stats;
     return r;
 }
@@ -281,6 +282,7 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
             }
         };
         for (uint32_t l = 1; l <= 2 && l <= levels; ++l) srm_for_each_edge(&topo, n, 1u << l, Mark::fn, &movable);
+        for (size_t v = 0; v < movable.size(); ++v) movable[v] = movable[v] && !r.on_crease[v];
         r.stats.reached = reach_input(input, surface, indices, r.surface_normal, movable, o.reach_passes, r.targets);
     }
     return r;

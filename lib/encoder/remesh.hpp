@@ -37,6 +37,7 @@ struct FitStats {
 
 struct FitResult {
     std::vector<double> targets;  // 3 per vertex of the level-L mesh, base vertices included
+    std::vector<uint8_t> on_crease;  // per vertex: on a base edge along an input crease
     // Per face of the level-L mesh (srm_lattice_triangles order), 3 each:
     // the mean normal of the part of the input surface it stands for (its
     // region in the parameter domain), or zero if unknown.
@@ -56,6 +57,18 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
 // on one (by_edge), or a corner.
 std::vector<double> face_unit_normals(const Mesh &in);
 std::vector<uint8_t> faces_near_creases(const Mesh &in, const std::vector<double> &unit_normals, bool by_edge);
+
+// Decoded base vertex -> the map's (xyz: the decoded positions, 3 each):
+// the nearest, one to one.
+std::vector<uint32_t> match_base_vertices(const double *xyz, uint32_t V0, const SurfaceMap &map);
+
+// Per edge of the decoded base (topo; to_map from match_base_vertices()),
+// 1 where the map's base has a crease edge (SurfaceMap::crease_edges).
+std::vector<uint8_t> crease_edges_of(const srm_topo &topo, const std::vector<uint32_t> &to_map, const SurfaceMap &map);
+
+// The input's crease lines (creases.cpp): per input vertex, its neighbours
+// along them, sorted; every list empty when the mesh has none.
+std::vector<std::vector<uint32_t>> crease_graph(const Mesh &in);
 
 // Faces of a semi-regular mesh whose normal opposes the mean normal of the
 // part of the input they stand for (stands_for, 3 per face, as

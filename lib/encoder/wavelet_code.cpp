@@ -17,6 +17,12 @@ void BaseTopology::build(const std::vector<uint32_t> &f, uint32_t num_vertices) 
     if (e != SRM_OK) throw Error(std::string("base mesh topology: ") + srm_error_string(e));
 }
 
+void BaseTopology::set_creases(const std::vector<uint8_t> &c) {
+    creases = c;
+    if (creases.size() != topo.num_edges) throw Error("internal: crease bits for another base");
+    if (srm_topo_set_creases(&topo, creases.data()) != SRM_OK) throw Error("internal: a crease on the boundary");
+}
+
 void TreeShape::build(uint32_t levels, bool boundary) {
     memory.assign(srm_shape_workspace_size(levels, boundary) + SRM_ALIGN, 0);
     srm_arena a;

@@ -191,7 +191,7 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     srm_decoder *d;
     srm_info info;
     srm_error e;
-    uint32_t S, J, G, k;
+    uint32_t S, J, G, k, cb;
     size_t chunks, part0;
     if (!out) return SRM_E_INVALID_ARGUMENT;
     *out = 0;
@@ -278,6 +278,14 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     if (!d->spiht_scratch || !d->tree_scratch || !d->predict_scratch) return SRM_E_WORKSPACE_TOO_SMALL;
     if ((e = init_base(d, h + info.header_size, &ws)) != SRM_OK) return e;
     for (k = 0; k < info.num_trees; ++k) d->tree_boundary[k] = d->topo.twin[d->topo.edge_he[k]] < 0;
+    cb = srm_crease_bytes(&info);
+    if (cb) { /* 3.1: edge k's bit is bit k mod 8 of byte k / 8; the bits past the last edge are 0 */
+        d->crease = (uint8_t *)srm_arena_alloc(&ws, info.num_trees);
+        if (!d->crease) return SRM_E_WORKSPACE_TOO_SMALL;
+        for (k = 0; k < info.num_trees; ++k) d->crease[k] = (uint8_t)(h[part0 + k / 8u] >> (k % 8u) & 1u);
+        if (info.num_trees % 8u && h[part0 + cb - 1] >> (info.num_trees % 8u)) return SRM_E_CORRUPT;
+        if ((e = srm_topo_set_creases(&d->topo, d->crease)) != SRM_OK) return e;
+    }
     srm_grid_to_float(&d->info.grid, d->base_positions, info.num_base_vertices, d->floats);
     {
         const size_t mark = srm_arena_mark(&ws);
@@ -290,7 +298,7 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->part_size[0] = info.part0_size;
     d->parts_known = 1;
     srm_index_ctx_init(&d->ctx);
-    if ((e = srm_index_part(d, 0, h + part0, (size_t)info.part0_size - 4)) != SRM_OK) return e;
+    if ((e = srm_index_part(d, 0, h + part0 + cb, (size_t)info.part0_size - 4 - cb)) != SRM_OK) return e;
     d->held_bytes = info.head_size;
     *out = d;
     return SRM_OK;

@@ -77,6 +77,7 @@ struct srm_decoder {
     uint32_t comps;               /* coefficients per node: 3 in a local frame, else 1 */
     uint32_t forest_stride;       /* comps * stride: coefficients of a forest's tree */
     uint8_t *tree_boundary;       /* per tree */
+    uint8_t *crease;              /* per tree (base edge): 1 on a crease; with SRM_FLAG_CREASES */
     srm_coef *coef;               /* segment_trees * forest_stride */
     srm_piece *pieces;            /* J */
     void *spiht_scratch;
@@ -90,6 +91,10 @@ struct srm_decoder {
 
 /* 2: header fields, and the grid's floats from codes (no libm). */
 uint32_t srm_header_parse(const uint8_t *p, size_t size, srm_info *info, srm_error *err);
+
+/* 3.4: bytes of crease bits at the start of index part 0 (0 without
+ * SRM_FLAG_CREASES). */
+uint32_t srm_crease_bytes(const srm_info *info);
 
 /* The contexts before part 0: every probability 1/2. */
 void srm_index_ctx_init(srm_index_ctx *c);

@@ -70,7 +70,7 @@ srm_error srm_read_header(const void *src, size_t size, srm_info *info)
     }
     info->header_size = n;
     if (info->version != 2 || (info->profile != 1 && info->profile != 2)) return SRM_E_VERSION;
-    if (info->flags & ~(SRM_FLAG_SCALED | SRM_FLAG_FRAME) || p[11] != 0) return SRM_E_CORRUPT;
+    if (info->flags & ~(SRM_FLAG_SCALED | SRM_FLAG_FRAME | SRM_FLAG_CREASES) || p[11] != 0) return SRM_E_CORRUPT;
     if (info->levels < 1 || info->levels > SRM_MAX_LEVELS) return SRM_E_CORRUPT;
     if (info->flags & SRM_FLAG_FRAME ? info->dir_bits != 0
                                      : info->dir_bits < 1 || info->dir_bits > SRM_MAX_DIR_BITS)
@@ -80,11 +80,16 @@ srm_error srm_read_header(const void *src, size_t size, srm_info *info)
         return SRM_E_CORRUPT;
     if (info->num_trees < 3 || info->num_trees > 3u * info->num_base_faces) return SRM_E_CORRUPT;
     /* The base mesh is a stream; part 0 holds at least g_max and its CRC. */
-    if (info->base_size < 1 || info->part0_size < 8) return SRM_E_CORRUPT;
+    if (info->base_size < 1 || info->part0_size < 8 + srm_crease_bytes(info)) return SRM_E_CORRUPT;
     info->num_segments = (info->num_trees + info->segment_trees - 1) / info->segment_trees;
     info->head_size = (uint64_t)n + info->base_size + info->part0_size;
     if (info->file_size < info->head_size) return SRM_E_CORRUPT;
     return SRM_OK;
+}
+
+uint32_t srm_crease_bytes(const srm_info *info)
+{
+    return info->flags & SRM_FLAG_CREASES ? (info->num_trees + 7u) / 8u : 0u;
 }
 
 uint64_t srm_level_vertices(const srm_info *info, uint32_t level)
@@ -142,6 +147,7 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
     w = srm_ws_add(w, srm_ws_array((size_t)v * 3u, sizeof(float)));
     w = srm_ws_add(w, srm_ws_array((size_t)f * 3u, sizeof(uint32_t)));
     w = srm_ws_add(w, srm_ws_array(info->num_trees, 1));
+    if (info->flags & SRM_FLAG_CREASES) w = srm_ws_add(w, srm_ws_array(info->num_trees, 1));
     w = srm_ws_add(w, srm_ws_array((size_t)G * C * nodes, sizeof(srm_coef)));
     w = srm_ws_add(w, srm_ws_array(info->layers + 1u, sizeof(srm_piece)));
     w = srm_ws_add(w, srm_ws_array(nodes, sizeof(uint32_t)));

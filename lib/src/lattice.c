@@ -53,7 +53,9 @@ int srm_pt_dir(const srm_pt *p, const srm_pt *q, int32_t s)
     return -1;
 }
 
-int srm_pt_normalize(const srm_topo *t, srm_pt *p)
+/* srm_pt_normalize(); with cut, a crease edge is not crossed either (the
+ * predictions see the surface as ending there, 4.4). */
+static int cross_edge(const srm_topo *t, srm_pt *p, int cut)
 {
     int k, neg = -1, count = 0;
     int32_t twin, a, c, nb[3];
@@ -70,7 +72,7 @@ int srm_pt_normalize(const srm_topo *t, srm_pt *p)
      * shared corners gain the (negative) weight and the far corner takes
      * minus that weight: the lattice continues flat across the edge. */
     twin = t->twin[3 * p->f + (uint32_t)(neg + 1) % 3];
-    if (twin < 0) return 0;
+    if (twin < 0 || (cut && srm_he_cut(t, 3 * p->f + (uint32_t)(neg + 1) % 3))) return 0;
     g = (uint32_t)twin / 3;
     jg = (uint32_t)twin % 3; /* twin runs from corner neg+2 to corner neg+1 */
     a = p->b[(neg + 1) % 3];
@@ -85,6 +87,10 @@ int srm_pt_normalize(const srm_topo *t, srm_pt *p)
     p->b[2] = nb[2];
     return 1;
 }
+
+int srm_pt_normalize(const srm_topo *t, srm_pt *p) { return cross_edge(t, p, 0); }
+
+static int pred_normalize(const srm_topo *t, srm_pt *p) { return cross_edge(t, p, 1); }
 
 uint32_t srm_lattice_vertex_count(const srm_topo *t, uint32_t n)
 {
@@ -167,7 +173,7 @@ static void ring_of(const srm_topo *t, int32_t n, const srm_pt *x, const srm_pt 
         for (i = 0; i < 6; ++i) {
             r->pt[i] = *x;
             srm_pt_step(&r->pt[i], d0 + i, s);
-            present += srm_pt_normalize(t, &r->pt[i]);
+            present += pred_normalize(t, &r->pt[i]);
         }
         r->count = 6;
         r->regular = present == 6;
@@ -177,7 +183,7 @@ static void ring_of(const srm_topo *t, int32_t n, const srm_pt *x, const srm_pt 
         const uint32_t k = srm_vertex_valence(t, v), first = t->ring_start[v];
         const uint32_t want = srm_pt_vid(t, (uint32_t)n, y);
         uint32_t m;
-        if (t->vflags[v] & SRM_VERTEX_BOUNDARY) return; /* no interior rule applies */
+        if (t->vflags[v] & (SRM_VERTEX_BOUNDARY | SRM_VERTEX_CREASE)) return; /* no interior rule applies */
         if (k > RING_MAX) return;
         for (m = 0; m < k; ++m) {
             srm_pt q = ring_entry_point(t->ring[first + m], n, s);
@@ -192,7 +198,29 @@ static void ring_of(const srm_topo *t, int32_t n, const srm_pt *x, const srm_pt 
     }
 }
 
-/* The boundary neighbour of x other than y (x and y on a boundary edge). */
+/* The half-edge of ring entry e. */
+static uint32_t entry_he(int32_t e) { return e >= 0 ? (uint32_t)e : (uint32_t)(-1 - e); }
+
+/* Ring entry k of base vertex v, at the other end of the line (boundary or
+ * crease) that runs through v along ring entry `from`: the line's other
+ * entry when v has exactly two, or -1 (a corner: 4.4). */
+static int32_t line_next_entry(const srm_topo *t, uint32_t v, uint32_t from)
+{
+    const uint32_t first = t->ring_start[v], end = t->ring_start[v + 1];
+    uint32_t m, count = 0;
+    int32_t other = -1;
+    if (!(t->vflags[v] & (SRM_VERTEX_BOUNDARY | SRM_VERTEX_CREASE))) return -1;
+    if (!srm_he_cut(t, entry_he(t->ring[from]))) return -1;
+    for (m = first; m < end; ++m)
+        if (srm_he_cut(t, entry_he(t->ring[m]))) {
+            ++count;
+            if (m != from) other = (int32_t)m;
+        }
+    return count == 2 ? other : -1;
+}
+
+/* The line neighbour of x other than y (x and y on a boundary or crease
+ * edge). */
 static int boundary_next(const srm_topo *t, int32_t n, const srm_pt *x, const srm_pt *y,
                          int away, int32_t s, srm_pt *out)
 {
@@ -200,18 +228,19 @@ static int boundary_next(const srm_topo *t, int32_t n, const srm_pt *x, const sr
     if (c < 0) {
         *out = *x;
         srm_pt_step(out, away, s);
-        return srm_pt_normalize(t, out);
+        return pred_normalize(t, out);
     } else {
         const uint32_t v = t->faces[3 * x->f + (uint32_t)c];
-        const uint32_t first = t->ring_start[v], last = t->ring_start[v + 1] - 1;
+        const uint32_t first = t->ring_start[v], end = t->ring_start[v + 1];
         const uint32_t want = srm_pt_vid(t, (uint32_t)n, y);
-        srm_pt a, b;
-        if (!(t->vflags[v] & SRM_VERTEX_BOUNDARY)) return 0;
-        a = ring_entry_point(t->ring[first], n, s);
-        b = ring_entry_point(t->ring[last], n, s);
-        if (srm_pt_vid(t, (uint32_t)n, &a) == want) *out = b;
-        else if (srm_pt_vid(t, (uint32_t)n, &b) == want) *out = a;
-        else return 0;
+        uint32_t m;
+        int32_t k;
+        for (m = first; m < end; ++m) {
+            const srm_pt a = ring_entry_point(t->ring[m], n, s);
+            if (srm_pt_vid(t, (uint32_t)n, &a) == want) break;
+        }
+        if (m == end || (k = line_next_entry(t, v, m)) < 0) return 0;
+        *out = ring_entry_point(t->ring[k], n, s);
         return 1;
     }
 }
@@ -264,8 +293,8 @@ static int edge_sides(const srm_topo *t, const srm_pt *p, const srm_pt *q, int32
     *a = *b = *p;
     srm_pt_step(a, *dir + 1, *s);
     srm_pt_step(b, *dir + 5, *s);
-    if (srm_pt_normalize(t, a)) sides |= 1;
-    if (srm_pt_normalize(t, b)) sides |= 2;
+    if (pred_normalize(t, a)) sides |= 1;
+    if (pred_normalize(t, b)) sides |= 2;
     return sides;
 }
 
@@ -404,7 +433,7 @@ static uint32_t table_vertex(const srm_topo *t, uint32_t n, uint32_t f, int32_t 
     p.b[0] = b0;
     p.b[1] = b1;
     p.b[2] = b2;
-    if (!srm_pt_normalize(t, &p)) return NO_VERTEX;
+    if (!pred_normalize(t, &p)) return NO_VERTEX;
     return srm_pt_vid(t, n, &p);
 }
 
@@ -441,7 +470,7 @@ static void corner_ring(const srm_topo *t, const uint32_t *rv, uint32_t x, uint3
     uint32_t m;
     r->count = 0;
     r->regular = r->extra = 0;
-    if (t->vflags[x] & SRM_VERTEX_BOUNDARY) return;
+    if (t->vflags[x] & (SRM_VERTEX_BOUNDARY | SRM_VERTEX_CREASE)) return;
     if (k > RING_MAX) return;
     for (m = 0; m < k && rv[first + m] != want; ++m) {}
     if (m == k) return;
@@ -457,11 +486,13 @@ static uint32_t ring_point(const vring *r, uint32_t i) { return r->v[(r->start +
 /* boundary_next() for a corner at base vertex x whose other end is `want`. */
 static uint32_t corner_boundary_next(const srm_topo *t, const uint32_t *rv, uint32_t x, uint32_t want)
 {
-    const uint32_t first = t->ring_start[x], last = t->ring_start[x + 1] - 1;
-    if (!(t->vflags[x] & SRM_VERTEX_BOUNDARY)) return NO_VERTEX;
-    if (rv[first] == want) return rv[last];
-    if (rv[last] == want) return rv[first];
-    return NO_VERTEX;
+    const uint32_t first = t->ring_start[x], end = t->ring_start[x + 1];
+    uint32_t m;
+    int32_t k;
+    if (!(t->vflags[x] & (SRM_VERTEX_BOUNDARY | SRM_VERTEX_CREASE))) return NO_VERTEX;
+    for (m = first; m < end && rv[m] != want; ++m) {}
+    if (m == end || (k = line_next_entry(t, x, m)) < 0) return NO_VERTEX;
+    return rv[k];
 }
 
 /* add_zorin() on a ring of vertex numbers. */

@@ -12,6 +12,26 @@ uint32_t srm_vertex_valence(const srm_topo *t, uint32_t v)
     return t->ring_start[v + 1] - t->ring_start[v];
 }
 
+srm_error srm_topo_set_creases(srm_topo *t, const uint8_t *crease)
+{
+    uint32_t e;
+    t->crease = 0;
+    for (e = 0; e < t->num_edges; ++e)
+        if (crease[e] > 1 || (crease[e] && t->twin[t->edge_he[e]] < 0)) return SRM_E_CORRUPT;
+    for (e = 0; e < t->num_edges; ++e)
+        if (crease[e]) {
+            t->vflags[srm_he_tail(t, t->edge_he[e])] |= SRM_VERTEX_CREASE;
+            t->vflags[srm_he_head(t, t->edge_he[e])] |= SRM_VERTEX_CREASE;
+        }
+    t->crease = crease;
+    return SRM_OK;
+}
+
+int srm_he_cut(const srm_topo *t, uint32_t h)
+{
+    return t->twin[h] < 0 || (t->crease && t->crease[t->edge_of[h]]);
+}
+
 size_t srm_topo_workspace_size(uint32_t num_vertices, uint32_t num_faces)
 {
     const size_t h = (size_t)num_faces * 3u;
@@ -37,6 +57,7 @@ srm_error srm_topo_build(srm_topo *t, const uint32_t *faces, uint32_t num_faces,
     t->num_vertices = num_vertices;
     t->num_faces = num_faces;
     t->faces = faces;
+    t->crease = 0;
     t->twin = (int32_t *)srm_arena_alloc(ws, (size_t)nh * sizeof(int32_t));
     t->edge_of = (uint32_t *)srm_arena_alloc(ws, (size_t)nh * sizeof(uint32_t));
     t->edge_he = (uint32_t *)srm_arena_alloc(ws, (size_t)nh * sizeof(uint32_t));
