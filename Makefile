@@ -1,7 +1,8 @@
 # srmesh - one Makefile for the library, the command line, tests, fuzzers and
 # benchmarks.
 #
-#   make                  library (static and shared) and the srmesh command
+#   make                  libraries (decoder static and shared, encoder, render),
+#                         the srmesh command and the examples
 #   make test             unit, vector, conformance and replay tests
 #   make demo             the main job on a generated mesh
 #   make fuzz             libFuzzer harnesses (clang)
@@ -46,18 +47,22 @@ endif
 DEC_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror -fPIC $(OPT)
 CXXFLAGS_ALL := -std=c++17 -Wall -Wextra $(OPT) -Ilib
 TEST_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror $(OPT) -Ilib
-ENC_LIBS := -ldraco -lmeshoptimizer -lpng -lpthread -lm
+ENC_LIBS := -ldraco -lmeshoptimizer -lpthread -lm
+RENDER_LIBS := -lpng
 
 DEC_SRC := $(wildcard lib/src/*.c)
 DEC_OBJ := $(DEC_SRC:%.c=$(BUILD)/%.o)
 ENC_SRC := $(wildcard lib/encoder/*.cpp)
 ENC_OBJ := $(ENC_SRC:%.cpp=$(BUILD)/%.o)
+RENDER_SRC := $(wildcard lib/render/*.cpp)
+RENDER_OBJ := $(RENDER_SRC:%.cpp=$(BUILD)/%.o)
 CLI_SRC := $(wildcard examples/srmesh/*.cpp)
 CLI_OBJ := $(CLI_SRC:%.cpp=$(BUILD)/%.o)
 
 LIB_A := $(BUILD)/libsrmesh.a
 LIB_SO := $(BUILD)/libsrmesh.so
 ENC_A := $(BUILD)/libsrmesh-encoder.a
+RENDER_A := $(BUILD)/libsrmesh-render.a
 CLI := $(BUILD)/srmesh
 EXAMPLES := $(BUILD)/examples/decode_base
 
@@ -68,7 +73,7 @@ FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container build/fuzz/fuzz_selec
 
 .PHONY: all test demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
 
-all: $(LIB_A) $(LIB_SO) $(ENC_A) $(CLI) $(EXAMPLES)
+all: $(LIB_A) $(LIB_SO) $(ENC_A) $(RENDER_A) $(CLI) $(EXAMPLES)
 
 # ---- library ----------------------------------------------------------------
 
@@ -77,7 +82,7 @@ $(BUILD)/lib/src/%.o: lib/src/%.c lib/srmesh.h $(wildcard lib/src/*.h)
 	$(CC) $(DEC_CFLAGS) -c $< -o $@
 
 # C++ objects see the C99 library's internal headers too (codec_internal.hpp).
-$(BUILD)/%.o: %.cpp lib/srmesh.h lib/srmesh_encoder.hpp $(wildcard lib/src/*.h) $(wildcard lib/encoder/*.hpp) $(wildcard tests/*.hpp)
+$(BUILD)/%.o: %.cpp lib/srmesh.h lib/srmesh_encoder.hpp lib/srmesh_render.hpp $(wildcard lib/src/*.h) $(wildcard lib/encoder/*.hpp) $(wildcard tests/*.hpp)
 	@mkdir -p $(dir $@)
 	$(CXX) $(CXXFLAGS_ALL) -c $< -o $@
 
@@ -92,8 +97,13 @@ $(ENC_A): $(ENC_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(CLI): $(CLI_OBJ) $(ENC_A) $(LIB_A)
-	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -o $@
+# Images, PNG files, the software renderer and plots: no part of encoding.
+$(RENDER_A): $(RENDER_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(CLI): $(CLI_OBJ) $(RENDER_A) $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) $(RENDER_LIBS) -o $@
 
 $(BUILD)/examples/%: examples/%.c $(LIB_A)
 	@mkdir -p $(dir $@)
@@ -114,8 +124,8 @@ $(BUILD)/tests/test_%: tests/test_%.c $(LIB_A)
 	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lcmocka -lm $(LDOPT) -o $@
 
 # C++ tests (cmocka) link the host side too.
-$(BUILD)/tests/test_%: $(BUILD)/tests/test_%.o $(ENC_A) $(LIB_A)
-	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -lcmocka -o $@
+$(BUILD)/tests/test_%: $(BUILD)/tests/test_%.o $(RENDER_A) $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) $(RENDER_LIBS) -lcmocka -o $@
 
 $(BUILD)/fuzz/replay_%: fuzz/fuzz_%.c fuzz/replay.c $(LIB_A)
 	@mkdir -p $(dir $@)
@@ -250,8 +260,8 @@ study: $(BUILD)/tests/stream_study $(BENCH_SRM)
 
 # The evaluation: paper figures, Draco and meshoptimizer on the same meshes,
 # renders; CSV and PNG files under build/eval (EVAL_ARGS=--quick, --mesh NAME).
-$(BUILD)/tests/eval: $(BUILD)/tests/eval.o $(ENC_A) $(LIB_A)
-	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -lz -o $@
+$(BUILD)/tests/eval: $(BUILD)/tests/eval.o $(RENDER_A) $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) $(RENDER_LIBS) -lz -o $@
 
 eval: $(BUILD)/tests/eval
 	$(BUILD)/tests/eval $(EVAL_ARGS)
@@ -275,15 +285,16 @@ vectors-container: $(BUILD)/tests/make_vectors
 
 # ---- install ------------------------------------------------------------------
 
-install: $(LIB_A) $(LIB_SO) $(ENC_A) $(CLI)
+install: $(LIB_A) $(LIB_SO) $(ENC_A) $(RENDER_A) $(CLI)
 	install -d $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
-	install -m 644 lib/srmesh.h lib/srmesh_encoder.hpp $(DESTDIR)$(PREFIX)/include/
-	install -m 644 $(LIB_A) $(ENC_A) $(DESTDIR)$(PREFIX)/lib/
+	install -m 644 lib/srmesh.h lib/srmesh_encoder.hpp lib/srmesh_render.hpp $(DESTDIR)$(PREFIX)/include/
+	install -m 644 $(LIB_A) $(ENC_A) $(RENDER_A) $(DESTDIR)$(PREFIX)/lib/
 	install -m 755 $(LIB_SO) $(DESTDIR)$(PREFIX)/lib/libsrmesh.so.0
 	ln -sf libsrmesh.so.0 $(DESTDIR)$(PREFIX)/lib/libsrmesh.so
 	install -m 755 $(CLI) $(DESTDIR)$(PREFIX)/bin/
 	sed -e 's|@PREFIX@|$(PREFIX)|g' scripts/srmesh.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/srmesh.pc
 	sed -e 's|@PREFIX@|$(PREFIX)|g' scripts/srmesh-encoder.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/srmesh-encoder.pc
+	sed -e 's|@PREFIX@|$(PREFIX)|g' scripts/srmesh-render.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/srmesh-render.pc
 
 deps:
 	sh scripts/install-deps.sh

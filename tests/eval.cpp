@@ -36,11 +36,9 @@
 #include "draco/mesh/mesh.h"
 #include "encoder/codec_internal.hpp"
 #include "encoder/geometry.hpp"
-#include "encoder/plot.hpp"
-#include "encoder/png.hpp"
-#include "encoder/render.hpp"
 #include "srmesh.h"
 #include "srmesh_encoder.hpp"
+#include "srmesh_render.hpp"
 #include "client.hpp"
 
 namespace {

@@ -1,5 +1,5 @@
 // test_render.cpp - the software renderer, image PSNR, PNG files and plots
-// (lib/encoder/render.hpp, png.hpp, plot.hpp).
+// (lib/srmesh_render.hpp, libsrmesh-render).
 //
 // Renders are checked against what geometry and the shading formula say
 // they must be: a sphere's silhouette area, Blinn-Phong values computed here
@@ -16,9 +16,7 @@
 #include <unistd.h>
 #include <vector>
 
-#include "encoder/plot.hpp"
-#include "encoder/png.hpp"
-#include "encoder/render.hpp"
+#include "srmesh_render.hpp"
 #include "srmesh_encoder.hpp"
 
 // cmocka last: its macros (fail, skip) would clash with the C++ headers.

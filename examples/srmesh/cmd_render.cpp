@@ -9,8 +9,7 @@
 #include <sstream>
 
 #include "cli.hpp"
-#include "encoder/plot.hpp"
-#include "encoder/render.hpp"
+#include "srmesh_render.hpp"
 #include "session.hpp"
 #include "view_args.hpp"
 

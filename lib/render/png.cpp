@@ -1,8 +1,8 @@
-// png.cpp - see png.hpp.
+// png.cpp - images and PNG files of srmesh_render.hpp.
 //
 // libpng's simplified API reports errors through return values instead of
 // longjmp, which would skip the destructors of this C++ code.
-#include "png.hpp"
+#include "../srmesh_render.hpp"
 
 #include <png.h>
 

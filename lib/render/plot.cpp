@@ -1,5 +1,5 @@
-// plot.cpp - see plot.hpp.
-#include "plot.hpp"
+// plot.cpp - line plots and contact sheets of srmesh_render.hpp.
+#include "../srmesh_render.hpp"
 
 #include <algorithm>
 #include <cmath>

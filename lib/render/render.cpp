@@ -1,10 +1,10 @@
-// render.cpp - see render.hpp.
+// render.cpp - the software renderer of srmesh_render.hpp.
 //
 // Two passes. Rasterization keeps, per pixel, the nearest face and its
 // barycentric weights (perspective-correct); shading then runs once per
 // covered pixel, so overdraw costs no lighting and the result does not
 // depend on how faces overlap beyond which one is nearest.
-#include "render.hpp"
+#include "../srmesh_render.hpp"
 
 #include <algorithm>
 #include <cmath>
