@@ -64,7 +64,7 @@ LIB_SO := $(BUILD)/libsrmesh.so
 ENC_A := $(BUILD)/libsrmesh-encoder.a
 RENDER_A := $(BUILD)/libsrmesh-render.a
 CLI := $(BUILD)/srmesh
-EXAMPLES := $(BUILD)/examples/decode_base
+EXAMPLES := $(BUILD)/examples/decode_base $(BUILD)/examples/stream
 
 C_TESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))
 CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp))
@@ -108,6 +108,11 @@ $(CLI): $(CLI_OBJ) $(RENDER_A) $(ENC_A) $(LIB_A)
 $(BUILD)/examples/%: examples/%.c $(LIB_A)
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lm $(LDOPT) -o $@
+
+# The HTTP range client: the decoder in one static arena, libcurl for HTTP.
+$(BUILD)/examples/stream: examples/stream.c $(LIB_A)
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lcurl -lm $(LDOPT) -o $@
 
 # The decoder must stay C99-clean with both compilers.
 check-c99:
