@@ -4,6 +4,7 @@
 #   make                  libraries (decoder static and shared, encoder, render),
 #                         the srmesh command and the examples
 #   make test             unit, vector, conformance and replay tests
+#   make test-stream      the HTTP range client against nginx on loopback
 #   make demo             the main job on a generated mesh
 #   make fuzz             libFuzzer harnesses (clang)
 #   make fuzz-smoke       each harness for FUZZ_SECONDS on its seed corpus
@@ -71,7 +72,7 @@ CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp
 REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container $(BUILD)/fuzz/replay_select
 FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container build/fuzz/fuzz_select
 
-.PHONY: all test demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
+.PHONY: all test test-stream wasm test-wasm demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
 
 all: $(LIB_A) $(LIB_SO) $(ENC_A) $(RENDER_A) $(CLI) $(EXAMPLES)
 
@@ -136,7 +137,7 @@ $(BUILD)/fuzz/replay_%: fuzz/fuzz_%.c fuzz/replay.c $(LIB_A)
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) $^ -lm $(LDOPT) -o $@
 
-test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99 cli-check
+test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99 cli-check test-stream
 	@set -e; for t in $(C_TESTS) $(CXX_TESTS); do echo "== $$t"; $$t; done
 	@echo "== replay: fuzz corpora and known crashers"
 	@set -e; for r in $(REPLAY); do name=$${r##*/replay_}; $$r fuzz/corpus/$$name tests/crashers/$$name; done
@@ -168,6 +169,15 @@ demo-run: $(CLI)
 	@$(CLI) select $(DEMO)/demo.srm --view 0,0,1 --light 1,1,1 --mode light --budget $$(( $$(stat -c %s $(DEMO)/demo.srm) / 5 )) | tail -4
 	@echo "== srmesh render: what that buys, beside the full-rate mesh"
 	@$(CLI) render $(DEMO)/demo.srm --view 0,0,1 --light 1,1,1 --mode light --budget $$(( $$(stat -c %s $(DEMO)/demo.srm) / 5 )) --compare -o $(DEMO)/demo.png
+
+# The HTTP range client against nginx on loopback (scripts/test-stream.sh):
+# the same OBJ as srmesh decode --budget, and every fault it must name.
+build/test-stream/bumpy.srm: $(CLI)
+	@mkdir -p $(dir $@)
+	@$(CLI) encode --generate bumpy -o $@ --quiet > /dev/null
+
+test-stream: $(CLI) $(BUILD)/examples/stream build/test-stream/bumpy.srm
+	@sh scripts/test-stream.sh $(CLI) $(BUILD)/examples/stream build/test-stream/bumpy.srm build/test-stream/work
 
 cli-check: $(CLI)
 	@rm -rf build/cli-check
