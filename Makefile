@@ -5,6 +5,8 @@
 #                         the srmesh command and the examples
 #   make test             unit, vector, conformance and replay tests
 #   make test-stream      the HTTP range client against nginx on loopback
+#   make wasm             the decoder as WebAssembly + an ES module (build/wasm)
+#   make test-wasm        that module in node against the C library
 #   make demo             the main job on a generated mesh
 #   make fuzz             libFuzzer harnesses (clang)
 #   make fuzz-smoke       each harness for FUZZ_SECONDS on its seed corpus
@@ -123,6 +125,51 @@ check-c99:
 	  done; echo "check-c99: $$cc clean"; \
 	done
 
+# ---- WebAssembly ---------------------------------------------------------------
+
+# The decoder and srmesh_wasm.c (its entry points for JavaScript, a bump
+# allocator over the module's memory) as one wasm32 module with no C library
+# linked (wasi-libc gives the headers; memcpy and memset are bulk-memory
+# instructions) and two imports, tan and pow, that srmesh.js gives from
+# Math; the error texts are left out (srmesh.js names the codes). Linked by wasm-ld itself, then, when binaryen's wasm-opt is here,
+# optimised for size. The module must stay within 64 KiB.
+WASM := build/wasm
+WASM_CC ?= clang
+WASM_LD ?= wasm-ld
+WASM_OPT ?= wasm-opt
+WASM_CFLAGS := --target=wasm32-wasi -std=c99 -Wall -Wextra -pedantic -Werror -Oz -fno-inline -mbulk-memory \
+  -DNDEBUG -DSRM_STRIP_ERROR_STRINGS -Ilib
+WASM_MAX := 65536
+WASM_OBJ := $(DEC_SRC:lib/src/%.c=$(WASM)/obj/%.o) $(WASM)/obj/srmesh_wasm.o
+
+$(WASM)/obj/%.o: lib/src/%.c lib/srmesh.h $(wildcard lib/src/*.h)
+	@mkdir -p $(dir $@)
+	$(WASM_CC) $(WASM_CFLAGS) -c $< -o $@
+
+$(WASM)/obj/srmesh_wasm.o: examples/web/srmesh_wasm.c lib/srmesh.h
+	@mkdir -p $(dir $@)
+	$(WASM_CC) $(WASM_CFLAGS) -c $< -o $@
+
+$(WASM)/srmesh.wasm: $(WASM_OBJ) examples/web/srmesh_wasm.imports
+	$(WASM_LD) --no-entry --gc-sections --strip-all --compress-relocations -O2 \
+	  --allow-undefined-file=examples/web/srmesh_wasm.imports $(WASM_OBJ) -o $@.tmp
+	@if command -v $(WASM_OPT) >/dev/null; then \
+	  $(WASM_OPT) -Oz --enable-bulk-memory --low-memory-unused $@.tmp -o $@ && rm -f $@.tmp; \
+	else mv $@.tmp $@; echo "wasm: $(WASM_OPT) (binaryen) not found: the module is not size-optimised"; fi
+	@size=$$(wc -c < $@); echo "wasm: $@ is $$size bytes (limit $(WASM_MAX))"; \
+	  if [ $$size -gt $(WASM_MAX) ]; then echo "wasm: the module exceeds $(WASM_MAX) bytes"; rm -f $@; exit 1; fi
+
+$(WASM)/srmesh.js: examples/web/srmesh.js
+	@mkdir -p $(dir $@)
+	cp $< $@
+
+wasm: $(WASM)/srmesh.wasm $(WASM)/srmesh.js
+
+# The module in node: size, exports, the C library's meshes from as many
+# bytes, and the faults srmesh.js must name (scripts/test-wasm.sh).
+test-wasm: wasm $(CLI) build/test-stream/bumpy.srm
+	@sh scripts/test-wasm.sh $(CLI) $(WASM) build/test-stream/bumpy.srm build/test-wasm
+
 # ---- tests ------------------------------------------------------------------
 
 $(BUILD)/tests/test_%: tests/test_%.c $(LIB_A)
@@ -137,7 +184,7 @@ $(BUILD)/fuzz/replay_%: fuzz/fuzz_%.c fuzz/replay.c $(LIB_A)
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) $^ -lm $(LDOPT) -o $@
 
-test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99 cli-check test-stream
+test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99 cli-check test-stream test-wasm
 	@set -e; for t in $(C_TESTS) $(CXX_TESTS); do echo "== $$t"; $$t; done
 	@echo "== replay: fuzz corpora and known crashers"
 	@set -e; for r in $(REPLAY); do name=$${r##*/replay_}; $$r fuzz/corpus/$$name tests/crashers/$$name; done

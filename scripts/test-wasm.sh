@@ -1,0 +1,54 @@
+#!/bin/sh
+# test-wasm.sh - the WebAssembly decoder and srmesh.js in node against the
+# C library.
+#
+#   sh scripts/test-wasm.sh SRMESH WASMDIR CONTAINER.srm [WORKDIR]
+#
+# Checks the module's size, exports and imports; then, for several budgets,
+# views, lights, a camera (tan), a material whose exponent is not whole
+# (pow) and a level, that refine() rebuilds
+# the mesh `srmesh decode --budget` writes (PLY, compared vertex for vertex)
+# from the same number of bytes; then that the faults a client must name
+# (Range ignored, not a container, damaged head, truncated file, file
+# replaced, server down) are named.
+set -eu
+
+if [ $# -lt 3 ]; then
+    echo "usage: sh scripts/test-wasm.sh SRMESH WASMDIR CONTAINER.srm [WORKDIR]" >&2
+    exit 2
+fi
+SRMESH=$1
+MOD=$2
+SRM=$3
+DIR=${4:-build/test-wasm}
+
+if ! command -v node >/dev/null 2>&1; then
+    echo "test-wasm: node is not installed (make deps installs nodejs)" >&2
+    exit 1
+fi
+mkdir -p "$DIR"
+
+node tests/test_wasm.mjs --module "$MOD" --check-exports
+
+size=$(wc -c < "$SRM")
+n=0
+# CLI options | the same for refine()
+while IFS='|' read -r cli js; do
+    n=$((n + 1))
+    # shellcheck disable=SC2086
+    "$SRMESH" decode "$SRM" $cli -o "$DIR/case-$n.ply" > "$DIR/case-$n.txt"
+    bytes=$(sed -n 's/^bytes *\([0-9]*\) of.*/\1/p' "$DIR/case-$n.txt")
+    node tests/test_wasm.mjs --module "$MOD" --file "$SRM" --ply "$DIR/case-$n.ply" --bytes "$bytes" --opts "$js"
+done <<EOF
+--budget $((size / 20))|{"budget":$((size / 20))}
+--budget $((size / 4))|{"budget":$((size / 4))}
+--budget $((size / 5)) --view 0,0,1 --light 1,1,1|{"budget":$((size / 5)),"view":[0,0,1],"light":[1,1,1]}
+--budget $((size / 3)) --view 1,0.5,0 --mode view|{"budget":$((size / 3)),"view":[1,0.5,0],"mode":"view"}
+--budget $((size / 4)) --camera 0,0,3,0,0,0 --light 0,1,1 --fov 40|{"budget":$((size / 4)),"camera":{"eye":[0,0,3],"target":[0,0,0],"fov":40},"light":[0,1,1]}
+--budget $((size / 5)) --view 0,0,1 --light 1,1,1 --material 1,1,1,0.2,0.8,1,2.5|{"budget":$((size / 5)),"view":[0,0,1],"light":[1,1,1],"material":{"ia":1,"id":1,"is":1,"ka":0.2,"kd":0.8,"ks":1,"m":2.5}}
+--budget $((size / 2)) --level 3|{"budget":$((size / 2)),"level":3}
+--budget $size|{"budget":$size}
+EOF
+
+node tests/test_wasm.mjs --module "$MOD" --file "$SRM" --faults
+echo "test-wasm: ok"
