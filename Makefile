@@ -117,11 +117,11 @@ $(BUILD)/examples/stream: examples/stream.c $(LIB_A)
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lcurl -lm $(LDOPT) -o $@
 
-# The decoder must stay C99-clean with both compilers.
+# The decoder and the C examples must stay C99-clean with both compilers.
 check-c99:
 	@for cc in gcc clang; do \
-	  for f in $(DEC_SRC); do \
-	    $$cc -std=c99 -Wall -Wextra -pedantic -Werror -Os -c $$f -o /dev/null || exit 1; \
+	  for f in $(DEC_SRC) $(wildcard examples/*.c); do \
+	    $$cc -std=c99 -Wall -Wextra -pedantic -Werror -Os -Ilib -c $$f -o /dev/null || exit 1; \
 	  done; echo "check-c99: $$cc clean"; \
 	done
 
@@ -218,13 +218,14 @@ demo-run: $(CLI)
 	@$(CLI) render $(DEMO)/demo.srm --view 0,0,1 --light 1,1,1 --mode light --budget $$(( $$(stat -c %s $(DEMO)/demo.srm) / 5 )) --compare -o $(DEMO)/demo.png
 
 # The HTTP range client against nginx on loopback (scripts/test-stream.sh):
-# the same OBJ as srmesh decode --budget, and every fault it must name.
+# the same OBJ as srmesh decode --budget, and every fault it must name; and
+# srmesh.js in node over the same server.
 build/test-stream/bumpy.srm: $(CLI)
 	@mkdir -p $(dir $@)
 	@$(CLI) encode --generate bumpy -o $@ --quiet > /dev/null
 
-test-stream: $(CLI) $(BUILD)/examples/stream build/test-stream/bumpy.srm
-	@sh scripts/test-stream.sh $(CLI) $(BUILD)/examples/stream build/test-stream/bumpy.srm build/test-stream/work
+test-stream: $(CLI) $(BUILD)/examples/stream build/test-stream/bumpy.srm wasm
+	@sh scripts/test-stream.sh $(CLI) $(BUILD)/examples/stream build/test-stream/bumpy.srm build/test-stream/work $(WASM)
 
 cli-check: $(CLI)
 	@rm -rf build/cli-check

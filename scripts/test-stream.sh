@@ -1,7 +1,7 @@
 #!/bin/sh
 # test-stream.sh - the HTTP range client (examples/stream.c) against nginx.
 #
-#   sh scripts/test-stream.sh SRMESH STREAM CONTAINER.srm [WORKDIR]
+#   sh scripts/test-stream.sh SRMESH STREAM CONTAINER.srm [WORKDIR [WASMDIR]]
 #
 # Starts nginx on loopback on an unprivileged port with a config of its own
 # in WORKDIR (no root: pid, logs and temporary files all inside it), serves
@@ -12,7 +12,9 @@
 #   - a server that is down, a file that is not a container, a location
 #     that ignores Range (max_ranges 0), a file replaced between two
 #     requests, a damaged head and a truncated file each fail with exit
-#     status 1 and a message that names the fault.
+#     status 1 and a message that names the fault;
+#   - with WASMDIR (srmesh.wasm and srmesh.js), that srmesh.js in node,
+#     over HTTP from the same nginx, rebuilds the mesh srmesh decode does.
 set -eu
 
 if [ $# -lt 3 ]; then
@@ -23,6 +25,7 @@ SRMESH=$1
 STREAM=$2
 SRM=$3
 DIR=${4:-build/test-stream/work}
+WASMDIR=${5:-}
 
 NGINX=$(command -v nginx || true)
 [ -n "$NGINX" ] || { [ -x /usr/sbin/nginx ] && NGINX=/usr/sbin/nginx; } || true
@@ -159,6 +162,19 @@ if "$STREAM" "$URL/mesh.srm" --budget $b --frames 5 --view 0,0,1 --light 1,1,0 -
     fi
 else
     bad "--frames 5 failed: $(tail -1 "$DIR/frames.txt")"
+fi
+
+# The ES module over the same server.
+if [ -n "$WASMDIR" ]; then
+    b=$((size / 5))
+    "$SRMESH" decode "$SRM" --budget $b --view 0,0,1 --light 1,1,1 -o "$DIR/js.ply" > "$DIR/js.txt"
+    bytes=$(sed -n 's/^bytes *\([0-9]*\) of.*/\1/p' "$DIR/js.txt")
+    if node tests/test_wasm.mjs --module "$WASMDIR" --url "$URL/mesh.srm" --ply "$DIR/js.ply" --bytes "$bytes" \
+        --opts "{\"budget\":$b,\"view\":[0,0,1],\"light\":[1,1,1]}" > "$DIR/js-node.txt" 2>&1; then
+        echo "test-stream: srmesh.js over HTTP: $(cut -c1-100 "$DIR/js-node.txt")"
+    else
+        bad "srmesh.js over HTTP: $(cat "$DIR/js-node.txt")"
+    fi
 fi
 
 # 3. Errors: exit status 1 and the fault named.
