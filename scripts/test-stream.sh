@@ -12,7 +12,8 @@
 #   - a server that is down, a file that is not a container, a location
 #     that ignores Range (max_ranges 0), a file replaced between two
 #     requests, a damaged head and a truncated file each fail with exit
-#     status 1 and a message that names the fault;
+#     status 1 and a message that names the fault, and so does a response
+#     shorter than its range (a small Python server);
 #   - with WASMDIR (srmesh.wasm and srmesh.js), that srmesh.js in node,
 #     over HTTP from the same nginx, rebuilds the mesh srmesh decode does.
 set -eu
@@ -222,6 +223,40 @@ if grep -q "rc=1" "$DIR/swap.txt" && grep -q "changed on the server" "$DIR/swap.
     echo "test-stream: file replaced: $(grep 'stream:' "$DIR/swap.txt" | cut -c1-110)"
 else
     bad "file replaced between requests not noticed:"; cat "$DIR/swap.txt" >&2
+fi
+
+# A short response: a server that promises the range's bytes and closes
+# the connection halfway (nginx does not, so a few lines of Python do).
+if command -v python3 >/dev/null 2>&1; then
+    cat > "$DIR/short.py" <<'EOF'
+import http.server, re, sys
+data = open(sys.argv[2], 'rb').read()
+class Handler(http.server.BaseHTTPRequestHandler):
+    def do_GET(self):
+        m = re.match(r'bytes=(\d+)-(\d+)', self.headers.get('Range', ''))
+        a, b = int(m.group(1)), min(int(m.group(2)), len(data) - 1)
+        self.send_response(206)
+        self.send_header('Content-Range', 'bytes %d-%d/%d' % (a, b, len(data)))
+        self.send_header('Content-Length', str(b - a + 1))
+        self.send_header('ETag', '"short"')
+        self.end_headers()
+        self.wfile.write(data[a:a + (b - a + 1) // 2])
+        self.close_connection = True
+    def log_message(self, *args):
+        pass
+server = http.server.HTTPServer(('127.0.0.1', int(sys.argv[1])), Handler)
+open(sys.argv[3], 'w').write('ready')
+server.serve_forever()
+EOF
+    sport=$((PORT + 1))
+    rm -f "$DIR/short.ready"
+    python3 "$DIR/short.py" $sport "$SRM" "$DIR/short.ready" 2>>"$DIR/error.log" &
+    short_pid=$!
+    i=0
+    while [ $i -lt 50 ] && [ ! -f "$DIR/short.ready" ]; do sleep 0.1; i=$((i + 1)); done
+    expect "short response" "short response for the header" "http://127.0.0.1:$sport/mesh.srm" --budget 1000
+    kill $short_pid 2>/dev/null || true
+    wait $short_pid 2>/dev/null || true
 fi
 
 # Last, the server down.

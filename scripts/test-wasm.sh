@@ -10,7 +10,7 @@
 # the mesh `srmesh decode --budget` writes (PLY, compared vertex for vertex)
 # from the same number of bytes; then that the faults a client must name
 # (Range ignored, not a container, damaged head, truncated file, file
-# replaced, server down) are named.
+# replaced, short response, server down) are named.
 set -eu
 
 if [ $# -lt 3 ]; then

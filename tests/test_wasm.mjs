@@ -34,6 +34,7 @@ function fail(msg) {
 }
 
 // A static file server in memory. Options: ignoreRange (answer 200),
+// short (bodies after the first a byte short of their Content-Range),
 // replaceAfter (a new file, new ETag, after that many requests).
 function memoryServer(file, opt = {}) {
   let requests = 0, data = file, etag = '"v1"';
@@ -52,7 +53,8 @@ function memoryServer(file, opt = {}) {
     const first = Number(m[1]);
     const last = Math.min(Number(m[2]), data.length - 1);
     if (first >= data.length) return new Response(null, { status: 416 });
-    return new Response(data.subarray(first, last + 1), {
+    const end = opt.short && requests > 1 ? last : last + 1;  // a byte short
+    return new Response(data.subarray(first, end), {
       status: 206,
       headers: { ETag: etag, 'Content-Range': `bytes ${first}-${last}/${data.length}` },
     });
@@ -123,6 +125,8 @@ if (args.faults) {
     const s = await open('mem:', { wasm, fetch: memoryServer(file, { replaceAfter: 2, replacement: bigger }) });
     await s.refine({ budget: file.length });
   });
+  await expectThrow('short response', /short response for the head: \d+ of the \d+ bytes/, () =>
+    open('mem:', { wasm, fetch: memoryServer(file, { short: true }) }));
   await expectThrow('server down', /cannot reach/, () =>
     open('mem:', { wasm, fetch: async () => { throw new TypeError('fetch failed'); } }));
   process.exit(0);
