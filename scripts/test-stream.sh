@@ -7,7 +7,8 @@
 # in WORKDIR (no root: pid, logs and temporary files all inside it), serves
 # CONTAINER.srm, and checks that
 #   - stream's OBJ is byte for byte the one `srmesh decode --budget` writes,
-#     for several budgets, views, lights, a camera and a level;
+#     for several budgets, views, lights, a camera and a level, and for the
+#     container vectors of spec/vectors;
 #   - --frames refines frame by frame within the budget;
 #   - a server that is down, a file that is not a container, a location
 #     that ignores Range (max_ranges 0), a file replaced between two
@@ -141,6 +142,36 @@ done <<EOF
 --budget $size
 --budget $((size * 2)) --view 0,1,0
 EOF
+
+# The container test vectors (spec/vectors/container), a third of each and
+# all of it, for a view and a light.
+mkdir -p "$WWW/vectors"
+vectors=0
+for v in spec/vectors/container/*.srm; do
+    [ -f "$v" ] || continue
+    name=${v##*/}
+    cp "$v" "$WWW/vectors/$name"
+    vsize=$(wc -c < "$v")
+    for b in $((vsize / 3)) $vsize; do
+        set +e
+        "$SRMESH" decode "$v" --budget $b --view 0,0,1 --light 1,1,1 -o "$DIR/vd.obj" > "$DIR/vd.txt" 2>&1
+        drc=$?
+        "$STREAM" "$URL/vectors/$name" --budget $b --view 0,0,1 --light 1,1,1 --quiet -o "$DIR/vs.obj" \
+            > "$DIR/vs.txt" 2>&1
+        src=$?
+        set -e
+        if [ $drc -ne 0 ]; then  # below the head: both refuse
+            [ $src -eq 1 ] || bad "$name --budget $b: srmesh decode refuses, stream exits with $src"
+        elif [ $src -ne 0 ]; then
+            bad "$name --budget $b: stream failed: $(tail -1 "$DIR/vs.txt")"
+        elif ! cmp -s "$DIR/vd.obj" "$DIR/vs.obj"; then
+            bad "$name --budget $b: stream and srmesh decode differ"
+        else
+            vectors=$((vectors + 1))
+        fi
+    done
+done
+echo "test-stream: same OBJ as srmesh decode for $vectors budgets over the container vectors"
 
 # The budget is a hard bound: what was fetched is at most the budget.
 for f in "$DIR"/stream-*.txt; do

@@ -8,7 +8,8 @@
 # views, lights, a camera (tan), a material whose exponent is not whole
 # (pow) and a level, that refine() rebuilds
 # the mesh `srmesh decode --budget` writes (PLY, compared vertex for vertex)
-# from the same number of bytes; then that the faults a client must name
+# from the same number of bytes, and so for the container vectors of
+# spec/vectors; then that the faults a client must name
 # (Range ignored, not a container, damaged head, truncated file, file
 # replaced, short response, server down) are named.
 set -eu
@@ -49,6 +50,23 @@ done <<EOF
 --budget $((size / 2)) --level 3|{"budget":$((size / 2)),"level":3}
 --budget $size|{"budget":$size}
 EOF
+
+# The container vectors (spec/vectors/container), a third of each and all.
+vectors=0
+for v in spec/vectors/container/*.srm; do
+    [ -f "$v" ] || continue
+    vsize=$(wc -c < "$v")
+    for b in $((vsize / 3)) $vsize; do
+        "$SRMESH" decode "$v" --budget $b --view 0,0,1 --light 1,1,1 -o "$DIR/vector.ply" > "$DIR/vector.txt" 2>&1 ||
+            continue  # below the head
+        bytes=$(sed -n 's/^bytes *\([0-9]*\) of.*/\1/p' "$DIR/vector.txt")
+        node tests/test_wasm.mjs --module "$MOD" --file "$v" --ply "$DIR/vector.ply" --bytes "$bytes" \
+            --opts "{\"budget\":$b,\"view\":[0,0,1],\"light\":[1,1,1]}" > "$DIR/vector-node.txt" ||
+            { cat "$DIR/vector-node.txt"; echo "test-wasm: FAIL: ${v##*/} --budget $b"; exit 1; }
+        vectors=$((vectors + 1))
+    done
+done
+echo "test-wasm: the C library's meshes for $vectors budgets over the container vectors"
 
 node tests/test_wasm.mjs --module "$MOD" --file "$SRM" --faults
 echo "test-wasm: ok"
