@@ -220,9 +220,10 @@ demo-run: $(CLI)
 # The HTTP range client against nginx on loopback (scripts/test-stream.sh):
 # the same OBJ as srmesh decode --budget, and every fault it must name; and
 # srmesh.js in node over the same server.
+# Segments of two trees, so that views, cameras and lights change the choice.
 build/test-stream/bumpy.srm: $(CLI)
 	@mkdir -p $(dir $@)
-	@$(CLI) encode --generate bumpy -o $@ --quiet > /dev/null
+	@$(CLI) encode --generate bumpy --segment-trees 2 -o $@ --quiet > /dev/null
 
 test-stream: $(CLI) $(BUILD)/examples/stream build/test-stream/bumpy.srm wasm
 	@sh scripts/test-stream.sh $(CLI) $(BUILD)/examples/stream build/test-stream/bumpy.srm build/test-stream/work $(WASM)

@@ -821,8 +821,8 @@ static int run(const options *o, client *c)
         frames = 0;
     }
     if (o->frames)
-        printf("%5s %10s %10s %7s %7s %9s %9s %9s %9s\n", "frame", "fetched", "total", "parts", "ranges",
-               "select ms", "fetch ms", "feed ms", "rebuild ms");
+        printf("%5s %10s %10s %7s %7s %9s %9s %9s %10s  %s\n", "frame", "fetched", "total", "parts", "ranges",
+               "select ms", "fetch ms", "feed ms", "rebuild ms", "view (camera: eye)");
     for (k = 0; k < frames; ++k) {
         const srm_view v = frame_view(o, k, frames);
         const uint64_t allowance = c->info.head_size + (o->budget - c->info.head_size) * (uint64_t)(k + 1) /
@@ -843,9 +843,12 @@ static int run(const options *o, client *c)
                 fail("rebuilding the mesh: %s", describe(e));
                 return 1;
             }
-            printf("%5ld %10llu %10llu %7u %7u %9.3f %9.3f %9.3f %9.3f\n", k + 1,
-                   (unsigned long long)(c->h.fetched - before), (unsigned long long)c->h.fetched, c->parts,
-                   c->chunk_ranges, c->ms_select, c->ms_fetch, c->ms_feed, ms_rebuild);
+            {
+                const float *d = v.perspective ? v.eye : v.view;
+                printf("%5ld %10llu %10llu %7u %7u %9.3f %9.3f %9.3f %10.3f  %.9g,%.9g,%.9g\n", k + 1,
+                       (unsigned long long)(c->h.fetched - before), (unsigned long long)c->h.fetched, c->parts,
+                       c->chunk_ranges, c->ms_select, c->ms_fetch, c->ms_feed, ms_rebuild, d[0], d[1], d[2]);
+            }
             fflush(stdout);
         }
     }

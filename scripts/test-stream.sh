@@ -9,7 +9,8 @@
 #   - stream's OBJ is byte for byte the one `srmesh decode --budget` writes,
 #     for several budgets, views, lights, a camera and a level, and for the
 #     container vectors of spec/vectors;
-#   - --frames refines frame by frame within the budget;
+#   - --frames refines frame by frame within the budget, to the mesh srmesh
+#     rebuilds from the same steps (select --save, decode --have);
 #   - a server that is down, a file that is not a container, a location
 #     that ignores Range (max_ranges 0), a file replaced between two
 #     requests, a damaged head and a truncated file each fail with exit
@@ -182,15 +183,44 @@ for f in "$DIR"/stream-*.txt; do
     [ "$1" -le "$2" ] || bad "$f: fetched $1 bytes over a budget of $2"
 done
 
-# 2. Frames: one line each, the total within the budget.
+# 2. Frames: one line each, the total within the budget, and the mesh of
+# the last the one srmesh rebuilds from the same steps: select with each
+# frame's view and allowance from the state the frame before left (--have,
+# --save), then decode for the last.
 b=$((size / 3))
-if "$STREAM" "$URL/mesh.srm" --budget $b --frames 5 --view 0,0,1 --light 1,1,0 --quiet > "$DIR/frames.txt" 2>&1; then
+if "$STREAM" "$URL/mesh.srm" --budget $b --frames 5 --view 0,0,1 --light 1,1,0 --quiet -o "$DIR/frames.obj" \
+    > "$DIR/frames.txt" 2>&1; then
     lines=$(grep -c '^ *[1-5] ' "$DIR/frames.txt" || true)
     last=$(awk '$1 == 5 {print $3}' "$DIR/frames.txt")
     if [ "$lines" -ne 5 ] || [ -z "$last" ] || [ "$last" -gt $b ]; then
         bad "--frames 5: expected 5 frame lines with a total within $b bytes"; cat "$DIR/frames.txt" >&2
     else
         echo "test-stream: --frames 5: $last of $b bytes"
+    fi
+    head=$(sed -n 's/^container .* head \([0-9]*\) bytes.*/\1/p' "$DIR/frames.txt")
+    have=
+    held=$head
+    k=1
+    while [ $k -le 5 ]; do
+        view=$(awk -v k=$k '$1 == k {print $NF}' "$DIR/frames.txt")
+        allowance=$((head + (b - head) * k / 5))
+        if [ $k -lt 5 ]; then
+            # shellcheck disable=SC2086
+            "$SRMESH" select "$SRM" $have --budget $((allowance - held)) --view "$view" --light 1,1,0 \
+                --save "$DIR/state-$k" > /dev/null
+            have="--have $DIR/state-$k"
+            held=$(awk -v k=$k '$1 == k {print $3}' "$DIR/frames.txt")
+        else
+            # shellcheck disable=SC2086
+            "$SRMESH" decode "$SRM" $have --budget $allowance --view "$view" --light 1,1,0 \
+                -o "$DIR/frames-decode.obj" > /dev/null
+        fi
+        k=$((k + 1))
+    done
+    if cmp -s "$DIR/frames.obj" "$DIR/frames-decode.obj"; then
+        echo "test-stream: --frames 5: the same OBJ as srmesh select --save / decode --have, frame by frame"
+    else
+        bad "--frames 5: the last frame's mesh differs from srmesh's steps with the same views and allowances"
     fi
 else
     bad "--frames 5 failed: $(tail -1 "$DIR/frames.txt")"
