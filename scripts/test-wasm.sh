@@ -8,7 +8,8 @@
 # views, lights, a camera (tan), a material whose exponent is not whole
 # (pow) and a level, that refine() rebuilds
 # the mesh `srmesh decode --budget` writes (PLY, compared vertex for vertex)
-# from the same number of bytes, and so for the container vectors of
+# from the same number of bytes, and so for two refines in a row (against
+# srmesh select --save, decode --have) and the container vectors of
 # spec/vectors; then that the faults a client must name
 # (Range ignored, not a container, damaged head, truncated file, file
 # replaced, short response, server down) are named.
@@ -50,6 +51,20 @@ done <<EOF
 --budget $((size / 2)) --level 3|{"budget":$((size / 2)),"level":3}
 --budget $size|{"budget":$size}
 EOF
+
+# Two steps, as a viewer refines: a sixth of the file for a front view,
+# then a third for a side view, against srmesh select --save and decode
+# --have with the same views.
+head=$(sed -n 's/^bytes .* head \([0-9]*\),.*/\1/p' "$DIR/case-1.txt")
+b1=$((size / 6))
+b2=$((size / 3))
+"$SRMESH" select "$SRM" --budget $((b1 - head)) --view 0,0,1 --light 1,1,0 --save "$DIR/steps.state" > /dev/null
+"$SRMESH" decode "$SRM" --have "$DIR/steps.state" --budget $b2 --view 1,0,0 --light 1,1,0 -o "$DIR/steps.ply" \
+    > "$DIR/steps.txt"
+bytes=$(sed -n 's/^bytes *\([0-9]*\) of.*/\1/p' "$DIR/steps.txt")
+node tests/test_wasm.mjs --module "$MOD" --file "$SRM" --ply "$DIR/steps.ply" --bytes "$bytes" \
+    --first "{\"budget\":$b1,\"view\":[0,0,1],\"light\":[1,1,0]}" \
+    --opts "{\"budget\":$b2,\"view\":[1,0,0],\"light\":[1,1,0]}"
 
 # The container vectors (spec/vectors/container), a third of each and all.
 vectors=0

@@ -5,7 +5,7 @@
 //
 //   node tests/test_wasm.mjs --module DIR --check-exports
 //   node tests/test_wasm.mjs --module DIR (--file F.srm | --url URL) --ply EXPECTED.ply
-//        --bytes N --opts JSON
+//        --bytes N --opts JSON [--first JSON]
 //   node tests/test_wasm.mjs --module DIR --file F.srm --faults
 //
 // DIR holds srmesh.wasm and srmesh.js. With --file the container is served
@@ -142,6 +142,8 @@ if (args.url) {
   const file = new Uint8Array(readFileSync(args.file));
   s = await open('mem:', { wasm: wasmBytes, fetch: memoryServer(file), level: opts.level });
 }
+// --first JSON: a refine before the one compared (a viewer's earlier step).
+if (args.first) await s.refine(JSON.parse(args.first));
 const t0 = performance.now();
 const m = await s.refine(opts);
 const ms = performance.now() - t0;
