@@ -1,8 +1,12 @@
 # srmesh - one Makefile for the library, the command line, tests, fuzzers and
 # benchmarks.
 #
-#   make                  library (static and shared) and the srmesh command
+#   make                  libraries (decoder static and shared, encoder, render),
+#                         the srmesh command and the examples
 #   make test             unit, vector, conformance and replay tests
+#   make test-stream      the HTTP range client against nginx on loopback
+#   make wasm             the decoder as WebAssembly + an ES module (build/wasm)
+#   make test-wasm        that module in node against the C library
 #   make demo             the main job on a generated mesh
 #   make fuzz             libFuzzer harnesses (clang)
 #   make fuzz-smoke       each harness for FUZZ_SECONDS on its seed corpus
@@ -46,29 +50,33 @@ endif
 DEC_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror -fPIC $(OPT)
 CXXFLAGS_ALL := -std=c++17 -Wall -Wextra $(OPT) -Ilib
 TEST_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror $(OPT) -Ilib
-ENC_LIBS := -ldraco -lmeshoptimizer -lpng -lpthread -lm
+ENC_LIBS := -ldraco -lmeshoptimizer -lpthread -lm
+RENDER_LIBS := -lpng
 
 DEC_SRC := $(wildcard lib/src/*.c)
 DEC_OBJ := $(DEC_SRC:%.c=$(BUILD)/%.o)
 ENC_SRC := $(wildcard lib/encoder/*.cpp)
 ENC_OBJ := $(ENC_SRC:%.cpp=$(BUILD)/%.o)
+RENDER_SRC := $(wildcard lib/render/*.cpp)
+RENDER_OBJ := $(RENDER_SRC:%.cpp=$(BUILD)/%.o)
 CLI_SRC := $(wildcard examples/srmesh/*.cpp)
 CLI_OBJ := $(CLI_SRC:%.cpp=$(BUILD)/%.o)
 
 LIB_A := $(BUILD)/libsrmesh.a
 LIB_SO := $(BUILD)/libsrmesh.so
 ENC_A := $(BUILD)/libsrmesh-encoder.a
+RENDER_A := $(BUILD)/libsrmesh-render.a
 CLI := $(BUILD)/srmesh
-EXAMPLES := $(BUILD)/examples/decode_base
+EXAMPLES := $(BUILD)/examples/decode_base $(BUILD)/examples/stream
 
 C_TESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))
 CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp))
 REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container $(BUILD)/fuzz/replay_select
 FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container build/fuzz/fuzz_select
 
-.PHONY: all test demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
+.PHONY: all test test-stream wasm test-wasm demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
 
-all: $(LIB_A) $(LIB_SO) $(ENC_A) $(CLI) $(EXAMPLES)
+all: $(LIB_A) $(LIB_SO) $(ENC_A) $(RENDER_A) $(CLI) $(EXAMPLES)
 
 # ---- library ----------------------------------------------------------------
 
@@ -77,7 +85,7 @@ $(BUILD)/lib/src/%.o: lib/src/%.c lib/srmesh.h $(wildcard lib/src/*.h)
 	$(CC) $(DEC_CFLAGS) -c $< -o $@
 
 # C++ objects see the C99 library's internal headers too (codec_internal.hpp).
-$(BUILD)/%.o: %.cpp lib/srmesh.h lib/srmesh_encoder.hpp $(wildcard lib/src/*.h) $(wildcard lib/encoder/*.hpp) $(wildcard tests/*.hpp)
+$(BUILD)/%.o: %.cpp lib/srmesh.h lib/srmesh_encoder.hpp lib/srmesh_render.hpp $(wildcard lib/src/*.h) $(wildcard lib/encoder/*.hpp) $(wildcard tests/*.hpp)
 	@mkdir -p $(dir $@)
 	$(CXX) $(CXXFLAGS_ALL) -c $< -o $@
 
@@ -92,20 +100,75 @@ $(ENC_A): $(ENC_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(CLI): $(CLI_OBJ) $(ENC_A) $(LIB_A)
-	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -o $@
+# Images, PNG files, the software renderer and plots: no part of encoding.
+$(RENDER_A): $(RENDER_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(CLI): $(CLI_OBJ) $(RENDER_A) $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) $(RENDER_LIBS) -o $@
 
 $(BUILD)/examples/%: examples/%.c $(LIB_A)
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lm $(LDOPT) -o $@
 
-# The decoder must stay C99-clean with both compilers.
+# The HTTP range client: the decoder in one static arena, libcurl for HTTP.
+$(BUILD)/examples/stream: examples/stream.c $(LIB_A)
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lcurl -lm $(LDOPT) -o $@
+
+# The decoder and the C examples must stay C99-clean with both compilers.
 check-c99:
 	@for cc in gcc clang; do \
-	  for f in $(DEC_SRC); do \
-	    $$cc -std=c99 -Wall -Wextra -pedantic -Werror -Os -c $$f -o /dev/null || exit 1; \
+	  for f in $(DEC_SRC) $(wildcard examples/*.c); do \
+	    $$cc -std=c99 -Wall -Wextra -pedantic -Werror -Os -Ilib -c $$f -o /dev/null || exit 1; \
 	  done; echo "check-c99: $$cc clean"; \
 	done
+
+# ---- WebAssembly ---------------------------------------------------------------
+
+# The decoder and srmesh_wasm.c (its entry points for JavaScript, a bump
+# allocator over the module's memory) as one wasm32 module with no C library
+# linked (wasi-libc gives the headers; memcpy and memset are bulk-memory
+# instructions) and two imports, tan and pow, that srmesh.js gives from
+# Math; the error texts are left out (srmesh.js names the codes). Linked by wasm-ld itself, then, when binaryen's wasm-opt is here,
+# optimised for size. The module must stay within 64 KiB.
+WASM := build/wasm
+WASM_CC ?= clang
+WASM_LD ?= wasm-ld
+WASM_OPT ?= wasm-opt
+WASM_CFLAGS := --target=wasm32-wasi -std=c99 -Wall -Wextra -pedantic -Werror -Oz -fno-inline -mbulk-memory \
+  -DNDEBUG -DSRM_STRIP_ERROR_STRINGS -Ilib
+WASM_MAX := 65536
+WASM_OBJ := $(DEC_SRC:lib/src/%.c=$(WASM)/obj/%.o) $(WASM)/obj/srmesh_wasm.o
+
+$(WASM)/obj/%.o: lib/src/%.c lib/srmesh.h $(wildcard lib/src/*.h)
+	@mkdir -p $(dir $@)
+	$(WASM_CC) $(WASM_CFLAGS) -c $< -o $@
+
+$(WASM)/obj/srmesh_wasm.o: examples/web/srmesh_wasm.c lib/srmesh.h
+	@mkdir -p $(dir $@)
+	$(WASM_CC) $(WASM_CFLAGS) -c $< -o $@
+
+$(WASM)/srmesh.wasm: $(WASM_OBJ) examples/web/srmesh_wasm.imports
+	$(WASM_LD) --no-entry --gc-sections --strip-all --compress-relocations -O2 \
+	  --allow-undefined-file=examples/web/srmesh_wasm.imports $(WASM_OBJ) -o $@.tmp
+	@if command -v $(WASM_OPT) >/dev/null; then \
+	  $(WASM_OPT) -Oz --enable-bulk-memory --low-memory-unused $@.tmp -o $@ && rm -f $@.tmp; \
+	else mv $@.tmp $@; echo "wasm: $(WASM_OPT) (binaryen) not found: the module is not size-optimised"; fi
+	@size=$$(wc -c < $@); echo "wasm: $@ is $$size bytes (limit $(WASM_MAX))"; \
+	  if [ $$size -gt $(WASM_MAX) ]; then echo "wasm: the module exceeds $(WASM_MAX) bytes"; rm -f $@; exit 1; fi
+
+$(WASM)/srmesh.js: examples/web/srmesh.js
+	@mkdir -p $(dir $@)
+	cp $< $@
+
+wasm: $(WASM)/srmesh.wasm $(WASM)/srmesh.js
+
+# The module in node: size, exports, the C library's meshes from as many
+# bytes, and the faults srmesh.js must name (scripts/test-wasm.sh).
+test-wasm: wasm $(CLI) build/test-stream/bumpy.srm
+	@sh scripts/test-wasm.sh $(CLI) $(WASM) build/test-stream/bumpy.srm build/test-wasm
 
 # ---- tests ------------------------------------------------------------------
 
@@ -114,14 +177,14 @@ $(BUILD)/tests/test_%: tests/test_%.c $(LIB_A)
 	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lcmocka -lm $(LDOPT) -o $@
 
 # C++ tests (cmocka) link the host side too.
-$(BUILD)/tests/test_%: $(BUILD)/tests/test_%.o $(ENC_A) $(LIB_A)
-	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -lcmocka -o $@
+$(BUILD)/tests/test_%: $(BUILD)/tests/test_%.o $(RENDER_A) $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) $(RENDER_LIBS) -lcmocka -o $@
 
 $(BUILD)/fuzz/replay_%: fuzz/fuzz_%.c fuzz/replay.c $(LIB_A)
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) $^ -lm $(LDOPT) -o $@
 
-test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99 cli-check
+test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99 cli-check test-stream test-wasm
 	@set -e; for t in $(C_TESTS) $(CXX_TESTS); do echo "== $$t"; $$t; done
 	@echo "== replay: fuzz corpora and known crashers"
 	@set -e; for r in $(REPLAY); do name=$${r##*/replay_}; $$r fuzz/corpus/$$name tests/crashers/$$name; done
@@ -153,6 +216,17 @@ demo-run: $(CLI)
 	@$(CLI) select $(DEMO)/demo.srm --view 0,0,1 --light 1,1,1 --mode light --budget $$(( $$(stat -c %s $(DEMO)/demo.srm) / 5 )) | tail -4
 	@echo "== srmesh render: what that buys, beside the full-rate mesh"
 	@$(CLI) render $(DEMO)/demo.srm --view 0,0,1 --light 1,1,1 --mode light --budget $$(( $$(stat -c %s $(DEMO)/demo.srm) / 5 )) --compare -o $(DEMO)/demo.png
+
+# The HTTP range client against nginx on loopback (scripts/test-stream.sh):
+# the same OBJ as srmesh decode --budget, and every fault it must name; and
+# srmesh.js in node over the same server.
+# Segments of two trees, so that views, cameras and lights change the choice.
+build/test-stream/bumpy.srm: $(CLI)
+	@mkdir -p $(dir $@)
+	@$(CLI) encode --generate bumpy --segment-trees 2 -o $@ --quiet > /dev/null
+
+test-stream: $(CLI) $(BUILD)/examples/stream build/test-stream/bumpy.srm wasm
+	@sh scripts/test-stream.sh $(CLI) $(BUILD)/examples/stream build/test-stream/bumpy.srm build/test-stream/work $(WASM)
 
 cli-check: $(CLI)
 	@rm -rf build/cli-check
@@ -250,8 +324,8 @@ study: $(BUILD)/tests/stream_study $(BENCH_SRM)
 
 # The evaluation: paper figures, Draco and meshoptimizer on the same meshes,
 # renders; CSV and PNG files under build/eval (EVAL_ARGS=--quick, --mesh NAME).
-$(BUILD)/tests/eval: $(BUILD)/tests/eval.o $(ENC_A) $(LIB_A)
-	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -lz -o $@
+$(BUILD)/tests/eval: $(BUILD)/tests/eval.o $(RENDER_A) $(ENC_A) $(LIB_A)
+	$(CXX) $(LDOPT) $^ $(ENC_LIBS) $(RENDER_LIBS) -lz -o $@
 
 eval: $(BUILD)/tests/eval
 	$(BUILD)/tests/eval $(EVAL_ARGS)
@@ -275,15 +349,16 @@ vectors-container: $(BUILD)/tests/make_vectors
 
 # ---- install ------------------------------------------------------------------
 
-install: $(LIB_A) $(LIB_SO) $(ENC_A) $(CLI)
+install: $(LIB_A) $(LIB_SO) $(ENC_A) $(RENDER_A) $(CLI)
 	install -d $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
-	install -m 644 lib/srmesh.h lib/srmesh_encoder.hpp $(DESTDIR)$(PREFIX)/include/
-	install -m 644 $(LIB_A) $(ENC_A) $(DESTDIR)$(PREFIX)/lib/
+	install -m 644 lib/srmesh.h lib/srmesh_encoder.hpp lib/srmesh_render.hpp $(DESTDIR)$(PREFIX)/include/
+	install -m 644 $(LIB_A) $(ENC_A) $(RENDER_A) $(DESTDIR)$(PREFIX)/lib/
 	install -m 755 $(LIB_SO) $(DESTDIR)$(PREFIX)/lib/libsrmesh.so.0
 	ln -sf libsrmesh.so.0 $(DESTDIR)$(PREFIX)/lib/libsrmesh.so
 	install -m 755 $(CLI) $(DESTDIR)$(PREFIX)/bin/
 	sed -e 's|@PREFIX@|$(PREFIX)|g' scripts/srmesh.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/srmesh.pc
 	sed -e 's|@PREFIX@|$(PREFIX)|g' scripts/srmesh-encoder.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/srmesh-encoder.pc
+	sed -e 's|@PREFIX@|$(PREFIX)|g' scripts/srmesh-render.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/srmesh-render.pc
 
 deps:
 	sh scripts/install-deps.sh
