@@ -4,19 +4,39 @@
 // base-mesh profile with libdraco. The embedded decoder is srmesh.h; this
 // part links Draco, tinygltf and meshoptimizer and is not meant for devices.
 //
-// Errors are reported by throwing srm::Error with a message meant for people.
+// Errors are reported by throwing srm::Error: a message meant for people,
+// and a code (and the file concerned, if any) for callers that branch.
 #ifndef SRMESH_ENCODER_HPP
 #define SRMESH_ENCODER_HPP
 
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace srm {
 
+// What went wrong, for callers that branch on it. The values are stable.
+enum class ErrorCode {
+    other = 0,               // the rest: meshes the encoder cannot handle, internal errors
+    cannot_open = 1,         // an input file is missing, unreadable or a directory
+    cannot_write = 2,        // an output file cannot be created or written
+    unsupported_format = 3,  // a file extension, or a variant of a format, that is not read
+    malformed_file = 4,      // a file breaks its format: bad syntax, truncated, index out of range
+    empty_mesh = 5,          // a well-formed file that holds no triangles
+    bad_option = 6,          // an option outside its range (EncodeOptions, DracoOptions)
+};
+
+// The code's name as in the enum ("malformed_file"), never null.
+const char *error_code_name(ErrorCode code);
+
 struct Error : std::runtime_error {
-    using std::runtime_error::runtime_error;
+    // The message names the file when there is one; `path` holds it alone.
+    explicit Error(const std::string &message, ErrorCode code = ErrorCode::other, std::string path = {})
+        : std::runtime_error(message), code(code), path(std::move(path)) {}
+    ErrorCode code;
+    std::string path;
 };
 
 // A triangle mesh: xyz positions and three vertex indices per face.
@@ -29,16 +49,34 @@ struct Mesh {
 
 // ---- files ---------------------------------------------------------------
 
-// Reads OBJ, PLY, STL (through Draco's readers), OFF, Hoppe's .m, glTF or
-// GLB (every triangle primitive of the default scene, node transforms
-// applied; KHR_draco_mesh_compression primitives decoded with libdraco), and
-// the JavaScript modules of npm mesh packages such as `bunny` (.js with
-// `exports.positions` and `exports.cells`).
-// Polygons are split into triangle fans. The format comes from the extension.
+// Reads, by the extension (any case):
+//   .ply  ASCII or binary of either byte order; x, y, z of any scalar type;
+//         faces (`vertex_indices` or `vertex_index`, any list types) or
+//         `tristrips` (strips split at -1, every other triangle turned);
+//         other properties and elements skipped
+//   .obj  v and f lines (n-gons, negative indices, v/vt/vn forms; objects,
+//         groups, materials, lines and the rest ignored)
+//   .stl  ASCII or binary (identical corners merged)
+//   .off  OFF, COFF, NOFF, CNOFF, STOFF (extra per-vertex values and face
+//         colours skipped)
+//   .m    Hoppe's Vertex / Face lines
+//   .gltf .glb  every triangle primitive of the default scene (all meshes
+//         when there is no scene), node transforms applied;
+//         KHR_draco_mesh_compression primitives decoded with libdraco
+//   .js   npm mesh modules such as `bunny` (`exports.positions`, `exports.cells`)
+// Polygons are split into triangle fans. Throws srm::Error with the path
+// and cannot_open, unsupported_format, malformed_file or empty_mesh.
+// Prints nothing.
 Mesh load_mesh(const std::string &path);
 
-// Writes OBJ, PLY (binary little-endian) or GLB, chosen by the extension.
+// Writes OBJ, PLY (binary little-endian) or GLB, chosen by the extension
+// (unsupported_format for others, cannot_write when the file cannot be made).
 void save_mesh(const std::string &path, const Mesh &mesh);
+
+// Throws srm::Error (cannot_write, with the path) unless a file can be
+// created at `path` now: its directory exists and is writable and `path` is
+// not a directory. Leaves no file behind. For checks before long work.
+void check_writable(const std::string &path);
 
 // ---- generated meshes (for tests and for the demo) -----------------------
 
@@ -168,8 +206,13 @@ struct EncodeReport {
 
 // Encodes a mesh into a container (spec/container.md). The mesh is cleaned
 // (srm::clean), simplified to a base mesh, fitted with a semi-regular mesh of
-// L levels, and coded. Throws srm::Error for input it cannot handle.
+// L levels, and coded. Throws srm::Error for input it cannot handle, and
+// bad_option (before any work) for options check_options refuses.
 std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &opts, EncodeReport *report);
+
+// Throws srm::Error (bad_option, naming the option) unless every field of
+// `opts` is in its range; cheap, for checks before a mesh is even read.
+void check_options(const EncodeOptions &opts);
 
 // The mesh a container decodes to at full rate and level L, as floats: the
 // reference the encoder fitted (for tests and measurements).
@@ -190,6 +233,9 @@ SurfaceComparison compare_surfaces(const Mesh &mesh, const Mesh &reference);
 
 // ---- bytes ------------------------------------------------------------------
 
+// cannot_open / cannot_write with the path on failure. write_file writes a
+// temporary beside `path` and renames it, so that a failed write leaves no
+// partial file.
 std::vector<uint8_t> read_file(const std::string &path);
 void write_file(const std::string &path, const std::vector<uint8_t> &bytes);
 

@@ -11,10 +11,10 @@ std::vector<uint8_t> encode_draco(const Mesh &mesh, const DracoOptions &o) {
     using P = DracoOptions::Prediction;
     const bool eb = o.method == DracoOptions::Method::edgebreaker;
     if (o.quantization_bits < 8 || o.quantization_bits > 20)
-        throw Error("quantization bits must be 8..20 (got " + std::to_string(o.quantization_bits) + ")");
-    if (o.speed < 0 || o.speed > 10) throw Error("libdraco speed must be 0..10");
+        throw Error("quantization bits must be 8..20 (got " + std::to_string(o.quantization_bits) + ")", ErrorCode::bad_option);
+    if (o.speed < 0 || o.speed > 10) throw Error("libdraco speed must be 0..10", ErrorCode::bad_option);
     if (!eb && (o.prediction == P::parallelogram || o.prediction == P::multi_parallelogram))
-        throw Error("parallelogram predictions need the edgebreaker method");
+        throw Error("parallelogram predictions need the edgebreaker method", ErrorCode::bad_option);
     draco::Mesh dm;
     const uint32_t n = static_cast<uint32_t>(mesh.num_vertices());
     dm.set_num_points(n);

@@ -122,10 +122,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     const auto t0 = std::chrono::steady_clock::now();
     Progress progress{o};
     EncodeReport rep;
-    if (o.grid_bits < 8 || o.grid_bits > 20) throw Error("grid bits must be 8..20");
-    if (o.dir_bits < 1 || o.dir_bits > SRM_MAX_DIR_BITS) throw Error("direction bits must be 1..12");
-    if (o.levels < 0 || o.levels > SRM_MAX_LEVELS) throw Error("levels must be 1..8");
-    if (o.segment_trees < 0 || o.segment_trees > SRM_MAX_SEGMENT_TREES) throw Error("trees per segment must be 1..255");
+    check_options(o);
 
     // 1. Clean.
     CleanReport cr;

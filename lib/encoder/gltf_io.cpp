@@ -14,6 +14,7 @@
 
 #include <array>
 #include <cstring>
+#include <sstream>
 
 #include "mesh_internal.hpp"
 
@@ -60,7 +61,7 @@ struct Loader {
     Mesh out;
     int skipped_primitives = 0;
 
-    [[noreturn]] void fail(const std::string &msg) const { throw Error(path + ": " + msg); }
+    [[noreturn]] void fail(const std::string &msg) const { file_error(ErrorCode::malformed_file, path, "glTF: " + msg); }
 
     // Start of element i of an accessor, bounds-checked against its view.
     const uint8_t *element(const tinygltf::Accessor &a, size_t i, size_t &component_size) const {
@@ -169,7 +170,7 @@ Mesh load_gltf(const std::string &path) {
     std::string err, warn;
     const bool ok = lower_extension(path) == "glb" ? gltf.LoadBinaryFromFile(&model, &err, &warn, path)
                                                    : gltf.LoadASCIIFromFile(&model, &err, &warn, path);
-    if (!ok) throw Error(path + ": cannot read glTF: " + (err.empty() ? warn : err));
+    if (!ok) file_error(ErrorCode::malformed_file, path, "cannot read glTF: " + (err.empty() ? warn : err));
     Loader l{model, path, {}};
     if (!model.scenes.empty()) {
         const int s = model.defaultScene >= 0 && model.defaultScene < static_cast<int>(model.scenes.size()) ? model.defaultScene : 0;
@@ -180,7 +181,7 @@ Mesh load_gltf(const std::string &path) {
     return l.out;
 }
 
-void save_glb(const std::string &path, const Mesh &mesh) {
+std::vector<uint8_t> glb_bytes(const Mesh &mesh) {
     tinygltf::Model model;
     tinygltf::Buffer buffer;
     const size_t pos_bytes = mesh.positions.size() * sizeof(float);
@@ -226,8 +227,10 @@ void save_glb(const std::string &path, const Mesh &mesh) {
     model.asset.generator = "srmesh";
 
     tinygltf::TinyGLTF gltf;
-    if (!gltf.WriteGltfSceneToFile(&model, path, false, true, false, true))
-        throw Error("cannot write '" + path + "'");
+    std::ostringstream out;
+    if (!gltf.WriteGltfSceneToStream(&model, out, false, true)) throw Error("tinygltf cannot make a GLB of the mesh");
+    const std::string s = out.str();
+    return std::vector<uint8_t>(s.begin(), s.end());
 }
 
 }  // namespace srm

@@ -7,21 +7,20 @@
 
 #include "../srmesh_encoder.hpp"
 
-namespace draco {
-class Mesh;
-}
-
 namespace srm {
 
 std::string lower_extension(const std::string &path);
+// Throws Error("PATH: WHAT", code, path).
+[[noreturn]] void file_error(ErrorCode code, const std::string &path, const std::string &what);
 // Appends a polygon as a triangle fan.
 void add_polygon(Mesh &m, const std::vector<uint32_t> &poly, const std::string &where);
 void check_indices(const Mesh &m, const std::string &where);
-// Positions of every point (converted to float) and faces of a Draco mesh.
-Mesh from_draco_mesh(const draco::Mesh &dm, const std::string &where);
 
-Mesh load_gltf(const std::string &path);
-void save_glb(const std::string &path, const Mesh &mesh);
+// The readers of load_mesh, one per format; they throw file_error.
+Mesh load_ply(const std::string &path);  // ply_io.cpp
+Mesh load_gltf(const std::string &path);  // gltf_io.cpp
+// The GLB file's bytes (gltf_io.cpp).
+std::vector<uint8_t> glb_bytes(const Mesh &mesh);
 
 }  // namespace srm
 
