@@ -23,8 +23,13 @@ struct Args {
 };
 
 struct UsageError : srm::Error {
-    using srm::Error::Error;
+    explicit UsageError(const std::string &message) : srm::Error(message, srm::ErrorCode::bad_option) {}
 };
+
+// Before any long work: throws unless a file can be written at `path`
+// (srm::check_writable) and, when `extensions` is given ("obj ply glb"),
+// the path ends in one of them.
+void check_output(const std::string &path, const char *extensions = nullptr);
 
 double seconds_now();
 // Loads a file, or a generated mesh for "--generate NAME".

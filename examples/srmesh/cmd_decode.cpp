@@ -76,6 +76,7 @@ int cmd_decode(Args args) {
     const srm_view view = parse_view(args);
     std::vector<std::string> pos = args.positional();
     if (pos.size() != 1) throw UsageError("give one container file");
+    if (!out.empty()) check_output(out, "obj ply glb");
     if (!sweep_s.empty()) return sweep(pos[0], level < 0 ? 0xFFFFFFFFu : uint32_t(level), sweep_s);
     Session s(pos[0], level < 0 ? 0xFFFFFFFFu : uint32_t(level));
     const srm_info &info = s.info();

@@ -52,20 +52,21 @@ int cmd_draco(Args args) {
     o.compress_connectivity = !args.has("--raw-indices");
     const std::string method = args.value("--method", "edgebreaker");
     if (method == "sequential") o.method = srm::DracoOptions::Method::sequential;
-    else if (method != "edgebreaker") throw srm::Error("--method: edgebreaker or sequential");
+    else if (method != "edgebreaker") throw UsageError("--method: edgebreaker or sequential");
     const std::string traversal = args.value("--traversal", "standard");
     if (traversal == "valence") o.traversal = srm::DracoOptions::Traversal::valence;
-    else if (traversal != "standard") throw srm::Error("--traversal: standard or valence");
+    else if (traversal != "standard") throw UsageError("--traversal: standard or valence");
     const std::string pred = args.value("--prediction", args.has("--no-prediction") ? "none"
                                                         : method == "sequential" ? "difference" : "parallelogram");
     if (pred == "none") o.prediction = srm::DracoOptions::Prediction::none;
     else if (pred == "difference") o.prediction = srm::DracoOptions::Prediction::difference;
     else if (pred == "parallelogram") o.prediction = srm::DracoOptions::Prediction::parallelogram;
     else if (pred == "multi") o.prediction = srm::DracoOptions::Prediction::multi_parallelogram;
-    else throw srm::Error("--prediction: parallelogram, multi, difference or none");
+    else throw UsageError("--prediction: parallelogram, multi, difference or none");
     o.entropy_code_positions = !args.has("--plain-positions");
     o.speed = static_cast<int>(args.integer("--speed", 5, 0, 10));
     const std::string out = args.value("-o", "");
+    if (!out.empty()) check_output(out);
     std::string label;
     srm::Mesh mesh = input_mesh(args, &label);
     std::printf("input      %s: %zu vertices, %zu faces\n", label.c_str(), mesh.num_vertices(), mesh.num_faces());

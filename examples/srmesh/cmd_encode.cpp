@@ -74,9 +74,12 @@ int cmd_encode(Args args) {
     o.normal_placement = placement == "normal";
     o.fit_target_db = args.number("--fit-target", 70, 0, 400);
     if (!args.has("--quiet")) o.progress = print_progress;
+    // Options, the output and the input before any fitting.
+    if (out.empty()) throw UsageError("give the output file with -o");
+    srm::check_options(o);
+    check_output(out);
     std::string label;
     const srm::Mesh mesh = input_mesh(args, &label);
-    if (out.empty()) throw UsageError("give the output file with -o");
     srm::EncodeReport r;
     const std::vector<uint8_t> file = srm::encode(mesh, o, &r);
     srm::write_file(out, file);

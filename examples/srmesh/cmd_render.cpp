@@ -110,6 +110,7 @@ int cmd_render(Args args) {
     const bool generated = std::find(args.items.begin(), args.items.end(), "--generate") != args.items.end();
     srm_view view = parse_view(args);
     if (out.empty()) throw UsageError("give -o OUT.png");
+    check_output(out);
 
     srm::RenderOptions opt;
     if (!size_s.empty()) parse_size(size_s, &opt.width, &opt.height);

@@ -1,4 +1,5 @@
 // main.cpp - the srmesh command: dispatch to subcommands.
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -56,6 +57,32 @@ std::vector<std::string> Args::positional() {
 double seconds_now() {
     using namespace std::chrono;
     return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+void check_output(const std::string &path, const char *extensions) {
+    if (extensions) {
+        const size_t dot = path.find_last_of('.'), slash = path.find_last_of('/');
+        std::string ext = dot == std::string::npos || (slash != std::string::npos && dot < slash) ? "" : path.substr(dot + 1);
+        for (char &c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+        std::string list, word;
+        bool known = false;
+        for (const char *p = extensions;; ++p) {
+            if (*p && *p != ' ') {
+                word += *p;
+                continue;
+            }
+            if (!word.empty()) {
+                known = known || word == ext;
+                list += (list.empty() ? "." : ", .") + word;
+                word.clear();
+            }
+            if (!*p) break;
+        }
+        if (!known)
+            throw srm::Error("cannot write '" + path + "': the name must end in " + list, srm::ErrorCode::unsupported_format,
+                             path);
+    }
+    srm::check_writable(path);
 }
 
 srm::Mesh input_mesh(Args &args, std::string *label) {
