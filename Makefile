@@ -117,6 +117,9 @@ $(BUILD)/tests/test_%: tests/test_%.c $(LIB_A)
 $(BUILD)/tests/test_%: $(BUILD)/tests/test_%.o $(ENC_A) $(LIB_A)
 	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -lcmocka -o $@
 
+# test_inputs runs the srmesh command too.
+$(BUILD)/tests/test_inputs: | $(CLI)
+
 $(BUILD)/fuzz/replay_%: fuzz/fuzz_%.c fuzz/replay.c $(LIB_A)
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) $^ -lm $(LDOPT) -o $@

@@ -259,6 +259,11 @@ Mesh load_stl(const std::string &path) {
         return m;
     }
     const std::string text(bytes.begin(), bytes.end());
+    if (text.compare(0, 5, "solid") == 0 && text.find('\0') != std::string::npos)
+        file_error(ErrorCode::malformed_file, path,
+                   "binary STL (its header begins with 'solid'), but " + std::to_string(bytes.size()) +
+                       " bytes do not fit its " + std::to_string(count) + " triangles (" +
+                       std::to_string(84 + 50 * uint64_t(count)) + " bytes)");
     std::istringstream in(text);
     std::string w;
     if (!(in >> w) || w != "solid") {
@@ -497,7 +502,11 @@ Mesh load_mesh(const std::string &path) {
         file_error(ErrorCode::unsupported_format, path,
                    (ext.empty() ? std::string("no file extension") : "unknown mesh format '." + ext + "'") +
                        " (use obj, ply, stl, off, m, gltf, glb or js)");
-    std::fclose(open_for_reading(path));  // cannot_open before any format's complaint
+    // cannot_open and an empty file before any format's complaint
+    std::FILE *f = open_for_reading(path);
+    const bool empty = std::fgetc(f) == EOF;
+    std::fclose(f);
+    if (empty) file_error(ErrorCode::empty_mesh, path, "the file is empty");
     Mesh m = reader(path);
     const size_t n = m.num_vertices();
     for (uint32_t i : m.indices)

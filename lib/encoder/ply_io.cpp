@@ -107,7 +107,7 @@ struct Body {
         const double v = next(t);
         if (!(v >= 0 && v == static_cast<double>(static_cast<size_t>(v)))) fail("a list has a negative length");
         const size_t n = static_cast<size_t>(v);
-        if (n > size_t(end - p)) fail("a list is longer than the rest of the file");
+        if (n > size_t(end - p)) fail("the file ends early (a list is longer than the rest of the file)");
         return n;
     }
 };
@@ -142,6 +142,7 @@ Mesh load_ply(const std::string &path) {
         if (at >= bytes.size()) bad("the header has no end_header line");
         size_t eol = at;
         while (eol < bytes.size() && bytes[eol] != '\n') ++eol;
+        if (eol == bytes.size()) bad("the header has no end_header line");
         const std::string line(bytes.begin() + long(at), bytes.begin() + long(eol));
         at = eol + 1;
         const std::vector<std::string> w = words_of(line);
@@ -264,8 +265,7 @@ Mesh load_ply(const std::string &path) {
     }
     if (!have_vertices) bad("no vertex element");
     if (!have_faces) file_error(ErrorCode::empty_mesh, path, "PLY: no face or tristrips element (a point cloud?)");
-    check_indices(m, path);
-    return m;
+    return m;  // load_mesh checks the indices
 }
 
 }  // namespace srm
