@@ -531,6 +531,71 @@ void gltf_draco() {
     if (!(worst < 1e-3)) note(__LINE__, "Draco primitive: a vertex is %g away", worst);
 }
 
+// ---- damaged files -----------------------------------------------------------------------
+
+// Files of every text and binary reader with bytes changed, cut or
+// repeated (a fixed pseudo-random sequence): each reads to a mesh whose
+// indices are in range, or fails with srm::Error naming the file; no
+// other exception, no crash (the sanitize build watches the reads).
+void damaged_files() {
+    const PlyType u8 = kTypes[1], i32 = kTypes[4], f64 = kTypes[7];
+    const struct {
+        const char *name;
+        std::string bytes;
+    } seeds[] = {
+        {"d.ply", square_ply("binary_little_endian", f64, u8, i32)},
+        {"d.ply", square_ply("binary_big_endian", kTypes[6], kTypes[3], kTypes[2])},
+        {"d.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                  "element tristrips 1\nproperty list int int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
+                  "5 0 1 2 -1 2\n"},
+        {"d.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1/1 2/1 3/1 4/1\nf -1 -2 -3\n"},
+        {"d.off", "COFF\n4 2 0\n0 0 0 1 1 1 1\n1 0 0 1 1 1 1\n1 1 0 1 1 1 1\n0 1 0 1 1 1 1\n3 0 1 2\n3 0 2 3 1 0 0\n"},
+        {"d.stl", "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 1 1 0\nendloop\nendfacet\n"
+                  "endsolid s\n"},
+        {"d.m", "Vertex 1 0 0 0\nVertex 2 1 0 0\nVertex 5 0 1 0 {normal=(0 0 1)}\nFace 1 1 2 5\n"},
+        {"d.js", "exports.positions=[[0,0,0],[1,0,0],[0,1,0]];exports.cells=[[0,1,2]];"},
+    };
+    uint32_t state = 12345;
+    auto next = [&state] {
+        state = state * 1664525u + 1013904223u;
+        return state >> 8;
+    };
+    const char kBytes[] = {'0', '9', '-', '.', ' ', '\n', '/', 'e', '\0', '\xff', '\x80', '#', '\\'};
+    int errors = 0, meshes = 0;
+    for (const auto &seed : seeds) {
+        for (int trial = 0; trial < 300; ++trial) {
+            std::string s = seed.bytes;
+            for (int k = 1 + int(next() % 3); k > 0 && !s.empty(); --k) {
+                const size_t at = next() % s.size();
+                switch (next() % 4) {
+                case 0: s[at] = kBytes[next() % sizeof kBytes]; break;
+                case 1: s[at] = char(next()); break;
+                case 2: s.erase(at, 1 + next() % 8); break;
+                default: s.insert(at, s.substr(at, 1 + next() % 16)); break;
+                }
+            }
+            const std::string p = write(seed.name, s);
+            try {
+                const srm::Mesh m = srm::load_mesh(p);
+                ++meshes;
+                for (uint32_t i : m.indices)
+                    if (i >= m.num_vertices()) {
+                        note(__LINE__, "%s, trial %d: index %u of %zu vertices", seed.name, trial, i, m.num_vertices());
+                        break;
+                    }
+                if (m.num_faces() == 0) note(__LINE__, "%s, trial %d: a mesh without faces", seed.name, trial);
+            } catch (const srm::Error &e) {
+                ++errors;
+                if (!contains(e.what(), p) || e.path != p) note(__LINE__, "%s: '%s'", seed.name, e.what());
+            } catch (const std::exception &e) {
+                note(__LINE__, "%s, trial %d: %s", seed.name, trial, e.what());
+            }
+        }
+    }
+    // Both outcomes happen: the damage is neither always harmless nor always fatal.
+    EXPECT(errors > 100 && meshes > 100);
+}
+
 // ---- files, options, outputs ----------------------------------------------------------------
 
 void file_errors() {
@@ -695,6 +760,7 @@ void test_stl(void **) { run(stl_files); }
 void test_off(void **) { run(off_files); }
 void test_gltf_scenes(void **) { run(gltf_scenes); }
 void test_gltf_draco(void **) { run(gltf_draco); }
+void test_damaged_files(void **) { run(damaged_files); }
 void test_file_errors(void **) { run(file_errors); }
 void test_outputs(void **) { run(outputs); }
 void test_options(void **) { run(options); }
@@ -711,7 +777,7 @@ int main(int argc, char **argv) {
         cmocka_unit_test(test_ply_binary),   cmocka_unit_test(test_ply_ascii),    cmocka_unit_test(test_ply_strips),
         cmocka_unit_test(test_ply_errors),   cmocka_unit_test(test_obj),          cmocka_unit_test(test_quiet_empty_files),
         cmocka_unit_test(test_stl),          cmocka_unit_test(test_off),          cmocka_unit_test(test_gltf_scenes),
-        cmocka_unit_test(test_gltf_draco),   cmocka_unit_test(test_file_errors),  cmocka_unit_test(test_outputs),
+        cmocka_unit_test(test_gltf_draco),   cmocka_unit_test(test_damaged_files), cmocka_unit_test(test_file_errors),  cmocka_unit_test(test_outputs),
         cmocka_unit_test(test_options),      cmocka_unit_test(test_cli_fails_fast),
     };
     const int failed = cmocka_run_group_tests(tests, nullptr, nullptr);

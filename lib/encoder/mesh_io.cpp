@@ -433,7 +433,9 @@ Mesh load_js_module(const std::string &path) {
                 if (--depth == 0) break;
             } else if (c == '-' || c == '.' || (c >= '0' && c <= '9')) {
                 char *end = nullptr;
-                out.push_back(std::strtod(text.c_str() + p, &end));
+                const double v = std::strtod(text.c_str() + p, &end);
+                if (end == text.c_str() + p) continue;  // a lone '-' or '.', not a number
+                out.push_back(v);
                 p = size_t(end - text.c_str()) - 1;
             }
         }
