@@ -39,6 +39,7 @@ int cmd_select(Args args) {
     char *end = nullptr;
     const unsigned long long budget = std::strtoull(budget_s.c_str(), &end, 10);
     if (*end || budget_s[0] == '-') throw UsageError("--budget takes a byte count, not '" + budget_s + "'");
+    if (!save.empty()) check_output(save);
     Session s(pos[0], 0);  // level 0: selection needs the index, not the fine mesh
     const srm_info &info = s.info();
     if (!have.empty()) {

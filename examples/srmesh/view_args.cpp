@@ -87,30 +87,32 @@ srm_view parse_view(Args &args) {
 // "srmesh-held 2 S P", then S counts: index parts and chunks held per
 // segment.
 State read_state(const std::string &path, uint32_t num_segments) {
-    std::ifstream f(path);
-    if (!f) throw srm::Error("cannot open state file '" + path + "'");
+    const std::vector<uint8_t> bytes = srm::read_file(path);
+    std::istringstream f(std::string(bytes.begin(), bytes.end()));
     std::string magic;
     int version = 0;
     uint32_t n = 0;
     State st;
     if (!(f >> magic >> version >> n >> st.parts) || magic != "srmesh-held" || version != 2)
-        throw srm::Error(path + ": not a state file (it should start with 'srmesh-held 2')");
+        throw srm::Error(path + ": not a state file (it should start with 'srmesh-held 2')", srm::ErrorCode::malformed_file,
+                         path);
     if (n != num_segments)
         throw srm::Error(path + ": state for " + std::to_string(n) + " segments, the container has " +
-                         std::to_string(num_segments));
+                             std::to_string(num_segments),
+                         srm::ErrorCode::malformed_file, path);
     st.held.resize(n);
     for (uint32_t &h : st.held)
-        if (!(f >> h)) throw srm::Error(path + ": the state ends early");
+        if (!(f >> h)) throw srm::Error(path + ": the state ends early", srm::ErrorCode::malformed_file, path);
     return st;
 }
 
 void write_state(const std::string &path, const State &st) {
-    std::ofstream f(path);
-    if (!f) throw srm::Error("cannot write state file '" + path + "'");
+    std::ostringstream f;
     f << "srmesh-held 2 " << st.held.size() << " " << st.parts << "\n";
     for (size_t k = 0; k < st.held.size(); ++k)
         f << st.held[k] << ((k + 1) % 32 == 0 || k + 1 == st.held.size() ? "\n" : " ");
-    if (!f) throw srm::Error("error while writing '" + path + "'");
+    const std::string s = f.str();
+    srm::write_file(path, std::vector<uint8_t>(s.begin(), s.end()));
 }
 
 }  // namespace cli
