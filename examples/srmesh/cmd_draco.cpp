@@ -65,6 +65,8 @@ int cmd_draco(Args args) {
     else throw UsageError("--prediction: parallelogram, multi, difference or none");
     o.entropy_code_positions = !args.has("--plain-positions");
     o.speed = static_cast<int>(args.integer("--speed", 5, 0, 10));
+    if (method == "sequential" && (pred == "parallelogram" || pred == "multi"))
+        throw UsageError("--prediction " + pred + " needs --method edgebreaker");
     const std::string out = args.value("-o", "");
     if (!out.empty()) check_output(out);
     std::string label;

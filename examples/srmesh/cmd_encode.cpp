@@ -8,7 +8,7 @@ namespace cli {
 static const char kHelp[] =
     "usage: srmesh encode (MESH | --generate bumpy|torus|icosphere|field) -o OUT.srm [options]\n"
     "\n"
-    "Turns a mesh (OBJ, PLY, STL, OFF, .m, glTF, GLB) into an srmesh container:\n"
+    "Turns a mesh (PLY, OBJ, STL, OFF, .m, glTF, GLB, npm .js module) into an srmesh container:\n"
     "a Draco base mesh, a semi-regular mesh fitted to the input, its wavelets\n"
     "coded as one progressive SPIHT stream per segment (a few base edges), cut\n"
     "into quality layers, each with an index part of exact distortions before\n"
