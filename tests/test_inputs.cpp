@@ -291,6 +291,13 @@ void ply_errors() {
     EXPECT_LOAD_FAILS(write("noz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
                                        "element face 0\nproperty list uchar int vertex_indices\nend_header\n0 0\n"),
                       srm::ErrorCode::malformed_file, "x, y or z");
+    // Doubles no float holds, and not-a-number.
+    for (const char *v : {"1e300", "-1e39", "nan"})
+        EXPECT_LOAD_FAILS(write("big.ply", std::string("ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\n"
+                                                       "property double y\nproperty double z\nelement face 1\n"
+                                                       "property list uchar int vertex_indices\nend_header\n0 0 ") +
+                                               v + "\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                          srm::ErrorCode::malformed_file, "no float");
     // A count far beyond the file: refused, not allocated.
     EXPECT_LOAD_FAILS(write("huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
                                         "property float y\nproperty float z\nelement face 1\n"

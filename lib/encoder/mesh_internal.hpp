@@ -12,6 +12,9 @@ namespace srm {
 std::string lower_extension(const std::string &path);
 // Throws Error("PATH: WHAT", code, path).
 [[noreturn]] void file_error(ErrorCode code, const std::string &path, const std::string &what);
+// A coordinate read as a double, as a float; malformed_file (naming `path`)
+// when no float holds it (beyond +-FLT_MAX, infinite, not a number).
+float to_coordinate(double v, const std::string &path);
 // Appends a polygon as a triangle fan.
 void add_polygon(Mesh &m, const std::vector<uint32_t> &poly, const std::string &where);
 void check_indices(const Mesh &m, const std::string &where);

@@ -7,6 +7,7 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -129,6 +130,11 @@ std::string lower_extension(const std::string &path) {
     return ext;
 }
 
+float to_coordinate(double v, const std::string &path) {
+    if (!(std::fabs(v) <= FLT_MAX)) file_error(ErrorCode::malformed_file, path, "a coordinate (" + std::to_string(v) + ") is no float");
+    return static_cast<float>(v);
+}
+
 void add_polygon(Mesh &m, const std::vector<uint32_t> &poly, const std::string &where) {
     if (poly.size() < 3) throw Error(where + ": a face has fewer than 3 vertices", ErrorCode::malformed_file, where);
     for (size_t k = 1; k + 1 < poly.size(); ++k) {
@@ -204,7 +210,7 @@ Mesh load_obj(const std::string &path) {
             double xyz[3];
             if (w.size() < 4 || !parse_number(w[1], &xyz[0]) || !parse_number(w[2], &xyz[1]) || !parse_number(w[3], &xyz[2]))
                 file_error(ErrorCode::malformed_file, path, where + "a vertex needs three numbers: '" + line + "'");
-            for (double v : xyz) m.positions.push_back(static_cast<float>(v));
+            for (double v : xyz) m.positions.push_back(to_coordinate(v, path));
         } else if (w[0] == "f") {
             poly.clear();
             const long n = static_cast<long>(m.num_vertices());
@@ -287,7 +293,7 @@ Mesh load_stl(const std::string &path) {
             std::string x[3];
             if (!(in >> x[0] >> x[1] >> x[2]) || !parse_number(x[0], &v[0]) || !parse_number(x[1], &v[1]) || !parse_number(x[2], &v[2]))
                 file_error(ErrorCode::malformed_file, path, "ASCII STL: facet " + std::to_string(facets) + ": a vertex needs three numbers");
-            const float f[3] = {float(v[0]), float(v[1]), float(v[2])};
+            const float f[3] = {to_coordinate(v[0], path), to_coordinate(v[1], path), to_coordinate(v[2], path)};
             poly.push_back(corner(f));
         } else if (w == "endfacet") {
             if (poly.size() < 3)
@@ -356,7 +362,7 @@ Mesh load_off(const std::string &path) {
     m.positions.resize(3 * static_cast<size_t>(nv));
     std::string rest;
     for (size_t i = 0; i < static_cast<size_t>(nv); ++i) {
-        for (int c = 0; c < 3; ++c) m.positions[3 * i + c] = static_cast<float>(number("all vertices are read"));
+        for (int c = 0; c < 3; ++c) m.positions[3 * i + c] = to_coordinate(number("all vertices are read"), path);
         if (extras) std::getline(f, rest);
     }
     std::vector<uint32_t> poly;
@@ -445,7 +451,7 @@ Mesh load_js_module(const std::string &path) {
     const std::vector<double> pos = numbers("positions"), cells = numbers("cells");
     if (pos.size() % 3 || cells.size() % 3) file_error(ErrorCode::malformed_file, path, "positions or cells are not triples");
     Mesh m;
-    for (double v : pos) m.positions.push_back(static_cast<float>(v));
+    for (double v : pos) m.positions.push_back(to_coordinate(v, path));
     for (double v : cells) {
         if (v < 0 || v != std::floor(v) || v > double(UINT32_MAX))
             file_error(ErrorCode::malformed_file, path, "a cell index is not a non-negative integer");

@@ -7,6 +7,7 @@
 // orientation). Every other property and element is read past. The header
 // says how long a binary file must be; a file that ends early, or whose
 // values do not parse, is refused with the element and item where it broke.
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 
@@ -105,7 +106,7 @@ struct Body {
     // A list's length, checked against what the rest of the file can hold.
     size_t length(Type t) {
         const double v = next(t);
-        if (!(v >= 0 && v == static_cast<double>(static_cast<size_t>(v)))) fail("a list has a negative length");
+        if (!(v >= 0 && v <= 4294967295.0 && v == std::floor(v))) fail("a list length is not a count");
         const size_t n = static_cast<size_t>(v);
         if (n > size_t(end - p)) fail("the file ends early (a list is longer than the rest of the file)");
         return n;
@@ -260,7 +261,7 @@ Mesh load_ply(const std::string &path) {
                 }
             }
             if (vertices)
-                for (double v : xyz) m.positions.push_back(static_cast<float>(v));
+                for (double v : xyz) m.positions.push_back(to_coordinate(v, path));
         }
     }
     if (!have_vertices) bad("no vertex element");
