@@ -298,6 +298,13 @@ void ply_errors() {
                                                        "property list uchar int vertex_indices\nend_header\n0 0 ") +
                                                v + "\n1 0 0\n0 1 0\n3 0 1 2\n"),
                           srm::ErrorCode::malformed_file, "no float");
+    // An element without properties holds nothing to read, whatever its count.
+    const srm::Mesh hollow = srm::load_mesh(write("hollow.ply", "ply\nformat ascii 1.0\nelement material 18446744073709551615\n"
+                                                                "element vertex 3\nproperty float x\nproperty float y\n"
+                                                                "property float z\nelement face 1\n"
+                                                                "property list uchar int vertex_indices\nend_header\n"
+                                                                "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+    EXPECT(hollow.num_faces() == 1 && at(hollow, 1, 1, 0, 0));
     // A count far beyond the file: refused, not allocated.
     EXPECT_LOAD_FAILS(write("huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
                                         "property float y\nproperty float z\nelement face 1\n"

@@ -191,6 +191,7 @@ Mesh load_ply(const std::string &path) {
     std::vector<uint32_t> poly;
     for (const Element &e : elements) {
         body.element = e.name.c_str();
+        if (e.props.empty()) continue;  // nothing to read, however many items
         int x = -1, y = -1, z = -1, faces = -1;
         for (size_t i = 0; i < e.props.size(); ++i) {
             const Property &p = e.props[i];
