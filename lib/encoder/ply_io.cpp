@@ -246,8 +246,9 @@ Mesh load_ply(const std::string &path) {
                     add_polygon(m, poly, path);
                     continue;
                 }
-                // Triangle k of a strip is (a, b, c) for even k and (b, a, c)
-                // for odd k; those with a repeated vertex only join strips.
+                // Triangle t of a strip (from 0; k = t + 3 vertices read) is
+                // (p[t], p[t+1], p[t+2]) with its first two swapped for odd
+                // t; those with a repeated vertex only join strips.
                 size_t k = 0;
                 for (size_t j = 0; j < poly.size(); ++j) {
                     if (poly[j] == UINT32_MAX) {
