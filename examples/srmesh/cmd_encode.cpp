@@ -8,7 +8,7 @@ namespace cli {
 static const char kHelp[] =
     "usage: srmesh encode (MESH | --generate bumpy|torus|icosphere|field|box) -o OUT.srm [options]\n"
     "\n"
-    "Turns a mesh (OBJ, PLY, STL, OFF, .m, glTF, GLB) into an srmesh container:\n"
+    "Turns a mesh (PLY, OBJ, STL, OFF, .m, glTF, GLB, npm .js module) into an srmesh container:\n"
     "a Draco base mesh, a semi-regular mesh fitted to the input, its wavelets\n"
     "coded as one progressive SPIHT stream per segment (a few base edges), cut\n"
     "into quality layers, each with an index part of exact distortions before\n"
@@ -84,9 +84,12 @@ int cmd_encode(Args args) {
                 : creases == "ignore" ? srm::EncodeOptions::Creases::ignore
                                       : srm::EncodeOptions::Creases::best;
     if (!args.has("--quiet")) o.progress = print_progress;
+    // Options, the output and the input before any fitting.
+    if (out.empty()) throw UsageError("give the output file with -o");
+    srm::check_options(o);
+    check_output(out);
     std::string label;
     const srm::Mesh mesh = input_mesh(args, &label);
-    if (out.empty()) throw UsageError("give the output file with -o");
     srm::EncodeReport r;
     const std::vector<uint8_t> file = srm::encode(mesh, o, &r);
     srm::write_file(out, file);
