@@ -7,6 +7,7 @@
 #   make test-stream      the HTTP range client against nginx on loopback
 #   make wasm             the decoder as WebAssembly + an ES module (build/wasm)
 #   make test-wasm        that module in node against the C library
+#   make serve            the web viewer and a demo container on nginx (loopback)
 #   make demo             the main job on a generated mesh
 #   make fuzz             libFuzzer harnesses (clang)
 #   make fuzz-smoke       each harness for FUZZ_SECONDS on its seed corpus
@@ -74,7 +75,7 @@ CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp
 REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container $(BUILD)/fuzz/replay_select
 FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container build/fuzz/fuzz_select
 
-.PHONY: all test test-stream wasm test-wasm demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
+.PHONY: all test test-stream wasm test-wasm serve demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
 
 all: $(LIB_A) $(LIB_SO) $(ENC_A) $(RENDER_A) $(CLI) $(EXAMPLES)
 
@@ -169,6 +170,21 @@ wasm: $(WASM)/srmesh.wasm $(WASM)/srmesh.js
 # bytes, and the faults srmesh.js must name (scripts/test-wasm.sh).
 test-wasm: wasm $(CLI) build/test-stream/bumpy.srm
 	@sh scripts/test-wasm.sh $(CLI) $(WASM) build/test-stream/bumpy.srm build/test-wasm
+
+# The web viewer (examples/web: index.html, viewer.js over srmesh.js) and a
+# demo container (the bunny `make demo` fetches, or a generated bumpy sphere
+# with the npm registry out of reach; segments of two trees, so that the
+# view changes the choice) on nginx at 127.0.0.1:SERVE_PORT, in
+# the foreground (scripts/serve-web.sh).
+SERVE_PORT ?= 8765
+build/serve/demo.srm: $(CLI)
+	@mkdir -p $(dir $@)
+	@mesh=$$(sh scripts/fetch-bunny.sh build/data 2>/dev/null) || { \
+	  echo "serve: npm registry out of reach, using a generated mesh"; mesh="--generate bumpy"; }; \
+	$(CLI) encode $$mesh --segment-trees 2 -o $@ --quiet > /dev/null
+
+serve: wasm build/serve/demo.srm
+	@sh scripts/serve-web.sh $(WASM) build/serve/demo.srm build/serve/work $(SERVE_PORT)
 
 # ---- tests ------------------------------------------------------------------
 
