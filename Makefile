@@ -8,6 +8,7 @@
 #   make wasm             the decoder as WebAssembly + an ES module (build/wasm)
 #   make test-wasm        that module in node against the C library
 #   make serve            the web viewer and a demo container on nginx (loopback)
+#   make test-browser     the web viewer in headless Chromium against nginx
 #   make demo             the main job on a generated mesh
 #   make fuzz             libFuzzer harnesses (clang)
 #   make fuzz-smoke       each harness for FUZZ_SECONDS on its seed corpus
@@ -75,7 +76,7 @@ CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp
 REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container $(BUILD)/fuzz/replay_select
 FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container build/fuzz/fuzz_select
 
-.PHONY: all test test-stream wasm test-wasm serve demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
+.PHONY: all test test-stream wasm test-wasm serve test-browser demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
 
 all: $(LIB_A) $(LIB_SO) $(ENC_A) $(RENDER_A) $(CLI) $(EXAMPLES)
 
@@ -186,6 +187,18 @@ build/serve/demo.srm: $(CLI)
 serve: wasm build/serve/demo.srm
 	@sh scripts/serve-web.sh $(WASM) build/serve/demo.srm build/serve/work $(SERVE_PORT)
 
+# The viewer in headless Chromium (Debian's chromium, puppeteer-core from
+# npm into build/test-browser/node) against nginx on loopback: first
+# picture, orbits, 206 responses within the budget, the mesh srmesh decode
+# rebuilds after the same steps (scripts/test-browser.sh), on the bumpy
+# sphere of test-stream. The screenshot goes to BROWSER_SHOT; the README's
+# is `make test-browser BROWSER_SRM=build/serve/demo.srm
+# BROWSER_SHOT=docs/web-viewer.png`.
+BROWSER_SRM ?= build/test-stream/bumpy.srm
+BROWSER_SHOT ?= build/test-browser/viewer.png
+test-browser: wasm $(CLI) $(BROWSER_SRM)
+	@sh scripts/test-browser.sh $(CLI) $(WASM) $(BROWSER_SRM) build/test-browser $(BROWSER_SHOT)
+
 # ---- tests ------------------------------------------------------------------
 
 $(BUILD)/tests/test_%: tests/test_%.c $(LIB_A)
@@ -203,7 +216,7 @@ $(BUILD)/fuzz/replay_%: fuzz/fuzz_%.c fuzz/replay.c $(LIB_A)
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) $^ -lm $(LDOPT) -o $@
 
-test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99 cli-check test-stream test-wasm
+test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99 cli-check test-stream test-wasm test-browser
 	@set -e; for t in $(C_TESTS) $(CXX_TESTS); do echo "== $$t"; $$t; done
 	@echo "== replay: fuzz corpora and known crashers"
 	@set -e; for r in $(REPLAY); do name=$${r##*/replay_}; $$r fuzz/corpus/$$name tests/crashers/$$name; done

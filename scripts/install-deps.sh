@@ -5,7 +5,7 @@ set -eu
 
 PACKAGES="build-essential pkg-config curl ca-certificates libcurl4-openssl-dev libdraco-dev draco libtinygltf-dev nlohmann-json3-dev \
 libcmocka-dev libmeshoptimizer-dev libpng-dev zlib1g-dev clang lld libclang-rt-14-dev gcc-arm-none-eabi \
-nginx wasi-libc libclang-rt-14-dev-wasm32 binaryen nodejs"
+nginx wasi-libc libclang-rt-14-dev-wasm32 binaryen nodejs chromium"
 
 missing=""
 for p in $PACKAGES; do
