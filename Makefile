@@ -13,7 +13,7 @@
 #   make fuzz             libFuzzer harnesses (clang)
 #   make fuzz-smoke       each harness for FUZZ_SECONDS on its seed corpus
 #   make fuzz-long        each harness for an hour (FUZZ_LONG_SECONDS, FUZZ_RUNS)
-#   make bench            decode speed against libdraco, code size
+#   make bench            decode speed against libdraco, code size, selection, a frame's cost
 #   make eval             paper figures, peers and renders into build/eval
 #   make vectors          regenerate spec/vectors/draco from libdraco (maintainers)
 #   make vectors-container  regenerate spec/vectors/container (maintainers)
@@ -310,9 +310,20 @@ build/bench/%.srm: $(CLI)
 	@if [ -f ../shared/meshes/$*.ply ]; then $(CLI) encode ../shared/meshes/$*.ply -o $@ --quiet >/dev/null; \
 	 else $(CLI) encode --generate bumpy -o $@ --quiet >/dev/null; fi
 
-bench: $(BUILD)/tests/bench_draco $(BUILD)/tests/bench_select $(BENCH_SRM) size
+$(BUILD)/tests/bench_frames: tests/bench_frames.c $(LIB_A)
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lm $(LDOPT) -o $@
+
+# About 10,000 trees (6,700 base faces, three levels): selection and a
+# frame's cost at that scale.
+build/bench/bumpy-10k.srm: $(CLI)
+	@mkdir -p build/bench
+	@$(CLI) encode --generate bumpy --base-faces 6700 --levels 3 -o $@ --quiet >/dev/null
+
+bench: $(BUILD)/tests/bench_draco $(BUILD)/tests/bench_select $(BUILD)/tests/bench_frames $(BENCH_SRM) build/bench/bumpy-10k.srm size
 	$(BUILD)/tests/bench_draco --json build/bench/decode.json --size-dir build/size
-	$(BUILD)/tests/bench_select $(BENCH_SRM)
+	$(BUILD)/tests/bench_select $(BENCH_SRM) build/bench/bumpy-10k.srm
+	$(BUILD)/tests/bench_frames $(BENCH_SRM) build/bench/bumpy-10k.srm
 
 $(BUILD)/tests/decode_count: $(BUILD)/tests/decode_count.o $(ENC_A) $(LIB_A)
 	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -o $@
