@@ -302,12 +302,18 @@ typedef struct srm_mesh {
     const uint32_t *indices;       /* 3 per face */
     /* Per level 1..level (index level - 1): the sum over the level's new
      * vertices of the squared components of their decoded wavelets, in grid
-     * units (after inverse scaling): how much detail each level adds. */
+     * units (after inverse scaling; in a local frame, of its three values):
+     * how much detail each level adds. Summed per segment in single
+     * precision, then over the segments. */
     double wavelet_energy[SRM_MAX_LEVELS];
 } srm_mesh;
 
 /* Rebuilds the mesh at the decoder's level from the chunks it holds. The
- * arrays live in the workspace and are overwritten by the next call. */
+ * arrays live in the workspace and are overwritten by the next call. The
+ * first call rebuilds every vertex; later calls start from the last
+ * mesh and rebuild only the vertices that the segments fed since can move
+ * (their trees' vertices, and the finer vertices whose predictions read
+ * those), with the same result, bit for bit, as a full rebuild. */
 srm_error srm_decoder_reconstruct(srm_decoder *dec, srm_mesh *out);
 
 /* ------------------------------------------------------------------------ */

@@ -276,6 +276,14 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     d->predict_scratch = srm_arena_alloc(&ws, srm_predict_scratch_size(d->n, info.num_base_faces,
                                                                        info.num_base_vertices));
     if (!d->spiht_scratch || !d->tree_scratch || !d->predict_scratch) return SRM_E_WORKSPACE_TOO_SMALL;
+    d->seg_new = (uint8_t *)srm_arena_alloc(&ws, S);
+    d->seg_energy = (float *)srm_arena_alloc(&ws, (size_t)S * (level ? level : 1u) * sizeof(float));
+    d->dirty = (uint8_t *)srm_arena_alloc(&ws, ((size_t)d->num_vertices + 7u) / 8u);
+    d->face_dirty = (uint8_t *)srm_arena_alloc(&ws, (size_t)info.num_base_faces * 2u);
+    if (!d->seg_new || !d->seg_energy || !d->dirty || !d->face_dirty) return SRM_E_WORKSPACE_TOO_SMALL;
+    d->face_walk = d->face_dirty + info.num_base_faces;
+    memset(d->seg_new, 1, S);
+    d->rebuilt = 0;
     if ((e = init_base(d, h + info.header_size, &ws)) != SRM_OK) return e;
     for (k = 0; k < info.num_trees; ++k) d->tree_boundary[k] = d->topo.twin[d->topo.edge_he[k]] < 0;
     cb = srm_crease_bytes(&info);
@@ -401,6 +409,8 @@ static srm_error walk(srm_decoder *d, uint64_t off, const uint8_t *bytes, uint64
                 /* The start of the next chunk of its segment: kept, not held. */
                 const uint32_t c = u.segment * d->J + u.layer;
                 memcpy(d->store + (d->chunk_offset[c] - d->info.head_size), bytes + pos, (size_t)(size - pos));
+                if (d->partial_size) d->seg_new[d->partial_segment] = 1; /* it loses its partial chunk */
+                d->seg_new[u.segment] = 1;
                 d->partial_segment = u.segment;
                 d->partial_layer = u.layer;
                 d->partial_size = (uint32_t)(size - pos);
@@ -421,6 +431,7 @@ static srm_error walk(srm_decoder *d, uint64_t off, const uint8_t *bytes, uint64
                 }
                 memcpy(d->store + (d->chunk_offset[s * d->J + j] - d->info.head_size), bytes + pos, (size_t)u.size);
                 d->seg_held[s] = j + 1;
+                d->seg_new[s] = 1;
                 d->held_bytes += u.size;
                 ++d->chunks_held;
                 if (d->partial_size && d->partial_segment == s) d->partial_size = 0; /* now whole */

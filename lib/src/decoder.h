@@ -87,6 +87,14 @@ struct srm_decoder {
     int32_t *positions;
     float *floats;
     uint32_t *indices;
+    /* Incremental rebuilding (rebuild.c): after a first full rebuild, a
+     * rebuild redoes only the vertices that can have moved. */
+    int rebuilt;                  /* positions, floats and indices hold the last rebuild */
+    uint8_t *seg_new;             /* per segment: its stream changed since the last rebuild */
+    float *seg_energy;            /* per segment, levels 1..max(level, 1): its wavelets' energy */
+    uint8_t *dirty;               /* a bit per vertex: recomputed by this rebuild */
+    uint8_t *face_dirty;          /* per base face: a vertex of its lattice is dirty */
+    uint8_t *face_walk;           /* per base face: walked at this level */
 };
 
 /* 2: header fields, and the grid's floats from codes (no libm). */

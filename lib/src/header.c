@@ -160,6 +160,12 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
     w = srm_ws_add(w, srm_spiht_scratch_size(G, C * nodes));
     w = srm_ws_add(w, srm_ws_array(nodes, 2 * sizeof(srm_pt)));
     w = srm_ws_add(w, srm_predict_scratch_size(1u << level, info->num_base_faces, info->num_base_vertices));
+    /* The incremental rebuild: per segment a flag and its energy per level,
+     * a bit per vertex, two flags per base face. */
+    w = srm_ws_add(w, srm_ws_array(S, 1));
+    w = srm_ws_add(w, srm_ws_array((size_t)S * (level ? level : 1u), sizeof(float)));
+    w = srm_ws_add(w, srm_ws_array((size_t)(v + 7u) / 8u, 1));
+    w = srm_ws_add(w, srm_ws_array((size_t)info->num_base_faces * 2u, 1));
     /* The base mesh is decoded in temporary space, then the topology is
      * built; count both, they do not overlap in time but this is simpler. */
     scratch = srm_ws_add(draco_size(info), srm_topo_workspace_size(info->num_base_vertices, info->num_base_faces));

@@ -519,7 +519,35 @@ typedef struct level_ctx {
     int32_t dr[12];     /* R_(k mod 6) in table steps, k < 12 */
     uint32_t f;
     int32_t m, S;
+    const uint8_t *dirty; /* srm_level_mask's, or null */
+    srm_mark_fn mark;
 } level_ctx;
+
+static int bit_set(const uint8_t *bits, uint32_t v) { return v != NO_VERTEX && (bits[v >> 3] >> (v & 7u) & 1u); }
+
+static int ring_dirty(const level_ctx *L, uint32_t x)
+{
+    uint32_t e;
+    for (e = L->t->ring_start[x]; e < L->t->ring_start[x + 1]; ++e)
+        if (bit_set(L->dirty, L->rv[e])) return 1;
+    return 0;
+}
+
+/* Whether the prediction of edge (ip -> iq in the table, direction d) or its
+ * frame stencil may read a vertex whose bit is set: every vertex
+ * predict_edge() can read, and a few more (the table's points around p
+ * and q, and the whole rings of corners). */
+static int reads_dirty(const level_ctx *L, int32_t ip, int32_t iq, int d, int cp, int cq)
+{
+    const uint32_t *g = L->g;
+    const int32_t *dr = L->dr;
+    const uint8_t *b = L->dirty;
+    if (bit_set(b, g[ip]) || bit_set(b, g[iq]) || bit_set(b, g[ip + dr[d + 1]]) || bit_set(b, g[ip + dr[d + 5]]) ||
+        bit_set(b, g[ip + dr[d + 2]]) || bit_set(b, g[ip + dr[d + 3]]) || bit_set(b, g[ip + dr[d + 4]]) ||
+        bit_set(b, g[iq + dr[d]]) || bit_set(b, g[iq + dr[d + 1]]) || bit_set(b, g[iq + dr[d + 5]]))
+        return 1;
+    return (cp >= 0 && ring_dirty(L, g[ip])) || (cq >= 0 && ring_dirty(L, g[iq]));
+}
 
 /* Edge (pi, pj) -> (pi, pj) + R_d of the face in units of S: srm_predict()
  * with table look-ups for its walks. */
@@ -539,6 +567,15 @@ static void predict_edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
     int64_t acc[3] = {0, 0, 0};
     int32_t pred[3];
     int c, shift = 16;
+    if (L->dirty) {
+        const int set = bit_set(L->dirty, vid);
+        if (L->mark) {
+            if (!set && reads_dirty(L, ip, iq, d, cp, cq))
+                L->mark(L->ctx, vid, L->f, mj == 0 ? 0 : mi + mj == m * S ? 1 : mi == 0 ? 2 : -1);
+            return;
+        }
+        if (!set) return;
+    }
     if (a == NO_VERTEX || b == NO_VERTEX) {
         /* A boundary edge: p's and q's neighbours along it. */
         const uint32_t pp = cp >= 0 ? corner_boundary_next(t, L->rv, vp, vq) : g[ip + dr[d + 3]];
@@ -621,6 +658,12 @@ static void predict_edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
 void srm_predict_level(const srm_topo *t, uint32_t n, uint32_t spacing, const int32_t *pos,
                        srm_pred_fn fn, void *ctx, void *scratch)
 {
+    srm_predict_level_masked(t, n, spacing, pos, fn, ctx, scratch, 0);
+}
+
+void srm_predict_level_masked(const srm_topo *t, uint32_t n, uint32_t spacing, const int32_t *pos,
+                              srm_pred_fn fn, void *ctx, void *scratch, const srm_level_mask *mask)
+{
     const int32_t N = (int32_t)n, S = (int32_t)spacing, m = N / S, W = m + 3;
     const uint32_t entries = t->ring_start[t->num_vertices];
     uint32_t *rv = (uint32_t *)scratch, *g, f, e;
@@ -641,10 +684,13 @@ void srm_predict_level(const srm_topo *t, uint32_t n, uint32_t spacing, const in
     L.g = g;
     L.m = m;
     L.S = S;
+    L.dirty = mask ? mask->dirty : 0;
+    L.mark = mask && mask->dirty ? mask->mark : 0;
     /* R_k in table steps: b1 and b2 change by kDir[k][1], kDir[k][2]. */
     for (k = 0; k < 12; ++k) L.dr[k] = kDir[k % 6][1] * W + kDir[k % 6][2];
     for (f = 0; f < t->num_faces; ++f) {
         int32_t i, j, c;
+        if (mask && mask->faces && !mask->faces[f]) continue;
         L.f = f;
         for (i = -1; i <= m + 1; ++i)
             for (j = -1; j <= m + 1; ++j) {

@@ -90,6 +90,24 @@ size_t srm_predict_scratch_size(uint32_t n, uint32_t num_faces, uint32_t num_ver
 void srm_predict_level(const srm_topo *t, uint32_t n, uint32_t spacing, const int32_t *pos,
                        srm_pred_fn fn, void *ctx, void *scratch);
 
+/* srm_predict_level() restricted, for a rebuild that redoes only what
+ * changed. faces: per base face, 0 to pass it over (null: walk every face).
+ * dirty: a bit per vertex number (bit v & 7 of byte v >> 3), or null: no
+ * restriction. Without mark, fn is called only for midpoints whose bit is
+ * set. With mark, nothing is predicted: mark(ctx, vid, f, e) is called for
+ * every midpoint whose bit is clear and whose prediction or frame stencil
+ * may read a vertex whose bit is set (the test covers every vertex the
+ * prediction can read, and a few more), with the face f whose walk met it
+ * and the edge e of f it lies on (half-edge 3f + e), or -1 inside f. */
+typedef void (*srm_mark_fn)(void *ctx, uint32_t vid, uint32_t face, int edge);
+typedef struct srm_level_mask {
+    const uint8_t *faces;
+    const uint8_t *dirty;
+    srm_mark_fn mark;
+} srm_level_mask;
+void srm_predict_level_masked(const srm_topo *t, uint32_t n, uint32_t spacing, const int32_t *pos,
+                              srm_pred_fn fn, void *ctx, void *scratch, const srm_level_mask *mask);
+
 /* Triangles of the level-n mesh, 3 vertex numbers each, face by face
  * (section 4.5): 3 * num_faces * n * n entries. */
 void srm_lattice_triangles(const srm_topo *t, uint32_t n, uint32_t *out);
