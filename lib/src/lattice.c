@@ -534,19 +534,21 @@ static int ring_dirty(const level_ctx *L, uint32_t x)
 }
 
 /* Whether the prediction of edge (ip -> iq in the table, direction d) or its
- * frame stencil may read a vertex whose bit is set: every vertex
- * predict_edge() can read, and a few more (the table's points around p
- * and q, and the whole rings of corners). */
+ * frame stencil may read a vertex whose bit is set: the vertices
+ * predict_edge() reads, with a corner's whole ring (of which a regular
+ * corner's rule reads five points). */
 static int reads_dirty(const level_ctx *L, int32_t ip, int32_t iq, int d, int cp, int cq)
 {
     const uint32_t *g = L->g;
     const int32_t *dr = L->dr;
     const uint8_t *b = L->dirty;
-    if (bit_set(b, g[ip]) || bit_set(b, g[iq]) || bit_set(b, g[ip + dr[d + 1]]) || bit_set(b, g[ip + dr[d + 5]]) ||
-        bit_set(b, g[ip + dr[d + 2]]) || bit_set(b, g[ip + dr[d + 3]]) || bit_set(b, g[ip + dr[d + 4]]) ||
-        bit_set(b, g[iq + dr[d]]) || bit_set(b, g[iq + dr[d + 1]]) || bit_set(b, g[iq + dr[d + 5]]))
-        return 1;
-    return (cp >= 0 && ring_dirty(L, g[ip])) || (cq >= 0 && ring_dirty(L, g[iq]));
+    const uint32_t a = g[ip + dr[d + 1]], c = g[ip + dr[d + 5]];
+    if (bit_set(b, g[ip]) || bit_set(b, g[iq]) || bit_set(b, a) || bit_set(b, c)) return 1;
+    if ((cp >= 0 && ring_dirty(L, g[ip])) || (cq >= 0 && ring_dirty(L, g[iq]))) return 1;
+    if (a == NO_VERTEX || c == NO_VERTEX) /* a boundary edge: the points beyond p and q along it */
+        return (cp < 0 && bit_set(b, g[ip + dr[d + 3]])) || (cq < 0 && bit_set(b, g[iq + dr[d]]));
+    return (cp < 0 && (bit_set(b, g[ip + dr[d + 2]]) || bit_set(b, g[ip + dr[d + 4]]))) ||
+           (cq < 0 && (bit_set(b, g[iq + dr[d + 5]]) || bit_set(b, g[iq + dr[d + 1]])));
 }
 
 /* Edge (pi, pj) -> (pi, pj) + R_d of the face in units of S: srm_predict()
