@@ -24,7 +24,7 @@
 static double now(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts); /* steadier than wall time on a shared machine */
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -230,7 +230,7 @@ int main(int argc, char **argv)
     double share = 0.3;
     printf("a frame from a held state (every index part, a view's choice of %s of the chunk bytes): 1 %% more of\n"
            "the chunk bytes for a view turned 20 degrees; select = plan + ranges, feed, reconstruct, against a\n"
-           "full rebuild of that state; median of runs, one core; ms\n\n", "a share");
+           "full rebuild of that state; median of runs, one core, process CPU time; ms\n\n", "a share");
     printf("%-28s %6s %5s %7s %7s %6s %7s %7s %8s %8s %8s %6s %6s\n", "container", "trees", "segs", "verts", "held",
            "+chunks", "select", "feed", "rebuild", "frame", "full", "reb/f", "frm/f");
     for (i = 1; i < argc; ++i) {
