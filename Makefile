@@ -7,11 +7,13 @@
 #   make test-stream      the HTTP range client against nginx on loopback
 #   make wasm             the decoder as WebAssembly + an ES module (build/wasm)
 #   make test-wasm        that module in node against the C library
+#   make serve            the web viewer and a demo container on nginx (loopback)
+#   make test-browser     the web viewer in headless Chromium against nginx
 #   make demo             the main job on a generated mesh
 #   make fuzz             libFuzzer harnesses (clang)
 #   make fuzz-smoke       each harness for FUZZ_SECONDS on its seed corpus
 #   make fuzz-long        each harness for an hour (FUZZ_LONG_SECONDS, FUZZ_RUNS)
-#   make bench            decode speed against libdraco, code size
+#   make bench            decode speed against libdraco, code size, selection, a frame's cost
 #   make eval             paper figures, peers and renders into build/eval
 #   make vectors          regenerate spec/vectors/draco from libdraco (maintainers)
 #   make vectors-container  regenerate spec/vectors/container (maintainers)
@@ -74,7 +76,7 @@ CXX_TESTS := $(patsubst tests/%.cpp,$(BUILD)/tests/%,$(wildcard tests/test_*.cpp
 REPLAY := $(BUILD)/fuzz/replay_draco $(BUILD)/fuzz/replay_container $(BUILD)/fuzz/replay_select
 FUZZERS := build/fuzz/fuzz_draco build/fuzz/fuzz_container build/fuzz/fuzz_select
 
-.PHONY: all test test-stream wasm test-wasm demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
+.PHONY: all test test-stream wasm test-wasm serve test-browser demo demo-run cli-check fuzz fuzz-smoke fuzz-long bench bench-count bench-smoke size report study eval vectors vectors-container install deps clean check-c99
 
 all: $(LIB_A) $(LIB_SO) $(ENC_A) $(RENDER_A) $(CLI) $(EXAMPLES)
 
@@ -170,6 +172,33 @@ wasm: $(WASM)/srmesh.wasm $(WASM)/srmesh.js
 test-wasm: wasm $(CLI) build/test-stream/bumpy.srm
 	@sh scripts/test-wasm.sh $(CLI) $(WASM) build/test-stream/bumpy.srm build/test-wasm
 
+# The web viewer (examples/web: index.html, viewer.js over srmesh.js) and a
+# demo container (the bunny `make demo` fetches, or a generated bumpy sphere
+# with the npm registry out of reach; segments of two trees, so that the
+# view changes the choice) on nginx at 127.0.0.1:SERVE_PORT, in
+# the foreground (scripts/serve-web.sh).
+SERVE_PORT ?= 8765
+build/serve/demo.srm: $(CLI)
+	@mkdir -p $(dir $@)
+	@mesh=$$(sh scripts/fetch-bunny.sh build/data 2>/dev/null) || { \
+	  echo "serve: npm registry out of reach, using a generated mesh"; mesh="--generate bumpy"; }; \
+	$(CLI) encode $$mesh --segment-trees 2 -o $@ --quiet > /dev/null
+
+serve: wasm build/serve/demo.srm
+	@sh scripts/serve-web.sh $(WASM) build/serve/demo.srm build/serve/work $(SERVE_PORT)
+
+# The viewer in headless Chromium (Debian's chromium, puppeteer-core from
+# npm into build/test-browser/node) against nginx on loopback: first
+# picture, orbits, 206 responses within the budget, the mesh srmesh decode
+# rebuilds after the same steps (scripts/test-browser.sh), on the bumpy
+# sphere of test-stream. The screenshot goes to BROWSER_SHOT; the README's
+# is `make test-browser BROWSER_SRM=build/serve/demo.srm
+# BROWSER_SHOT=docs/web-viewer.png`.
+BROWSER_SRM ?= build/test-stream/bumpy.srm
+BROWSER_SHOT ?= build/test-browser/viewer.png
+test-browser: wasm $(CLI) $(BROWSER_SRM)
+	@sh scripts/test-browser.sh $(CLI) $(WASM) $(BROWSER_SRM) build/test-browser $(BROWSER_SHOT)
+
 # ---- tests ------------------------------------------------------------------
 
 $(BUILD)/tests/test_%: tests/test_%.c $(LIB_A)
@@ -187,7 +216,7 @@ $(BUILD)/fuzz/replay_%: fuzz/fuzz_%.c fuzz/replay.c $(LIB_A)
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) $^ -lm $(LDOPT) -o $@
 
-test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99 cli-check test-stream test-wasm
+test: $(C_TESTS) $(CXX_TESTS) $(REPLAY) check-c99 cli-check test-stream test-wasm test-browser
 	@set -e; for t in $(C_TESTS) $(CXX_TESTS); do echo "== $$t"; $$t; done
 	@echo "== replay: fuzz corpora and known crashers"
 	@set -e; for r in $(REPLAY); do name=$${r##*/replay_}; $$r fuzz/corpus/$$name tests/crashers/$$name; done
@@ -281,9 +310,20 @@ build/bench/%.srm: $(CLI)
 	@if [ -f ../shared/meshes/$*.ply ]; then $(CLI) encode ../shared/meshes/$*.ply -o $@ --quiet >/dev/null; \
 	 else $(CLI) encode --generate bumpy -o $@ --quiet >/dev/null; fi
 
-bench: $(BUILD)/tests/bench_draco $(BUILD)/tests/bench_select $(BENCH_SRM) size
+$(BUILD)/tests/bench_frames: tests/bench_frames.c $(LIB_A)
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) $< $(LIB_A) -lm $(LDOPT) -o $@
+
+# About 10,000 trees (6,700 base faces, three levels): selection and a
+# frame's cost at that scale.
+build/bench/bumpy-10k.srm: $(CLI)
+	@mkdir -p build/bench
+	@$(CLI) encode --generate bumpy --base-faces 6700 --levels 3 -o $@ --quiet >/dev/null
+
+bench: $(BUILD)/tests/bench_draco $(BUILD)/tests/bench_select $(BUILD)/tests/bench_frames $(BENCH_SRM) build/bench/bumpy-10k.srm size
 	$(BUILD)/tests/bench_draco --json build/bench/decode.json --size-dir build/size
-	$(BUILD)/tests/bench_select $(BENCH_SRM)
+	$(BUILD)/tests/bench_select $(BENCH_SRM) build/bench/bumpy-10k.srm
+	$(BUILD)/tests/bench_frames $(BENCH_SRM) build/bench/bumpy-10k.srm
 
 $(BUILD)/tests/decode_count: $(BUILD)/tests/decode_count.o $(ENC_A) $(LIB_A)
 	$(CXX) $(LDOPT) $^ $(ENC_LIBS) -o $@
