@@ -95,7 +95,9 @@ srm::Mesh input_mesh(Args &args, std::string *label) {
         if (gen == "bumpy") return srm::make_bumpy_sphere(5, 0.15f);
         if (gen == "field") return srm::make_height_field(64);
         if (gen == "box") return srm::make_box(32, 0.15f);
-        throw UsageError("--generate takes torus, icosphere, bumpy, field, box or random (got '" + gen + "')");
+        // A large input, for timings: 500,000 vertices, 1,000,000 faces.
+        if (gen == "torus-1m") return srm::make_torus(1000, 500, 1.0f, 0.35f);
+        throw UsageError("--generate takes torus, icosphere, bumpy, field, box, random or torus-1m (got '" + gen + "')");
     }
     std::vector<std::string> pos = args.positional();
     if (pos.size() != 1) throw UsageError("give one input mesh file, or --generate NAME");
