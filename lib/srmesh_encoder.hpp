@@ -182,7 +182,18 @@ struct EncodeOptions {
     // input at 0.5 to 8 bits per input vertex.
     enum class Creases { best, keep, ignore };
     Creases creases = Creases::best;
-    // Called with a line of progress now and then (nullptr: silent).
+    // Threads for the work that splits into independent parts (0: one per
+    // core the system reports, std::thread::hardware_concurrency()): the
+    // two forms of the wavelets, the vertices of a level, the segments'
+    // streams, the prefixes measured for the choices, the closest-point
+    // queries of the fit and its measurements, and, where the input has
+    // creases, the files with and without them. The container is the same,
+    // byte for byte, for any count; the simplification, the fitting's
+    // passes and the levels' order stay on one thread.
+    int threads = 0;
+    // Called with a line of progress now and then (nullptr: silent); long
+    // stages say how long they have left at their rate so far. With threads,
+    // lines may come from any of them, one at a time.
     void (*progress)(void *ctx, const char *line) = nullptr;
     void *progress_ctx = nullptr;
 };

@@ -6,7 +6,7 @@
 namespace cli {
 
 static const char kHelp[] =
-    "usage: srmesh encode (MESH | --generate bumpy|torus|icosphere|field|box) -o OUT.srm [options]\n"
+    "usage: srmesh encode (MESH | --generate bumpy|torus|icosphere|field|box|torus-1m) -o OUT.srm [options]\n"
     "\n"
     "Turns a mesh (PLY, OBJ, STL, OFF, .m, glTF, GLB, npm .js module) into an srmesh container:\n"
     "a Draco base mesh, a semi-regular mesh fitted to the input, its wavelets\n"
@@ -45,6 +45,8 @@ static const char kHelp[] =
     "                     prefixes come closer to the input)\n"
     "  --fit-target DB    automatic levels: add levels until the fitted mesh is within DB dB\n"
     "                     PSNR of the input, while a level gains 1.5 dB (default 70)\n"
+    "  --threads N        threads, 1..1024 (default: one per core); the container is the\n"
+    "                     same for any N\n"
     "  --quiet            no progress\n";
 
 static void print_progress(void *, const char *line) { std::fprintf(stderr, "encode %s\n", line); }
@@ -83,6 +85,7 @@ int cmd_encode(Args args) {
     o.creases = creases == "keep"     ? srm::EncodeOptions::Creases::keep
                 : creases == "ignore" ? srm::EncodeOptions::Creases::ignore
                                       : srm::EncodeOptions::Creases::best;
+    o.threads = static_cast<int>(args.integer("--threads", 0, 1, 1024));
     if (!args.has("--quiet")) o.progress = print_progress;
     // Options, the output and the input before any fitting.
     if (out.empty()) throw UsageError("give the output file with -o");

@@ -7,39 +7,67 @@
 // the vertex exactly as a decoder will -> code every edge-based tree with
 // SPIHT -> index with exact distortions -> write.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdarg>
 #include <cstring>
+#include <mutex>
+#include <string>
 
 #include "codec_internal.hpp"
 #include "geometry.hpp"
 #include "parameterize.hpp"
 #include "remesh.hpp"
 #include "container_writer.hpp"
+#include "parallel.hpp"
 
 namespace srm {
 namespace {
 
 constexpr int32_t kPositionLimit = 1 << 29;  // as the decoder clamps
 
+double seconds_since(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Lines of progress, each with the time since the encode began; `tag`
+// goes before the text (which of two alternatives coded at once speaks).
+// Lines from several threads go to the callback one at a time.
 struct Progress {
     const EncodeOptions &o;
     std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+    const char *tag = "";
     void say(const char *fmt, ...) const __attribute__((format(printf, 2, 3)));
 };
 
 void Progress::say(const char *fmt, ...) const {
     if (!o.progress) return;
     char line[512];
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const int n = std::snprintf(line, sizeof line, "[%7.2f s] ", s);
+    const int n = std::snprintf(line, sizeof line, "[%7.2f s] %s", seconds_since(t0), tag);
     va_list ap;
     va_start(ap, fmt);
     std::vsnprintf(line + n, sizeof line - size_t(n), fmt, ap);
     va_end(ap);
+    static std::mutex one_at_a_time;
+    std::lock_guard<std::mutex> lock(one_at_a_time);
     o.progress(o.progress_ctx, line);
+}
+
+// The time a stage has left at the rate it has gone so far: `done` of
+// `total` units of its work since `start`; "" before there is a rate to
+// go by (a second, and some work done) or at the end.
+std::string time_left(std::chrono::steady_clock::time_point start, double done, double total) {
+    const double s = seconds_since(start);
+    if (!(done > 0) || !(done < total) || s < 1) return "";
+    const double left = s * (total - done) / done;
+    char text[64];
+    if (left < 90)
+        std::snprintf(text, sizeof text, ", about %.0f s left", std::max(1.0, left));
+    else
+        std::snprintf(text, sizeof text, ", about %.0f min left", left / 60);
+    return text;
 }
 
 struct EdgeList {
@@ -94,9 +122,11 @@ void snap_to_normal(const SurfaceIndex &surface, const std::vector<uint8_t> &cre
     std::copy(hit.point, hit.point + 3, target);
 }
 
-// RMS surface PSNR against the input of what the first `bytes` of a
-// container rebuild at level L, read front to back.
-double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, const Mesh &input) {
+// RMS surface PSNR against the input (`index`: SurfaceIndex(input)) of
+// what the first `bytes` of a container rebuild at level L, read front to
+// back.
+double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, const Mesh &input,
+                   const SurfaceIndex &index, int threads) {
     srm_info info;
     if (srm_read_header(file.data(), file.size(), &info) != SRM_OK) throw Error("internal: bad header written");
     bytes = std::min(bytes, file.size());
@@ -113,7 +143,34 @@ double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, c
     Mesh m;
     m.positions.assign(out.positions, out.positions + 3 * size_t(out.num_vertices));
     m.indices.assign(out.indices, out.indices + 3 * size_t(out.num_faces));
-    return surface_distance(input, m, 50000, 1).psnr_rms;
+    return surface_distance(input, m, 50000, 1, threads, &index).psnr_rms;
+}
+
+// One prefix to measure: the first `bytes` of `file`, at level L.
+struct PrefixJob {
+    const std::vector<uint8_t> *file;
+    size_t bytes;
+    uint32_t L;
+};
+
+// prefix_psnr of every job, in job order; the jobs run at once on up to
+// `threads` threads (each its own decoder and measurement).
+std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh &input, const SurfaceIndex &index,
+                                 int threads, const Progress &progress) {
+    std::vector<double> psnr(jobs.size());
+    std::mutex m;
+    size_t done = 0;
+    const auto start = std::chrono::steady_clock::now();
+    const int each = std::max<int>(1, threads / int(std::max<size_t>(1, jobs.size())));
+    parallel_for(threads, jobs.size(), [&](size_t i) {
+        psnr[i] = prefix_psnr(*jobs[i].file, jobs[i].bytes, jobs[i].L, input, index, each);
+        std::lock_guard<std::mutex> lock(m);
+        ++done;
+        if (done < jobs.size())
+            progress.say("measured %zu of %zu prefixes%s", done, jobs.size(),
+                         time_left(start, double(done), double(jobs.size())).c_str());
+    });
+    return psnr;
 }
 
 }  // namespace
@@ -123,6 +180,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     Progress progress{o};
     EncodeReport rep;
     check_options(o);
+    const int threads = resolve_threads(o.threads);
 
     // 1. Clean.
     CleanReport cr;
@@ -179,12 +237,23 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         MapOptions mo;
         mo.target_faces = want_base;
         mo.creases = creases;
+        // The time left counts each collapse from N faces down to f as
+        // 1 + 0.15 N / f units: a collapse carries the input vertices
+        // mapped into its star, about N / f of them, and the shared meshes
+        // and the torus of a million faces take about that long.
         struct MapProgress {
             const Progress *p;
-            static void say(void *ctx, size_t faces, size_t target) {
-                static_cast<MapProgress *>(ctx)->p->say("simplifying: %zu faces, target %zu", faces, target);
+            double input_faces;
+            std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+            double work(double faces) const {
+                return input_faces - faces + 0.15 * input_faces * std::log(input_faces / std::max(1.0, faces));
             }
-        } mp{&progress};
+            static void say(void *ctx, size_t faces, size_t target) {
+                const MapProgress &m = *static_cast<MapProgress *>(ctx);
+                m.p->say("simplifying: %zu faces, target %zu%s", faces, target,
+                         time_left(m.start, m.work(double(faces)), m.work(double(target))).c_str());
+            }
+        } mp{&progress, double(mesh.num_faces())};
         mo.progress = MapProgress::say;
         mo.progress_ctx = &mp;
         A->map = simplify_with_map(mesh, mo);
@@ -234,6 +303,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         fo.relax_passes = o.relax_passes;
         fo.normal_placement = o.normal_placement;
         fo.reach_passes = o.reach_passes;
+        fo.threads = threads;
         // Half the RMS distance of the fidelity target.
         fo.relax_tolerance = bbox_diagonal(mesh) * std::pow(10.0, -(o.fit_target_db + 6.0) / 20.0);
         struct LevelProgress {
@@ -257,7 +327,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             fm.positions.assign(f.targets.begin(), f.targets.end());
             const Mesh basef = basef_of(grid, dm);
             const FaceChecks fid = check_faces(fm, f.surface_normal, surface, mesh, size_t(tn) * tn, &basef);
-            const SurfaceDistance d = surface_distance(mesh, fm, 200000, 1);
+            const SurfaceDistance d = surface_distance(mesh, fm, 200000, 1, threads, &surface);
             progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
                          "%zu vertices through the map, %zu outside it, %zu relaxation moves, %zu repair moves, "
                          "%zu moved off the surface, %zu normal moves, %zu base faces at midpoints, %zu moves across towards the input",
@@ -367,7 +437,10 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         std::vector<double> energy, tangential;
         std::vector<size_t> nonzero;
     };
-    auto code = [&](bool frame) {
+    // One level's vertices depend only on coarser ones (their predictions
+    // and frames), so they are coded in blocks on up to `threads` threads;
+    // the sums over a level are taken afterwards, in vertex order.
+    auto code = [&](bool frame, const Progress &progress, int threads) {
         Coded out;
         std::vector<int32_t> &pos = out.pos;
         pos.assign(3 * size_t(V), 0);
@@ -383,8 +456,13 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             EdgeList edges;
             srm_for_each_edge(&topo, n, 1u << (L - l + 1), EdgeList::add, &edges);
             const uint32_t scale = srm_scale_q16(l, L, o.scaled);
-            for (const EdgeList::Item &it : edges.items) {
-                int32_t pred[3], w[3];
+            const size_t items = edges.items.size();
+            std::vector<std::array<int32_t, 3>> wavelet(items);
+            std::vector<double> tangential(items);
+            std::vector<uint8_t> nonzeros(items);
+            auto code_vertex = [&](size_t i) {
+                const EdgeList::Item &it = edges.items[i];
+                int32_t pred[3], *w = wavelet[i].data();
                 srm_predict(&topo, n, pos.data(), &it.p, &it.q, pred);
                 // The frame a decoder derives from the coarse positions it has
                 // rebuilt (section 6.2).
@@ -413,7 +491,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 for (int k = 0; k < 3; ++k)
                     along[k] = (double(w[0]) * axes[3 * k] + double(w[1]) * axes[3 * k + 1] + double(w[2]) * axes[3 * k + 2]) /
                                32768.0;
-                out.tangential[l - 1] += along[1] * along[1] + along[2] * along[2];
+                tangential[i] = along[1] * along[1] + along[2] * along[2];
                 bool nonzero = false;
                 if (frame) {
                     int32_t v[3];
@@ -433,9 +511,17 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 for (int c = 0; c < 3; ++c) {
                     const int64_t v = int64_t(pred[c]) + got[c];
                     pos[3 * size_t(it.vid) + c] = int32_t(std::max<int64_t>(-kPositionLimit, std::min<int64_t>(kPositionLimit, v)));
-                    out.energy[l - 1] += double(w[c]) * w[c];
                 }
-                out.nonzero[l - 1] += nonzero;
+                nonzeros[i] = nonzero;
+            };
+            constexpr size_t kBlock = 1024;
+            parallel_for(threads, (items + kBlock - 1) / kBlock, [&](size_t b) {
+                for (size_t i = b * kBlock; i < std::min(items, (b + 1) * kBlock); ++i) code_vertex(i);
+            });
+            for (size_t i = 0; i < items; ++i) {
+                out.tangential[l - 1] += tangential[i];
+                for (int c = 0; c < 3; ++c) out.energy[l - 1] += double(wavelet[i][c]) * wavelet[i][c];
+                out.nonzero[l - 1] += nonzeros[i];
             }
             progress.say("level %u: %zu new vertices, %zu non-zero wavelets", l, edges.items.size(),
                          out.nonzero[l - 1]);
@@ -454,8 +540,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             fshapes[1].build_frame(shapes[1], true);
         }
         const TreeShape *forest_shapes = frame ? fshapes : shapes;
-        std::vector<uint8_t> scratch(srm_tree_scratch_size(&shapes[0].shape, L));
-        std::vector<uint32_t> vids(shapes[0].shape.count);
+        const size_t scratch_bytes = srm_tree_scratch_size(&shapes[0].shape, L);
         const uint32_t stride = shapes[0].shape.count;
         uint32_t &G = out.G, &S = out.S;
         G = std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(trees_per_segment), T));
@@ -466,9 +551,12 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             S = (T + G - 1) / G;
             std::vector<SegmentStream> segments(S);
             stream_bytes = 0;
-            for (uint32_t sg = 0; sg < S; ++sg) {
+            // Each segment's stream is its own: coded on up to `threads`
+            // threads, 250 at a time between lines of progress.
+            auto code_segment = [&](uint32_t sg) {
                 const uint32_t k0 = sg * G, nt = std::min(G, T - k0);
-                std::vector<uint8_t> bnd(nt);
+                std::vector<uint8_t> bnd(nt), scratch(scratch_bytes);
+                std::vector<uint32_t> vids(stride);
                 const uint32_t fstride = C * stride;
                 std::vector<const Coef *> nodes(size_t(nt) * fstride, &coef[0]);
                 static const Coef zero{};
@@ -486,9 +574,14 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 }
                 const Forest forest(forest_shapes, bnd);
                 segments[sg] = write_segment(forest.f, L, o.scaled, frame ? 0 : uint32_t(o.dir_bits), nodes);
-                stream_bytes += segments[sg].bytes.size();
-                if ((sg + 1) % 250 == 0 || sg + 1 == S)
-                    progress.say("segments of %u trees: %u of %u coded, %zu bytes", G, sg + 1, S, stream_bytes);
+            };
+            const auto coding = std::chrono::steady_clock::now();
+            for (uint32_t first = 0; first < S; first += 250) {
+                const uint32_t count = std::min<uint32_t>(250, S - first);
+                parallel_for(threads, count, [&](size_t i) { code_segment(first + uint32_t(i)); });
+                for (uint32_t sg = first; sg < first + count; ++sg) stream_bytes += segments[sg].bytes.size();
+                progress.say("segments of %u trees: %u of %u coded, %zu bytes%s", G, first + count, S, stream_bytes,
+                             time_left(coding, first + count, S).c_str());
             }
             ContainerInput ci;
             ci.base = &draco;
@@ -521,19 +614,36 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         // frames win where the fit puts most of the wavelets across the
         // surface, vectors where it cannot. A tie (no budget past the head)
         // goes to frames.
-        progress.say("wavelets in local frames");
-        Coded a = code(true);
-        progress.say("wavelets as vectors");
-        Coded b = code(false);
+        // The two forms are coded at once when there are threads for it,
+        // each with half of them.
+        Coded a, b;
+        if (threads > 1) {
+            progress.say("wavelets in local frames and as vectors, at once");
+            Progress pa = progress, pb = progress;
+            pa.tag = "frames: ";
+            pb.tag = "vectors: ";
+            const int half = std::max(1, threads / 2);
+            parallel_pair(threads, [&] { a = code(true, pa, half); }, [&] { b = code(false, pb, threads - half); });
+        } else {
+            progress.say("wavelets in local frames");
+            a = code(true, progress, 1);
+            progress.say("wavelets as vectors");
+            b = code(false, progress, 1);
+        }
         const size_t head = std::max(a.layout.head, b.layout.head);
-        double sa = 0, sb = 0;
-        int used = 0;
+        std::vector<PrefixJob> jobs;
         for (double bpv : budgets_bpv) {
             const size_t bytes = size_t(bpv * double(mesh.num_vertices()) / 8);
             if (bytes < head) continue;
-            sa += prefix_psnr(a.file, bytes, L, mesh);
-            sb += prefix_psnr(b.file, bytes, L, mesh);
-            ++used;
+            jobs.push_back({&a.file, bytes, L});
+            jobs.push_back({&b.file, bytes, L});
+        }
+        const std::vector<double> psnr = prefix_psnrs(jobs, mesh, surface, threads, progress);
+        double sa = 0, sb = 0;
+        const int used = int(jobs.size() / 2);
+        for (int u = 0; u < used; ++u) {
+            sa += psnr[2 * size_t(u)];
+            sb += psnr[2 * size_t(u) + 1];
         }
         progress.say("prefixes at %d of the budgets 0.5 to 8 bits per vertex: local frames %+.2f dB against vectors, on "
                      "average",
@@ -542,7 +652,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         rep.frame = sa >= sb;
     } else {
         rep.frame = o.wavelets == EncodeOptions::Wavelets::frame;
-        coded = code(rep.frame);
+        coded = code(rep.frame, progress, threads);
     }
     const std::vector<uint8_t> &file = coded.file;
     const ContainerLayout &layout = coded.layout;
@@ -575,7 +685,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         rep.flipped_faces = fid.flipped;
         rep.flipped_base = fid.flipped_base;
         rep.degenerate_faces = fid.degenerate;
-        const SurfaceDistance fit = surface_distance(mesh, sr, 200000, 1);
+        const SurfaceDistance fit = surface_distance(mesh, sr, 200000, 1, threads, &surface);
         rep.fit_rms = fit.rms;
         rep.fit_hausdorff = fit.hausdorff;
         rep.fit_psnr = fit.psnr_rms;
@@ -612,21 +722,32 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
 // The mean RMS surface PSNR of two containers' prefixes at 0.5 to 8 bits
 // per input vertex, over the budgets both heads fit in; false if none.
 static bool compare_prefixes(const std::vector<uint8_t> &fa, const EncodeReport &a, const std::vector<uint8_t> &fb,
-                             const EncodeReport &b, const Mesh &input, double *mean_a, double *mean_b, int *used) {
+                             const EncodeReport &b, const Mesh &input, const EncodeOptions &o, double *mean_a,
+                             double *mean_b, int *used) {
     const Mesh mesh = clean(input, nullptr);
     const size_t head = std::max(a.head_bytes, b.head_bytes);
-    double sa = 0, sb = 0;
-    *used = 0;
+    std::vector<PrefixJob> jobs;
     for (double bpv : {0.5, 1.0, 2.0, 4.0, 8.0}) {
         const size_t bytes = size_t(bpv * double(mesh.num_vertices()) / 8);
         if (bytes < head) continue;
-        sa += prefix_psnr(fa, bytes, uint32_t(a.levels), mesh);
-        sb += prefix_psnr(fb, bytes, uint32_t(b.levels), mesh);
-        ++*used;
+        jobs.push_back({&fa, bytes, uint32_t(a.levels)});
+        jobs.push_back({&fb, bytes, uint32_t(b.levels)});
     }
-    *mean_a = *used ? sa / *used : 0;
-    *mean_b = *used ? sb / *used : 0;
-    return *used > 0;
+    *used = int(jobs.size() / 2);
+    if (*used == 0) {
+        *mean_a = *mean_b = 0;
+        return false;
+    }
+    const SurfaceIndex index(mesh);
+    const std::vector<double> psnr = prefix_psnrs(jobs, mesh, index, resolve_threads(o.threads), Progress{o});
+    double sa = 0, sb = 0;
+    for (int u = 0; u < *used; ++u) {
+        sa += psnr[2 * size_t(u)];
+        sb += psnr[2 * size_t(u) + 1];
+    }
+    *mean_a = sa / *used;
+    *mean_b = sb / *used;
+    return true;
 }
 
 // With the levels left to the encoder, they are added to reach the fit
@@ -652,7 +773,7 @@ static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions
         std::vector<uint8_t> fb = encode_once(input, o2, &b);
         double sa, sb;
         int used;
-        if (b.base_faces == a.base_faces && compare_prefixes(fa, a, fb, b, input, &sa, &sb, &used)) {
+        if (b.base_faces == a.base_faces && compare_prefixes(fa, a, fb, b, input, o, &sa, &sb, &used)) {
             progress.say("prefixes at %d of the budgets 0.5 to 8 bits per vertex: %zu levels %+.2f dB against %zu, "
                          "on average",
                          used, b.levels, sb - sa, a.levels);
@@ -671,23 +792,86 @@ static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions
 // sharp edges from the first levels on; whether that buys more per byte
 // than a smaller base whose wavelets round the creases off depends on the
 // mesh, so where it has creases both are coded and compared as above.
+namespace {
+
+// A progress callback that puts a tag after the time of each line.
+struct TaggedProgress {
+    const EncodeOptions *o;
+    const char *tag;
+    static void say(void *ctx, const char *line) {
+        const TaggedProgress &t = *static_cast<TaggedProgress *>(ctx);
+        const char *text = std::strstr(line, "] ");
+        const size_t at = text ? size_t(text - line) + 2 : 0;
+        const std::string tagged = std::string(line, at) + t.tag + (line + at);
+        t.o->progress(t.o->progress_ctx, tagged.c_str());
+    }
+};
+
+// Whether the cleaned input has crease lines (false where cleaning fails:
+// the encode itself then says why).
+bool has_creases(const Mesh &input) {
+    try {
+        for (const auto &l : crease_graph(clean(input, nullptr)))
+            if (!l.empty()) return true;
+    } catch (const Error &) {
+    }
+    return false;
+}
+
+}  // namespace
+
 std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     if (o.creases != EncodeOptions::Creases::best) return encode_levels(input, o, report);
     const auto t0 = std::chrono::steady_clock::now();
+    const int threads = resolve_threads(o.threads);
     EncodeOptions ok = o;
     ok.creases = EncodeOptions::Creases::keep;
-    EncodeReport a;
-    std::vector<uint8_t> fa = encode_levels(input, ok, &a);
+    EncodeOptions oi = o;
+    oi.creases = EncodeOptions::Creases::ignore;
+    EncodeReport a, b;
+    std::vector<uint8_t> fa, fb;
+    // With threads to spare and creases in the input, the file without
+    // them is coded at the same time as the one with them (each with half
+    // the threads), on the chance that it is wanted: it is whenever the
+    // base keeps a crease edge. Coded at once or after, it is the same file.
+    bool have_b = false;
+    if (threads > 1 && has_creases(input)) {
+        Progress{o}.say("creases in the input: coding the files with and without them at once");
+        TaggedProgress tk{&o, "with creases: "}, ti{&o, "without creases: "};
+        if (o.progress) {
+            ok.progress = oi.progress = TaggedProgress::say;
+            ok.progress_ctx = &tk;
+            oi.progress_ctx = &ti;
+        }
+        ok.threads = std::max(1, threads / 2);
+        oi.threads = threads - ok.threads;
+        std::exception_ptr b_failed;
+        parallel_pair(
+            threads, [&] { fa = encode_levels(input, ok, &a); },
+            [&] {
+                try {
+                    fb = encode_levels(input, oi, &b);
+                } catch (...) {
+                    b_failed = std::current_exception();
+                }
+            });
+        // Wanted only when the kept file has crease edges, as below.
+        if (b_failed && a.crease_edges > 0) std::rethrow_exception(b_failed);
+        have_b = !b_failed;
+        oi = o;
+        oi.creases = EncodeOptions::Creases::ignore;
+    } else {
+        fa = encode_levels(input, ok, &a);
+    }
     if (a.crease_edges > 0) {
         Progress progress{o};
-        progress.say("%zu base edges on creases: again without them", a.crease_edges);
-        EncodeOptions oi = o;
-        oi.creases = EncodeOptions::Creases::ignore;
-        EncodeReport b;
-        std::vector<uint8_t> fb = encode_levels(input, oi, &b);
+        if (!have_b) {
+            progress.say("%zu base edges on creases: again without them", a.crease_edges);
+            fb = encode_levels(input, oi, &b);
+        }
         double sa, sb;
         int used;
-        if (compare_prefixes(fa, a, fb, b, input, &sa, &sb, &used)) {
+        if (compare_prefixes(fa, a, fb, b, input, o, &sa, &sb, &used)) {
             progress.say("prefixes at %d of the budgets 0.5 to 8 bits per vertex: without creases %+.2f dB against "
                          "with them, on average",
                          used, sb - sa);

@@ -116,7 +116,10 @@ struct SurfaceDistance {
 // rms = sqrt((sum_ab + sum_ba) / (n_a + n_b)); hausdorff is the larger
 // one-sided maximum; diag is bbox_diagonal(a); psnr_x = 20 log10(diag / x),
 // +infinity when x is 0. Throws srm::Error when either mesh has no faces.
-SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed);
+// The queries run on up to `threads` threads; the result is the same for
+// any count. index_a, if given, must be SurfaceIndex(a) (saves building it).
+SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed,
+                                 int threads = 1, const SurfaceIndex *index_a = nullptr);
 
 // Length of the diagonal of the bounding box of every vertex; 0 when empty.
 double bbox_diagonal(const Mesh &m);

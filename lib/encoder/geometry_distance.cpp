@@ -7,6 +7,7 @@
 #include <string>
 
 #include "geometry_internal.hpp"
+#include "parallel.hpp"
 
 namespace srm {
 
@@ -90,14 +91,20 @@ double rounding_floor(const Mesh &a, const Mesh &b) {
     return 1e-12 * scale;
 }
 
-OneSided one_sided(const std::vector<double> &points, const SurfaceIndex &to, double rounding) {
+// The closest-point queries run in blocks on up to `threads` threads; the
+// sum is taken afterwards, in sample order, as on one thread.
+OneSided one_sided(const std::vector<double> &points, const SurfaceIndex &to, double rounding, int threads) {
     OneSided r;
     r.n = points.size() / 3;
+    std::vector<double> d2(r.n);
+    constexpr size_t kBlock = 4096;
+    parallel_for(threads, (r.n + kBlock - 1) / kBlock, [&](size_t b) {
+        for (size_t i = b * kBlock; i < std::min(r.n, (b + 1) * kBlock); ++i) d2[i] = to.closest(&points[3 * i]).dist2;
+    });
     for (size_t i = 0; i < r.n; ++i) {
-        double d2 = to.closest(&points[3 * i]).dist2;
-        if (d2 < rounding * rounding) d2 = 0;
-        r.sum2 += d2;
-        r.max = std::max(r.max, d2);
+        const double e = d2[i] < rounding * rounding ? 0 : d2[i];
+        r.sum2 += e;
+        r.max = std::max(r.max, e);
     }
     r.max = std::sqrt(r.max);
     return r;
@@ -109,7 +116,8 @@ double psnr(double diag, double x) {
 
 }  // namespace
 
-SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed) {
+SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed, int threads,
+                                 const SurfaceIndex *index_a) {
     geom::check_mesh(a, "surface distance, first mesh");
     geom::check_mesh(b, "surface distance, second mesh");
     if (a.num_faces() == 0 || b.num_faces() == 0)
@@ -118,7 +126,9 @@ SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_pe
     std::mt19937 rng(seed);
     const std::vector<double> on_a = samples(a, samples_per_mesh, rng), on_b = samples(b, samples_per_mesh, rng);
     const double rounding = rounding_floor(a, b);
-    const OneSided ab = one_sided(on_a, SurfaceIndex(b), rounding), ba = one_sided(on_b, SurfaceIndex(a), rounding);
+    const OneSided ab = one_sided(on_a, SurfaceIndex(b), rounding, threads);
+    const OneSided ba = index_a ? one_sided(on_b, *index_a, rounding, threads)
+                                : one_sided(on_b, SurfaceIndex(a), rounding, threads);
     SurfaceDistance d;
     d.samples = ab.n + ba.n;
     d.rms_ab = std::sqrt(ab.sum2 / static_cast<double>(ab.n));

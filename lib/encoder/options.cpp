@@ -39,6 +39,7 @@ void check_options(const EncodeOptions &o) {
     in_range("repair passes", o.repair_passes, 0, 100000, false);
     in_range("relax passes", o.relax_passes, 0, 100000, false);
     in_range("reach passes", o.reach_passes, 0, 100000, false);
+    in_range("threads", o.threads, 1, 1024, true);
     using W = EncodeOptions::Wavelets;
     if (o.wavelets != W::best && o.wavelets != W::frame && o.wavelets != W::vector)
         throw Error("wavelets must be best, frame or vector", ErrorCode::bad_option);

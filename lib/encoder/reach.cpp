@@ -18,6 +18,7 @@
 #include <cmath>
 
 #include "reach.hpp"
+#include "parallel.hpp"
 
 namespace srm {
 namespace {
@@ -34,7 +35,7 @@ void cross_of(const double a[3], const double b[3], const double c[3], double n[
 
 size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::vector<uint32_t> &indices,
                    const std::vector<double> &reference, const std::vector<uint8_t> &movable, int passes,
-                   std::vector<double> &x) {
+                   std::vector<double> &x, int threads) {
     const size_t V = x.size() / 3;
     size_t moved = 0;
     // Boundary vertices (on an edge of one face) move freely: the input's
@@ -80,31 +81,50 @@ size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::ve
             for (int c = 0; c < 3; ++c)
                 for (int k = 0; k < 3; ++k) normal[3 * size_t(indices[3 * f + size_t(c)]) + size_t(k)] += n[k];  // area-weighted
         }
-        for (size_t i = 0; i < input.num_vertices(); ++i) {
+        // The input vertices' closest points, found on up to `threads`
+        // threads a block at a time, then summed in vertex order.
+        const size_t NI = input.num_vertices();
+        constexpr size_t kBlock = 65536;
+        std::vector<SurfaceIndex::Hit> hits(std::min(NI, kBlock));
+        for (size_t b0 = 0; b0 < NI; b0 += kBlock) {
+          const size_t nb = std::min(kBlock, NI - b0);
+          parallel_for(threads, (nb + 1023) / 1024, [&](size_t j) {
+              for (size_t i = b0 + 1024 * j; i < b0 + std::min(nb, 1024 * (j + 1)); ++i) {
+                  const double p[3] = {input.positions[3 * i], input.positions[3 * i + 1], input.positions[3 * i + 2]};
+                  hits[i - b0] = here.closest(p);
+              }
+          });
+          for (size_t i = b0; i < b0 + nb; ++i) {
             const double p[3] = {input.positions[3 * i], input.positions[3 * i + 1], input.positions[3 * i + 2]};
-            const SurfaceIndex::Hit h = here.closest(p);
+            const SurfaceIndex::Hit &h = hits[i - b0];
             for (int c = 0; c < 3; ++c) {
                 const uint32_t v = indices[3 * size_t(h.face) + size_t(c)];
                 const double w = h.bary[c];
                 for (int k = 0; k < 3; ++k) num[3 * size_t(v) + size_t(k)] += w * (p[k] - h.point[k]);
                 den[v] += w * w;
             }
+          }
         }
         // Each fitted face's reference: the mean normal of the input it
         // stands for, where the fit knows it; else the normal of the input
         // face nearest its centroid.
+        // (Each face's on its own: on up to `threads` threads.)
         std::vector<double> ref(reference.begin(), reference.end());
-        for (size_t f = 0; f < indices.size() / 3; ++f) {
-            if (ref[3 * f] != 0 || ref[3 * f + 1] != 0 || ref[3 * f + 2] != 0) continue;
-            double c[3] = {0, 0, 0};
-            for (int k = 0; k < 3; ++k)
-                for (int j = 0; j < 3; ++j) c[j] += x[3 * size_t(indices[3 * f + size_t(k)]) + size_t(j)] / 3;
-            const SurfaceIndex::Hit h = surface.closest(c);
-            double P[3][3];
-            for (int k = 0; k < 3; ++k)
-                for (int j = 0; j < 3; ++j) P[k][j] = input.positions[3 * size_t(input.indices[3 * size_t(h.face) + size_t(k)]) + size_t(j)];
-            cross_of(P[0], P[1], P[2], &ref[3 * f]);
-        }
+        const size_t F = indices.size() / 3;
+        parallel_for(threads, (F + 4095) / 4096, [&](size_t b) {
+            for (size_t f = 4096 * b; f < std::min(F, 4096 * (b + 1)); ++f) {
+                if (ref[3 * f] != 0 || ref[3 * f + 1] != 0 || ref[3 * f + 2] != 0) continue;
+                double c[3] = {0, 0, 0};
+                for (int k = 0; k < 3; ++k)
+                    for (int j = 0; j < 3; ++j) c[j] += x[3 * size_t(indices[3 * f + size_t(k)]) + size_t(j)] / 3;
+                const SurfaceIndex::Hit h = surface.closest(c);
+                double P[3][3];
+                for (int k = 0; k < 3; ++k)
+                    for (int j = 0; j < 3; ++j)
+                        P[k][j] = input.positions[3 * size_t(input.indices[3 * size_t(h.face) + size_t(k)]) + size_t(j)];
+                cross_of(P[0], P[1], P[2], &ref[3 * f]);
+            }
+        });
         // Whether moving v to p keeps every face around it within 60 degrees
         // of where it faced, and facing the same side of the input as before.
         auto keeps_faces = [&](size_t v, const double p[3]) {
@@ -129,11 +149,19 @@ size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::ve
             for (int c = 0; c < 3; ++c) x[3 * v + size_t(c)] = saved[c];
             return ok;
         };
+        // Vertex v's closest point from where it is when its turn comes,
+        // which only its own move changes: found for every vertex first,
+        // on up to `threads` threads; the moves then go in vertex order.
+        std::vector<SurfaceIndex::Hit> at(V);
+        parallel_for(threads, (V + 1023) / 1024, [&](size_t b) {
+            for (size_t v = 1024 * b; v < std::min(V, 1024 * (b + 1)); ++v)
+                if (movable[v] && den[v] > 0) at[v] = surface.closest(&x[3 * v]);
+        });
         size_t pass_moved = 0;
         for (size_t v = 0; v < V; ++v) {
             if (!movable[v] || den[v] <= 0) continue;
             const double u[3] = {x[3 * v], x[3 * v + 1], x[3 * v + 2]};
-            const SurfaceIndex::Hit h = surface.closest(u);
+            const SurfaceIndex::Hit &h = at[v];
             double d[3], n[3], len = 0;
             for (int k = 0; k < 3; ++k) {
                 d[k] = (num[3 * v + size_t(k)] + (h.point[k] - u[k])) / (den[v] + 1.0);

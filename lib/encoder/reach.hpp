@@ -14,10 +14,11 @@ namespace srm {
 // index), moving only the vertices marked `movable`, and none so that a
 // face turns against `reference` (3 per face: the normal of the input it
 // stands for, zero where unknown); `surface` indexes `input`. Returns the
-// number of vertex moves.
+// number of vertex moves. The closest-point queries run on up to `threads`
+// threads; the result is the same for any count.
 size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::vector<uint32_t> &indices,
                    const std::vector<double> &reference, const std::vector<uint8_t> &movable, int passes,
-                   std::vector<double> &x);
+                   std::vector<double> &x, int threads = 1);
 
 }  // namespace srm
 

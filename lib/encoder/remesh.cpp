@@ -283,7 +283,7 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
         };
         for (uint32_t l = 1; l <= 2 && l <= levels; ++l) srm_for_each_edge(&topo, n, 1u << l, Mark::fn, &movable);
         for (size_t v = 0; v < movable.size(); ++v) movable[v] = movable[v] && !r.on_crease[v];
-        r.stats.reached = reach_input(input, surface, indices, r.surface_normal, movable, o.reach_passes, r.targets);
+        r.stats.reached = reach_input(input, surface, indices, r.surface_normal, movable, o.reach_passes, r.targets, o.threads);
     }
     return r;
 }

@@ -20,6 +20,7 @@ struct FitOptions {
     // Relaxation moves a vertex only where the midpoints of its edges stay
     // this close to the input surface, or no further than before.
     double relax_tolerance = 0;
+    int threads = 1;  // for the reach's closest-point queries (the result is the same for any count)
     void (*progress)(void *ctx, uint32_t pass, uint32_t passes) = nullptr;
     void *progress_ctx = nullptr;
 };
