@@ -306,12 +306,26 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         fo.threads = threads;
         // Half the RMS distance of the fidelity target.
         fo.relax_tolerance = bbox_diagonal(mesh) * std::pow(10.0, -(o.fit_target_db + 6.0) / 20.0);
+        // The placement's time left counts its vertices: level l has a
+        // quarter of the vertices of level l + 1, and takes about that share.
         struct LevelProgress {
             const Progress *p;
-            static void say(void *ctx, uint32_t l, uint32_t L) {
-                static_cast<LevelProgress *>(ctx)->p->say("fitting: repair pass %u (at most %u)", l, L);
+            std::chrono::steady_clock::time_point start;
+            static void say(void *ctx, const char *stage, uint32_t done, uint32_t total) {
+                LevelProgress &lp = *static_cast<LevelProgress *>(ctx);
+                if (std::strcmp(stage, "placing") != 0) {
+                    lp.p->say("fitting: %s %u (at most %u)", stage, done, total);
+                    return;
+                }
+                if (done == 0) {
+                    lp.start = std::chrono::steady_clock::now();
+                    return;
+                }
+                const double all = std::ldexp(1.0, int(2 * total)) - 1, so_far = std::ldexp(1.0, int(2 * done)) - 1;
+                lp.p->say("fitting %u levels: level %u placed%s", total, done,
+                          time_left(lp.start, so_far, all).c_str());
             }
-        } lp{&progress};
+        } lp{&progress, std::chrono::steady_clock::now()};
         fo.progress = LevelProgress::say;
         fo.progress_ctx = &lp;
         FitResult &fit = A->fit;

@@ -12,6 +12,10 @@ void Fitter::place_normal() {
     uint32_t L = 0;
     while ((1u << L) < n) ++L;
     std::vector<int32_t> gpos(3 * size_t(V));
+    auto placed = [&](uint32_t l) {
+        if (options && options->progress) options->progress(options->progress_ctx, "placing", l, L);
+    };
+    placed(0);
     for (uint32_t l = 1; l <= L; ++l) {
         for (size_t i = 0; i < gpos.size(); ++i)
             gpos[i] = int32_t(std::floor((x[i] - grid.origin[i % 3]) / step + 0.5));
@@ -38,6 +42,7 @@ void Fitter::place_normal() {
         }
         for (const EdgeItem &it : items)
             if (!(*plain)[frame_face[it.p.f]] && move_to_normal(it, h, gpos)) ++stats.normal_moves;
+        placed(l);
     }
 }
 

@@ -56,6 +56,7 @@ struct Fitter {
     std::vector<uint8_t> on_crease;
     std::vector<uint32_t> tri, adj_start, adj, tri_start, tri_of;
     FitStats stats;
+    const FitOptions *options = nullptr;  // for its progress callback, if any
 
     Fitter(const srm_topo &t, uint32_t levels, const Mesh &in, const SurfaceIndex &s, const SurfaceMap &m,
            const srm_grid &g)

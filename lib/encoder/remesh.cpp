@@ -86,6 +86,7 @@ FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_gr
                    const std::vector<uint8_t> &plain, std::vector<uint32_t> &near_flips) {
     Fitter f(topo, levels, input, surface, map, grid);
     f.plain = &plain;
+    f.options = &o;
     f.V = srm_lattice_vertex_count(&topo, f.n);
     if (f.V == 0) throw Error("the semi-regular mesh would have more than 2^31 vertices; use fewer levels");
     f.x.assign(3 * size_t(f.V), 0.0);
@@ -132,7 +133,7 @@ FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_gr
         for (uint32_t v : bad)
             if (v >= f.V0 && !f.on_boundary[v] && f.unflip_vertex(v)) ++moved;
         f.stats.moved += moved;
-        if (o.progress) o.progress(o.progress_ctx, uint32_t(pass + 1), uint32_t(o.repair_passes));
+        if (o.progress) o.progress(o.progress_ctx, "repair pass", uint32_t(pass + 1), uint32_t(o.repair_passes));
         if (!moved) break;
     }
     // The last resorts, in rounds while they still turn faces right: moves

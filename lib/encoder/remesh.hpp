@@ -21,7 +21,9 @@ struct FitOptions {
     // this close to the input surface, or no further than before.
     double relax_tolerance = 0;
     int threads = 1;  // for the reach's closest-point queries (the result is the same for any count)
-    void (*progress)(void *ctx, uint32_t pass, uint32_t passes) = nullptr;
+    // Stage "placing": levels `done` of `total` placed (0 as it begins);
+    // "repair pass": pass `done` of at most `total` finished.
+    void (*progress)(void *ctx, const char *stage, uint32_t done, uint32_t total) = nullptr;
     void *progress_ctx = nullptr;
 };
 
