@@ -57,10 +57,10 @@ void Progress::say(const char *fmt, ...) const {
 
 // The time a stage has left at the rate it has gone so far: `done` of
 // `total` units of its work since `start`; "" before there is a rate to
-// go by (a second, and some work done) or at the end.
+// go by (a second, and a hundredth of the work done) or at the end.
 std::string time_left(std::chrono::steady_clock::time_point start, double done, double total) {
     const double s = seconds_since(start);
-    if (!(done > 0) || !(done < total) || s < 1) return "";
+    if (!(done >= 0.01 * total) || !(done < total) || s < 1) return "";
     const double left = s * (total - done) / done;
     char text[64];
     if (left < 90)
@@ -240,18 +240,24 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         // The time left counts each collapse from N faces down to f as
         // 1 + 0.15 N / f units: a collapse carries the input vertices
         // mapped into its star, about N / f of them, and the shared meshes
-        // and the torus of a million faces take about that long.
+        // and the torus of a million faces take about that long. The rate
+        // is taken from the first line on (the collapses' start).
         struct MapProgress {
             const Progress *p;
             double input_faces;
-            std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+            std::chrono::steady_clock::time_point start{};
+            double work0 = -1;
             double work(double faces) const {
                 return input_faces - faces + 0.15 * input_faces * std::log(input_faces / std::max(1.0, faces));
             }
             static void say(void *ctx, size_t faces, size_t target) {
-                const MapProgress &m = *static_cast<MapProgress *>(ctx);
+                MapProgress &m = *static_cast<MapProgress *>(ctx);
+                if (m.work0 < 0) {
+                    m.start = std::chrono::steady_clock::now();
+                    m.work0 = m.work(double(faces));
+                }
                 m.p->say("simplifying: %zu faces, target %zu%s", faces, target,
-                         time_left(m.start, m.work(double(faces)), m.work(double(target))).c_str());
+                         time_left(m.start, m.work(double(faces)) - m.work0, m.work(double(target)) - m.work0).c_str());
             }
         } mp{&progress, double(mesh.num_faces())};
         mo.progress = MapProgress::say;
