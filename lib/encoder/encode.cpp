@@ -153,16 +153,23 @@ struct PrefixJob {
     uint32_t L;
 };
 
-// prefix_psnr of every job, in job order; the jobs run at once on up to
-// `threads` threads (each its own decoder and measurement).
+// Above this many faces at the finest level, alternatives are not held
+// in memory at once (a decoded prefix with its surface index and samples
+// takes over 100 bytes a face): their inner work takes the threads instead.
+constexpr size_t kLargeFaces = size_t(1) << 19;
+
+// prefix_psnr of every job, in job order. The jobs run at once on up to
+// `threads` threads (each its own decoder and measurement) or, for meshes
+// of more than kLargeFaces faces (`large`), one after the other, each
+// measuring on all of them.
 std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh &input, const SurfaceIndex &index,
-                                 int threads, const Progress &progress) {
+                                 int threads, bool large, const Progress &progress) {
     std::vector<double> psnr(jobs.size());
     std::mutex m;
     size_t done = 0;
     const auto start = std::chrono::steady_clock::now();
-    const int each = std::max<int>(1, threads / int(std::max<size_t>(1, jobs.size())));
-    parallel_for(threads, jobs.size(), [&](size_t i) {
+    const int each = large ? threads : std::max<int>(1, threads / int(std::max<size_t>(1, jobs.size())));
+    parallel_for(large ? 1 : threads, jobs.size(), [&](size_t i) {
         psnr[i] = prefix_psnr(*jobs[i].file, jobs[i].bytes, jobs[i].L, input, index, each);
         std::lock_guard<std::mutex> lock(m);
         ++done;
@@ -447,6 +454,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     const uint32_t V = srm_lattice_vertex_count(&topo, n);
     const std::vector<uint8_t> crease = faces_near_creases(mesh, face_unit_normals(mesh), true);
     const uint32_t T = topo.num_edges;
+    const bool large = size_t(topo.num_faces) * n * n > kLargeFaces;
     // 4 to 7, for one form of the wavelets: local frames or vectors.
     struct Coded {
         std::vector<uint8_t> file;
@@ -635,9 +643,10 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         // surface, vectors where it cannot. A tie (no budget past the head)
         // goes to frames.
         // The two forms are coded at once when there are threads for it,
-        // each with half of them.
+        // each with half of them, but for a large mesh, which codes them
+        // one after the other with all threads.
         Coded a, b;
-        if (threads > 1) {
+        if (threads > 1 && !large) {
             progress.say("wavelets in local frames and as vectors, at once");
             Progress pa = progress, pb = progress;
             pa.tag = "frames: ";
@@ -646,9 +655,9 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             parallel_pair(threads, [&] { a = code(true, pa, half); }, [&] { b = code(false, pb, threads - half); });
         } else {
             progress.say("wavelets in local frames");
-            a = code(true, progress, 1);
+            a = code(true, progress, threads);
             progress.say("wavelets as vectors");
-            b = code(false, progress, 1);
+            b = code(false, progress, threads);
         }
         const size_t head = std::max(a.layout.head, b.layout.head);
         std::vector<PrefixJob> jobs;
@@ -658,7 +667,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             jobs.push_back({&a.file, bytes, L});
             jobs.push_back({&b.file, bytes, L});
         }
-        const std::vector<double> psnr = prefix_psnrs(jobs, mesh, surface, threads, progress);
+        const std::vector<double> psnr = prefix_psnrs(jobs, mesh, surface, threads, large, progress);
         double sa = 0, sb = 0;
         const int used = int(jobs.size() / 2);
         for (int u = 0; u < used; ++u) {
@@ -759,7 +768,8 @@ static bool compare_prefixes(const std::vector<uint8_t> &fa, const EncodeReport 
         return false;
     }
     const SurfaceIndex index(mesh);
-    const std::vector<double> psnr = prefix_psnrs(jobs, mesh, index, resolve_threads(o.threads), Progress{o});
+    const std::vector<double> psnr = prefix_psnrs(jobs, mesh, index, resolve_threads(o.threads),
+                                                  std::max(a.faces, b.faces) > kLargeFaces, Progress{o});
     double sa = 0, sb = 0;
     for (int u = 0; u < *used; ++u) {
         sa += psnr[2 * size_t(u)];
@@ -854,8 +864,9 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     // them is coded at the same time as the one with them (each with half
     // the threads), on the chance that it is wanted: it is whenever the
     // base keeps a crease edge. Coded at once or after, it is the same file.
+    // (Not for large inputs, whose two encodes would need twice the memory.)
     bool have_b = false;
-    if (threads > 1 && has_creases(input)) {
+    if (threads > 1 && 4 * input.num_faces() <= kLargeFaces && has_creases(input)) {
         Progress{o}.say("creases in the input: coding the files with and without them at once");
         TaggedProgress tk{&o, "with creases: "}, ti{&o, "without creases: "};
         if (o.progress) {
