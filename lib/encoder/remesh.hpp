@@ -20,7 +20,10 @@ struct FitOptions {
     // Relaxation moves a vertex only where the midpoints of its edges stay
     // this close to the input surface, or no further than before.
     double relax_tolerance = 0;
-    void (*progress)(void *ctx, uint32_t pass, uint32_t passes) = nullptr;
+    int threads = 1;  // for the reach's closest-point queries (the result is the same for any count)
+    // Stage "placing": levels `done` of `total` placed (0 as it begins);
+    // "repair pass": pass `done` of at most `total` finished.
+    void (*progress)(void *ctx, const char *stage, uint32_t done, uint32_t total) = nullptr;
     void *progress_ctx = nullptr;
 };
 
