@@ -780,6 +780,23 @@ static bool compare_prefixes(const std::vector<uint8_t> &fa, const EncodeReport 
     return true;
 }
 
+// Of two codings of the input, keeps in (fa, a) the one whose prefixes come
+// closer (compare_prefixes); the progress line names the second (what_b)
+// against the first (what_a).
+static void keep_closer(std::vector<uint8_t> &fa, EncodeReport &a, std::vector<uint8_t> &fb, EncodeReport &b,
+                        const Mesh &input, const EncodeOptions &o, const Progress &progress, const std::string &what_b,
+                        const std::string &what_a) {
+    double sa, sb;
+    int used;
+    if (!compare_prefixes(fa, a, fb, b, input, o, &sa, &sb, &used)) return;
+    progress.say("prefixes at %d of the budgets 0.5 to 8 bits per vertex: %s %+.2f dB against %s, on average", used,
+                 what_b.c_str(), sb - sa, what_a.c_str());
+    if (sb > sa) {
+        a = std::move(b);
+        fa = std::move(fb);
+    }
+}
+
 // With the levels left to the encoder, they are added to reach the fit
 // target; where that makes the finest level four times the input's faces
 // or more, the lattice samples the input more finely than the input has
@@ -801,17 +818,8 @@ static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions
         o2.base_faces = int(a.base_faces);
         EncodeReport b;
         std::vector<uint8_t> fb = encode_once(input, o2, &b);
-        double sa, sb;
-        int used;
-        if (b.base_faces == a.base_faces && compare_prefixes(fa, a, fb, b, input, o, &sa, &sb, &used)) {
-            progress.say("prefixes at %d of the budgets 0.5 to 8 bits per vertex: %zu levels %+.2f dB against %zu, "
-                         "on average",
-                         used, b.levels, sb - sa, a.levels);
-            if (sb > sa) {
-                a = std::move(b);
-                fa = std::move(fb);
-            }
-        }
+        if (b.base_faces == a.base_faces)
+            keep_closer(fa, a, fb, b, input, o, progress, std::to_string(b.levels) + " levels", std::to_string(a.levels));
     }
     a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (report) *report = std::move(a);
@@ -900,17 +908,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             progress.say("%zu base edges on creases: again without them", a.crease_edges);
             fb = encode_levels(input, oi, &b);
         }
-        double sa, sb;
-        int used;
-        if (compare_prefixes(fa, a, fb, b, input, o, &sa, &sb, &used)) {
-            progress.say("prefixes at %d of the budgets 0.5 to 8 bits per vertex: without creases %+.2f dB against "
-                         "with them, on average",
-                         used, sb - sa);
-            if (sb > sa) {
-                a = std::move(b);
-                fa = std::move(fb);
-            }
-        }
+        keep_closer(fa, a, fb, b, input, o, progress, "without creases", "with them");
     }
     a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (report) *report = std::move(a);
