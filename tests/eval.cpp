@@ -487,11 +487,14 @@ Summary evaluate(const std::string &path, const Options &opt) {
         if (opt.reach >= 0) o.reach_passes = opt.reach;
         o.scaled = u == 0;
         // Fig. 9 compares the same mesh coded both ways: the unscaled file
-        // takes the scaled one's base and levels.
+        // takes the scaled one's base, levels and creases.
         if (u == 1 && opt.levels == 0) {
             o.levels = int(enc[0].report.levels);
             o.base_faces = int(enc[0].report.base_faces);
         }
+        if (u == 1)
+            o.creases = enc[0].report.crease_edges > 0 ? srm::EncodeOptions::Creases::keep
+                                                        : srm::EncodeOptions::Creases::ignore;
         const double t0 = now();
         enc[u].file = srm::encode(input, o, &enc[u].report);
         enc[u].report.seconds = now() - t0;

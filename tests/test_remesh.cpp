@@ -216,11 +216,13 @@ struct Bar {
 // follow every crease: their bars are what such a base gives today (the
 // knight's 1,000 faces of sharp creases over 16: 52 dB; fertility's genus 4
 // over 72: 65 dB; spot over 20: 67 dB). The larger meshes keep 70 dB; on
-// camelhead (open, 71 base faces) 9 of 72,000 fitted faces stay turned.
+// camelhead (open, 71 base faces) 8 of 72,000 fitted faces stay turned,
+// on fertility 10 of 74,000. The fit tolerates one face in 10,000 before it
+// gives base faces up to midpoints (fandisk: 1 of 16,000).
 const Bar kBars[] = {
     {"armadillo.obj", 70, 0},  {"bun_zipper.ply", 70, 3}, {"camelhead.off", 70, 10},
-    {"decimated-knight.off", 50, 0}, {"Duck.glb", 70, 0}, {"fandisk.m", 70, 0},
-    {"fertility.off", 62, 8},  {"horse.ply", 70, 3},      {"icosahedron_subdiv.off", 70, 0},
+    {"decimated-knight.off", 50, 0}, {"Duck.glb", 70, 0}, {"fandisk.m", 70, 1},
+    {"fertility.off", 62, 10},  {"horse.ply", 70, 3},      {"icosahedron_subdiv.off", 70, 0},
     {"rocker-arm.obj", 70, 0}, {"spot.obj", 65, 12},      {"Box.glb", 70, 0},
 };
 

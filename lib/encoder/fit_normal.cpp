@@ -1,6 +1,7 @@
 // fit_normal.cpp - normal-mesh placement: each new vertex to where the
 // normal through its butterfly prediction meets the surface.
 #include "fitter.hpp"
+#include "parallel.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,13 +9,22 @@
 namespace srm {
 namespace fit {
 
+// A level's vertices move one colour at a time: a greedy colouring of the
+// level's vertices in edge order (no two neighbours alike), and within a
+// colour in edge order. A move reads only its own and its neighbours'
+// positions (the coarser ones stay put during the level), so the vertices of
+// one colour move independently, on up to `threads` threads, and the result
+// is the same for any count.
 void Fitter::place_normal() {
     uint32_t L = 0;
     while ((1u << L) < n) ++L;
+    const int threads = options ? options->threads : 1;
+    locator.build_charts(threads);
     std::vector<int32_t> gpos(3 * size_t(V));
     auto placed = [&](uint32_t l) {
         if (options && options->progress) options->progress(options->progress_ctx, "placing", l, L);
     };
+    constexpr size_t kBlock = 256;
     placed(0);
     for (uint32_t l = 1; l <= L; ++l) {
         for (size_t i = 0; i < gpos.size(); ++i)
@@ -26,44 +36,87 @@ void Fitter::place_normal() {
                           },
                           &items);
         const int32_t h = int32_t(1u << (L - l));
-        // Parents' midpoints first: the start of every vertex of the level.
-        for (const EdgeItem &it : items) {
-            const uint32_t pq[2] = {srm_pt_vid(&topo, n, &it.p), srm_pt_vid(&topo, n, &it.q)};
-            const uint32_t F = frame_face[it.p.f];
-            const Chart *ch = common_chart(pq, 2, F);
-            V2 a, b;
-            MapPoint mp;
-            double X[3];
-            if (!ch || !in_chart_from(*ch, pq[0], F, a) || !in_chart_from(*ch, pq[1], F, b)) continue;
-            const V2 mid = {0.5 * (a.x + b.x), 0.5 * (a.y + b.y)};
-            if (!locator.from_chart(*ch, mid, mp) || !surface_at(*ch, mid, X)) continue;
-            param[it.vid] = mp;
-            std::copy(X, X + 3, &x[3 * size_t(it.vid)]);
+        // Parents' midpoints first: the start of every vertex of the level
+        // (each from its coarser parents alone).
+        parallel_for(threads, (items.size() + kBlock - 1) / kBlock, [&](size_t b) {
+            for (size_t i = b * kBlock; i < std::min(items.size(), (b + 1) * kBlock); ++i) {
+                const EdgeItem &it = items[i];
+                const uint32_t pq[2] = {srm_pt_vid(&topo, n, &it.p), srm_pt_vid(&topo, n, &it.q)};
+                const uint32_t F = frame_face[it.p.f];
+                const Chart *ch = common_chart(pq, 2, F);
+                V2 a, b2;
+                MapPoint mp;
+                double X[3];
+                if (!ch || !in_chart_from(*ch, pq[0], F, a) || !in_chart_from(*ch, pq[1], F, b2)) continue;
+                const V2 mid = {0.5 * (a.x + b2.x), 0.5 * (a.y + b2.y)};
+                if (!locator.from_chart(*ch, mid, mp) || !surface_at(*ch, mid, X)) continue;
+                param[it.vid] = mp;
+                std::copy(X, X + 3, &x[3 * size_t(it.vid)]);
+            }
+        });
+        // The colouring: neighbours of the level through the rings.
+        std::vector<int32_t> item_of(V, -1);
+        for (size_t i = 0; i < items.size(); ++i) item_of[items[i].vid] = int32_t(i);
+        std::vector<std::vector<uint32_t>> nb(items.size());
+        for (size_t i = 0; i < items.size(); ++i) {
+            uint32_t ring[6];
+            if (!level_ring(items[i], h, ring)) continue;
+            for (uint32_t r : ring) {
+                const int32_t j = item_of[r];
+                if (j < 0 || size_t(j) == i) continue;
+                nb[i].push_back(uint32_t(j));
+                nb[size_t(j)].push_back(uint32_t(i));
+            }
         }
-        for (const EdgeItem &it : items)
-            if (!(*plain)[frame_face[it.p.f]] && move_to_normal(it, h, gpos)) ++stats.normal_moves;
+        std::vector<uint8_t> colour(items.size(), 0);
+        uint32_t colours = 0;
+        for (size_t i = 0; i < items.size(); ++i) {
+            uint64_t used = 0;  // a vertex has at most 6 neighbours of its level
+            for (uint32_t j : nb[i])
+                if (j < i) used |= uint64_t(1) << colour[j];
+            uint8_t c = 0;
+            while (used >> c & 1) ++c;
+            colour[i] = c;
+            colours = std::max(colours, uint32_t(c) + 1);
+        }
+        std::vector<uint8_t> moved(items.size(), 0);
+        std::vector<uint32_t> these;
+        for (uint32_t c = 0; c < colours; ++c) {
+            these.clear();
+            for (size_t i = 0; i < items.size(); ++i)
+                if (colour[i] == c && !(*plain)[frame_face[items[i].p.f]]) these.push_back(uint32_t(i));
+            parallel_for(threads, (these.size() + kBlock - 1) / kBlock, [&](size_t b) {
+                for (size_t k = b * kBlock; k < std::min(these.size(), (b + 1) * kBlock); ++k)
+                    moved[these[k]] = move_to_normal(items[these[k]], h, gpos);
+            });
+        }
+        for (uint8_t m : moved) stats.normal_moves += m;
         placed(l);
     }
+}
+
+bool Fitter::level_ring(const EdgeItem &it, int32_t h, uint32_t ring[6]) const {
+    const int dir = srm_pt_dir(&it.p, &it.q, 2 * h);
+    if (dir < 0) return false;
+    srm_pt m = it.p;
+    srm_pt_step(&m, dir, h);
+    for (int k = 0; k < 6; ++k) {
+        srm_pt r = m;
+        srm_pt_step(&r, dir + k, h);
+        if (!srm_pt_normalize(&topo, &r)) return false;
+        ring[k] = srm_pt_vid(&topo, n, &r);
+    }
+    return true;
 }
 
 bool Fitter::move_to_normal(const EdgeItem &it, int32_t h, const std::vector<int32_t> &gpos) {
     if (on_crease[it.vid]) return false;  // the map keeps it on the crease line
     const int32_t sp = 2 * h;
     const int dir = srm_pt_dir(&it.p, &it.q, sp);
-    if (dir < 0) return false;
     // The level's neighbours of the new vertex, counter-clockwise,
     // and the coarse triangles on either side of its edge.
-    srm_pt m = it.p;
-    srm_pt_step(&m, dir, h);
     uint32_t ring[6];
-    bool all = true;
-    for (int k = 0; k < 6 && all; ++k) {
-        srm_pt r = m;
-        srm_pt_step(&r, dir + k, h);
-        all = srm_pt_normalize(&topo, &r) != 0;
-        if (all) ring[k] = srm_pt_vid(&topo, n, &r);
-    }
-    if (!all) return false;  // on the boundary: it stays at the midpoint
+    if (!level_ring(it, h, ring)) return false;  // on the boundary: it stays at the midpoint
     srm_pt ol = it.p, orr = it.p;
     srm_pt_step(&ol, dir + 1, sp);
     srm_pt_step(&orr, dir + 5, sp);

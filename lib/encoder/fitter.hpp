@@ -202,6 +202,10 @@ struct Fitter {
     // if it moved.
     bool move_to_normal(const EdgeItem &it, int32_t h, const std::vector<int32_t> &gpos);
 
+    // The six neighbours of edge it's midpoint at spacing h, counter-
+    // clockwise from the edge's direction; false on the boundary.
+    bool level_ring(const EdgeItem &it, int32_t h, uint32_t ring[6]) const;
+
     const std::vector<uint8_t> *plain = nullptr;  // per map base face: its vertices stay at midpoints
 
     std::vector<double> input_normal, input_area2;  // per input face: unit normal, twice the area

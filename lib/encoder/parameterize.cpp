@@ -15,6 +15,7 @@
 // a straight angle, and the map folds in it). When nothing is left below
 // the limits they are eased in stages.
 #include "parameterize.hpp"
+#include "parallel.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -851,6 +852,11 @@ const Chart &MapLocator::face_chart(uint32_t f) const {
     }
     fill(ch, in_face_[f]);
     return ch;
+}
+
+void MapLocator::build_charts(int threads) const {
+    const size_t nf = face_charts_.size(), nv = vertex_charts_.size();
+    parallel_for(threads, nf + nv, [&](size_t i) { i < nf ? face_chart(uint32_t(i)) : vertex_chart(uint32_t(i - nf)); });
 }
 
 const Chart &MapLocator::vertex_chart(uint32_t v) const {

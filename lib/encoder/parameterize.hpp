@@ -108,6 +108,9 @@ public:
     // vertex's star (holding those homed at the vertex).
     const Chart &face_chart(uint32_t f) const;
     const Chart &vertex_chart(uint32_t v) const;
+    // Every chart at once, on up to `threads` threads: after this the two
+    // above only read, and may be called from several threads.
+    void build_charts(int threads) const;
 
     // A base point (or base vertex) in a chart's plane; false if the chart
     // does not hold it.

@@ -220,6 +220,7 @@ FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_gr
         }
         if (f.stats.untangled == untangled || f.turned_corners().empty()) break;
     }
+    for (size_t t = 0; t < f.tri.size() / 3; ++t) f.stats.turned += f.turned(uint32_t(t), UINT32_MAX, nullptr);
     near_flips.clear();
     for (uint32_t v : f.turned_corners()) {
         if (v >= f.V0) {
@@ -253,7 +254,13 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
     // vertices together where the map is already tight: again with the base
     // faces there, and those around their corners, placed at midpoints (which
     // the repair untangles on every shared mesh), while that leaves fewer.
-    for (int round = 0; round < 3 && o.normal_placement && !near.empty(); ++round) {
+    // Not for one face in 10,000 or fewer (the bar of the encoder's retry
+    // with a smaller base): a base face at midpoints loses the normal
+    // placement of every lattice vertex in it, for far more bytes than the
+    // one face costs a picture.
+    const size_t lattice_faces = size_t(topo.num_faces) << (2 * levels);
+    for (int round = 0; round < 3 && o.normal_placement && !near.empty() && r.stats.turned * 10000 > lattice_faces;
+         ++round) {
         std::vector<uint8_t> corner(map.base.num_vertices(), 0);
         for (uint32_t g : near)
             for (int c = 0; c < 3; ++c) corner[map.base.indices[3 * g + c]] = 1;

@@ -20,7 +20,7 @@ struct FitOptions {
     // Relaxation moves a vertex only where the midpoints of its edges stay
     // this close to the input surface, or no further than before.
     double relax_tolerance = 0;
-    int threads = 1;  // for the reach's closest-point queries (the result is the same for any count)
+    int threads = 1;  // for the charts, normal placement and the reach (the result is the same for any count)
     // Stage "placing": levels `done` of `total` placed (0 as it begins);
     // "repair pass": pass `done` of at most `total` finished.
     void (*progress)(void *ctx, const char *stage, uint32_t done, uint32_t total) = nullptr;
@@ -35,6 +35,7 @@ struct FitStats {
     size_t normal_moves = 0;  // vertices moved from their parents' midpoint towards the normal through their prediction
     size_t plain_faces = 0;   // base faces left at midpoint placement, around faces it turned over
     size_t untangled = 0; // moves off the surface that turned the last flipped faces
+    size_t turned = 0;    // lattice faces still facing against the surface they stand for, after every stage
     size_t reached = 0;   // moves across the surface towards the input, over all reach passes
 };
 
