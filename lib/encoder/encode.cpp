@@ -244,6 +244,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         MapOptions mo;
         mo.target_faces = want_base;
         mo.creases = creases;
+        mo.threads = threads;
         // The time left counts each collapse from N faces down to f as
         // 1 + 0.15 N / f units: a collapse carries the input vertices
         // mapped into its star, about N / f of them, and the shared meshes

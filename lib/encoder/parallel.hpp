@@ -10,8 +10,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <exception>
+#include <functional>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -63,6 +67,98 @@ template <class A, class B>
 void parallel_pair(int threads, A &&a, B &&b) {
     parallel_for(std::min(threads, 2), 2, [&](size_t i) { i == 0 ? a() : b(); });
 }
+
+// Helper threads kept for many small batches (the simplifier's: thousands
+// a second, each a few dozen microseconds of work), where parallel_for's
+// start of threads per batch would cost more than the batch. run() is
+// parallel_for's contract: fn(i) for every i in [0, count), the caller's
+// thread among those that run them, returning when all are done; the
+// exception of the lowest item that threw is rethrown.
+class TaskPool {
+public:
+    explicit TaskPool(int threads) {
+        for (int t = 1; t < threads; ++t) helpers_.emplace_back([this] { serve(); });
+    }
+    ~TaskPool() {
+        {
+            std::lock_guard<std::mutex> lock(m_);
+            stop_ = true;
+        }
+        wake_.notify_all();
+        for (std::thread &t : helpers_) t.join();
+    }
+    TaskPool(const TaskPool &) = delete;
+    TaskPool &operator=(const TaskPool &) = delete;
+
+    template <class Fn>
+    void run(size_t count, Fn &&fn) {
+        if (helpers_.empty() || count <= 1) {
+            for (size_t i = 0; i < count; ++i) fn(i);
+            return;
+        }
+        std::vector<std::exception_ptr> errors(count);
+        const std::function<void(size_t)> call = [&](size_t i) {
+            try {
+                fn(i);
+            } catch (...) {
+                errors[i] = std::current_exception();
+            }
+        };
+        uint32_t gen;
+        {
+            std::lock_guard<std::mutex> lock(m_);
+            gen = ++gen_;
+            job_ = &call;
+            count_ = uint32_t(count);
+            done_.store(0);
+            next_.store(uint64_t(gen) << 32);
+        }
+        wake_.notify_all();
+        work(gen, call, uint32_t(count));
+        // Items a helper took are finished before the job goes out of scope.
+        while (done_.load() < count) std::this_thread::yield();
+        for (const std::exception_ptr &e : errors)
+            if (e) std::rethrow_exception(e);
+    }
+
+private:
+    // Takes items of generation gen while there are any: an item is taken
+    // with the generation it belongs to, so a helper that wakes after its
+    // job is over takes nothing.
+    void work(uint32_t gen, const std::function<void(size_t)> &fn, uint32_t count) {
+        for (;;) {
+            uint64_t cur = next_.load();
+            if (uint32_t(cur >> 32) != gen || uint32_t(cur) >= count) return;
+            if (!next_.compare_exchange_weak(cur, cur + 1)) continue;
+            fn(size_t(uint32_t(cur)));
+            done_.fetch_add(1);
+        }
+    }
+    void serve() {
+        uint32_t seen = 0;
+        for (;;) {
+            const std::function<void(size_t)> *job;
+            uint32_t gen, count;
+            {
+                std::unique_lock<std::mutex> lock(m_);
+                wake_.wait(lock, [&] { return stop_ || gen_ != seen; });
+                if (stop_) return;
+                seen = gen = gen_;
+                job = job_;
+                count = count_;
+            }
+            work(gen, *job, count);
+        }
+    }
+    std::vector<std::thread> helpers_;
+    std::mutex m_;
+    std::condition_variable wake_;
+    bool stop_ = false;
+    uint32_t gen_ = 0, count_ = 0;
+    const std::function<void(size_t)> *job_ = nullptr;
+    std::atomic<uint64_t> next_{0};  // generation << 32 | next item
+    std::atomic<size_t> done_{0};
+};
 
 }  // namespace srm
 

@@ -374,6 +374,30 @@ struct Simplifier {
         if (best(v, c)) heap.push(c);
     }
 
+    // update(v, changed) for every v of vs in turn, the searches (which
+    // read only the mesh and v's own version and refusals) on the pool's
+    // threads: the heap gets what one thread would give it.
+    TaskPool *pool = nullptr;
+    std::vector<Candidate> found;
+    std::vector<uint32_t> found_ver;
+    std::vector<uint8_t> found_ok;
+    void update_all(const std::vector<uint32_t> &vs, bool changed) {
+        found.resize(vs.size());
+        found_ver.resize(vs.size());
+        found_ok.resize(vs.size());
+        for (size_t i = 0; i < vs.size(); ++i) {
+            ++version[vs[i]];
+            if (changed) refused[vs[i]].clear();
+            found_ver[i] = version[vs[i]];
+        }
+        pool->run(vs.size(), [&](size_t i) { found_ok[i] = best(vs[i], found[i]); });
+        for (size_t i = 0; i < vs.size(); ++i)
+            if (found_ok[i]) {
+                found[i].ver = found_ver[i];
+                heap.push(found[i]);
+            }
+    }
+
     // Every input face with a vertex in u's star keeps its orientation in
     // the star's flattening, where all three of its vertices are in it: the
     // map stays one to one around u.
@@ -545,8 +569,10 @@ struct Simplifier {
             lim = kStages[st];
             *stage = st;
             heap = {};
+            std::vector<uint32_t> vs;
             for (uint32_t v = 0; v < alive.size(); ++v)
-                if (alive[v]) update(v, true);
+                if (alive[v]) vs.push_back(v);
+            update_all(vs, true);
             while (live_faces > target && !heap.empty()) {
                 const Candidate top = heap.top();
                 heap.pop();
@@ -565,10 +591,10 @@ struct Simplifier {
                     update(top.v, false);
                     continue;
                 }
-                update(top.u, true);
+                vs.assign(1, top.u);
                 Star su;
-                if (star_of(top.u, su))
-                    for (uint32_t w : su.ring) update(w, true);
+                if (star_of(top.u, su)) vs.insert(vs.end(), su.ring.begin(), su.ring.end());
+                update_all(vs, true);
                 if (o.progress && live_faces <= next_report) {
                     o.progress(o.progress_ctx, live_faces, target);
                     next_report = live_faces - std::max<size_t>(1, live_faces / 10);
@@ -582,6 +608,8 @@ struct Simplifier {
 
 SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o) {
     Simplifier s(input, o.creases);
+    TaskPool pool(o.threads);
+    s.pool = &pool;
     SurfaceMap m;
     s.run(o.target_faces, o, &m.stage);
     m.clamped = s.clamped;

@@ -47,6 +47,7 @@ struct MapOptions {
     std::vector<std::vector<uint32_t>> creases;
     void (*progress)(void *ctx, size_t faces, size_t target) = nullptr;
     void *progress_ctx = nullptr;
+    int threads = 1;  // for the collapses' searches (the map is the same for any count)
 };
 
 // Simplifies a clean mesh (geometry.hpp) to at most target_faces faces where
