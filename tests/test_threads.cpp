@@ -1,8 +1,8 @@
 // test_threads.cpp - the encoder on several threads: the container must be
 // the same, byte for byte, whatever the thread count (EncodeOptions::
-// threads), on generated meshes and on a shared one; and the helper that
-// hands out the work must run every item once and report failures as one
-// thread would.
+// threads), on generated meshes and on a shared one; and the helpers that
+// hand out the work (parallel_for, TaskPool) must run every item once and
+// report failures as one thread would.
 #include <atomic>
 #include <cstdio>
 #include <stdexcept>
@@ -121,12 +121,49 @@ void test_parallel_for(void **) {
     assert_int_equal(srm::resolve_threads(3), 3);
 }
 
+// The kept pool over many small batches, as the simplifier uses it: every
+// item of every batch once, whatever the batch size, and the lowest failing
+// item's exception.
+void test_task_pool(void **) {
+    for (int threads : {1, 2, 3}) {
+        srm::TaskPool pool(threads);
+        std::vector<std::atomic<int>> runs(5000);
+        size_t total = 0;
+        for (size_t batch = 0; batch < 3000; ++batch) {
+            const size_t count = batch % 9 == 8 ? 500 : batch % 9;
+            for (size_t i = 0; i < count; ++i) runs[i] = 0;
+            pool.run(count, [&](size_t i) { ++runs[i]; });
+            for (size_t i = 0; i < count; ++i) assert_int_equal(runs[i].load(), 1);
+            total += count;
+        }
+        assert_true(total > 100000);
+        std::atomic<int> ran{0};
+        std::string what;
+        try {
+            pool.run(100, [&](size_t i) {
+                ++ran;
+                if (i == 37 || i == 80) throw std::runtime_error("item " + std::to_string(i));
+            });
+        } catch (const std::runtime_error &e) {
+            what = e.what();
+        }
+        assert_string_equal(what.c_str(), "item 37");
+        if (threads == 1) assert_int_equal(ran.load(), 38);
+        else assert_int_equal(ran.load(), 100);
+        // Still serves after a failure.
+        std::atomic<int> after{0};
+        pool.run(64, [&](size_t) { ++after; });
+        assert_int_equal(after.load(), 64);
+    }
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
     if (argc > 1) cmocka_set_test_filter(argv[1]);
     const CMUnitTest tests[] = {
         cmocka_unit_test(test_parallel_for),
+        cmocka_unit_test(test_task_pool),
         cmocka_unit_test(test_threads_option_range),
         cmocka_unit_test(test_generated_mesh),
         cmocka_unit_test(test_creases_coded_at_once),
