@@ -718,6 +718,14 @@ void srm_predict_level_masked(const srm_topo *t, uint32_t n, uint32_t spacing, c
     }
 }
 
+/* Vertex numbers of the points (i, j) of face f inside it (0 < i, 0 < j,
+ * i + j < n) are column by column: (i, j) is column i's start plus j - 1,
+ * and column i + 1 starts n - 1 - i after column i (4.2). */
+static uint32_t column_start(const srm_topo *t, uint32_t n, uint32_t f, uint32_t i)
+{
+    return srm_face_vid(t, n, f, (int32_t)(n - i - 1), (int32_t)i, 1);
+}
+
 void srm_lattice_triangles(const srm_topo *t, uint32_t n, uint32_t *out)
 {
     const int32_t N = (int32_t)n;
@@ -727,21 +735,27 @@ void srm_lattice_triangles(const srm_topo *t, uint32_t n, uint32_t *out)
         int32_t i, j;
         for (j = 0; j < N; ++j) {
             /* Along the row, a point's right neighbours become the next
-             * step's a and c. */
+             * step's a and c; cs is the start of column i + 1 while it
+             * has points inside the face. */
             uint32_t a = srm_face_vid(t, n, f, N - j, 0, j), c = srm_face_vid(t, n, f, N - j - 1, 0, j + 1);
+            uint32_t cs = N > 2 ? column_start(t, n, f, 1) : 0;
             for (i = 0; i < N - j; ++i) {
-                const uint32_t b = srm_face_vid(t, n, f, N - i - j - 1, i + 1, j);
+                /* (i + 1, j) is inside when j > 0 and i + 1 < N - j. */
+                const uint32_t b = j > 0 && i + 1 < N - j ? cs + (uint32_t)j - 1u
+                                                          : srm_face_vid(t, n, f, N - i - j - 1, i + 1, j);
                 out[o++] = a;
                 out[o++] = b;
                 out[o++] = c;
                 if (i + j < N - 1) {
-                    const uint32_t d = srm_face_vid(t, n, f, N - i - j - 2, i + 1, j + 1);
+                    /* (i + 1, j + 1) is inside when i + 1 < N - j - 1. */
+                    const uint32_t d = i + 2 < N - j ? cs + (uint32_t)j : srm_face_vid(t, n, f, N - i - j - 2, i + 1, j + 1);
                     out[o++] = b;
                     out[o++] = d;
                     out[o++] = c;
                     c = d;
                 }
                 a = b;
+                cs += n - 2u - (uint32_t)i;
             }
         }
     }
