@@ -80,36 +80,55 @@ int32_t srm_spiht_rc_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, 
 
 typedef int32_t (*symbol_fn)(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits, srm_ctx *c);
 
-#define SHAPE(f, n) ((f)->shapes[(f)->boundary[SRM_NODE_TREE(n)]])
-#define COEF(f, coef, n) (&(coef)[(size_t)SRM_NODE_TREE(n) * (f)->stride + SRM_NODE_INDEX(n)])
+/* The forest as the passes read it: every table in a local, so that the
+ * compiler need not reload them after each store to a coefficient (byte
+ * stores may alias anything reached through a pointer). */
+typedef struct forest_view {
+    const uint8_t *boundary;
+    const uint8_t *klass[2];
+    const uint16_t *parent[2];
+    const uint32_t *first_child[2];
+    const uint8_t *num_children[2];
+    srm_coef *coef;
+    uint32_t stride;
+} forest_view;
 
-/* A node's parent state (section 7.1): 0 for a root, 1 for a parent not
- * significant, 2 for one that is; and the parent's coefficient, if any. */
-SRM_ALWAYS_INLINE uint32_t parent_state(const srm_forest *f, const srm_coef *coef, const srm_shape *s,
-                                        uint32_t node, const srm_coef **pc)
+SRM_ALWAYS_INLINE void view_init(forest_view *v, const srm_forest *f, srm_coef *coef)
 {
-    const uint32_t i = SRM_NODE_INDEX(node);
-    if (i == 0) {
-        *pc = 0;
-        return 0;
+    int b;
+    v->boundary = f->boundary;
+    for (b = 0; b < 2; ++b) {
+        v->klass[b] = f->shapes[b]->klass;
+        v->parent[b] = f->shapes[b]->parent;
+        v->first_child[b] = f->shapes[b]->first_child;
+        v->num_children[b] = f->shapes[b]->num_children;
     }
-    *pc = COEF(f, coef, (node & ~0xFFFFu) | s->parent[i]);
-    return 1u + (*pc)->sig;
+    v->coef = coef;
+    v->stride = f->stride;
 }
 
-/* Reads sign and direction of a node found significant at `plane`.
- * Returns 0 when the stream ended (the node stays insignificant). */
-SRM_ALWAYS_INLINE int make_significant(symbol_fn symbol, void *ctx, const srm_forest *f, srm_coef *coef,
-                                       srm_ctx *cx, uint32_t node, uint32_t plane, uint32_t max_dir_bits)
+/* Node n's shape (0 or 1) and coefficient. */
+#define NODE_SHAPE(v, n) ((v)->boundary[SRM_NODE_TREE(n)])
+#define NODE_COEF(v, n) (&(v)->coef[(size_t)SRM_NODE_TREE(n) * (v)->stride + SRM_NODE_INDEX(n)])
+
+/* Node n's parent's coefficient (n not a root), with shape b. */
+SRM_ALWAYS_INLINE srm_coef *parent_coef(const forest_view *v, uint32_t b, uint32_t n)
 {
-    const uint32_t full = srm_direction_bits(plane, max_dir_bits);
+    return &v->coef[(size_t)SRM_NODE_TREE(n) * v->stride + v->parent[b][SRM_NODE_INDEX(n)]];
+}
+
+/* Reads sign and direction of a node found significant at `plane` (full:
+ * its direction bits per axis, srm_direction_bits()), with shape b and
+ * parent coefficient pc (null for a root). Returns 0 when the stream ended
+ * (the node stays insignificant). */
+SRM_ALWAYS_INLINE int make_significant(symbol_fn symbol, void *ctx, const forest_view *v, srm_ctx *cx,
+                                       uint32_t node, uint32_t b, srm_coef *pc, uint32_t plane, uint32_t full)
+{
     const uint32_t bits = full < SRM_DIR_FIRST_BITS ? full : SRM_DIR_FIRST_BITS;
-    const srm_shape *s = SHAPE(f, node);
-    const srm_coef *pc;
-    srm_coef *c = COEF(f, coef, node);
-    const uint32_t ps = parent_state(f, coef, s, node, &pc);
-    const uint32_t sc = ps == 2 ? 1u + pc->neg : 0u; /* the parent's sign, if known */
-    srm_ctx *k = &cx[SRM_CTX_SIGN + 3u * (s->klass[SRM_NODE_INDEX(node)] % 3u) + sc];
+    srm_coef *c = NODE_COEF(v, node);
+    /* The parent's sign, if known (section 7.1). */
+    const uint32_t sc = pc && pc->sig ? 1u + pc->neg : 0u;
+    srm_ctx *k = &cx[SRM_CTX_SIGN + 3u * (v->klass[b][SRM_NODE_INDEX(node)] % 3u) + sc];
     int32_t sign, x, y;
     if ((sign = symbol(ctx, SRM_SYM_SIGN, node, plane, 1, k)) < 0) return 0;
     x = y = 0;
@@ -123,7 +142,63 @@ SRM_ALWAYS_INLINE int make_significant(symbol_fn symbol, void *ctx, const srm_fo
     c->cy = (uint16_t)y;
     c->mag = 1u << plane;
     c->plane = (uint8_t)plane;
-    if (pc) ++COEF(f, coef, (node & ~0xFFFFu) | s->parent[SRM_NODE_INDEX(node)])->sig_children;
+    if (pc) ++pc->sig_children;
+    return 1;
+}
+
+/* Sorting pass, 1: the single coefficients still insignificant, each
+ * tested at plane p; those found significant move to the LSP. Returns 0
+ * when the stream ended. */
+SRM_ALWAYS_INLINE int lip_pass(symbol_fn symbol, void *ctx, const forest_view *v, srm_ctx *cx, uint32_t *lip,
+                               uint32_t *nlip, uint32_t *lsp, uint32_t *nlsp, uint32_t p, uint32_t full)
+{
+    uint32_t r, w, n = *nlsp;
+    int32_t bit;
+    for (r = w = 0; r < *nlip; ++r) {
+        const uint32_t i = lip[r], b = NODE_SHAPE(v, i), ii = SRM_NODE_INDEX(i);
+        srm_coef *pc = ii ? parent_coef(v, b, i) : 0;
+        const uint32_t ps = pc ? 1u + pc->sig : 0u; /* parent state (7.1) */
+        if ((bit = symbol(ctx, SRM_SYM_COEF, i, p, 1, &cx[SRM_CTX_LIP + 3u * v->klass[b][ii] + ps])) < 0) break;
+        if (bit) {
+            if (!make_significant(symbol, ctx, v, cx, i, b, pc, p, full)) break;
+            lsp[n++] = i;
+        } else {
+            lip[w++] = i;
+        }
+    }
+    *nlsp = n;
+    if (r < *nlip) return 0;
+    *nlip = w;
+    return 1;
+}
+
+/* The children of a type-A set found significant: each tested, then moved
+ * to the LSP or the LIP. Returns 0 when the stream ended. */
+SRM_ALWAYS_INLINE int split_children(symbol_fn symbol, void *ctx, const forest_view *v, srm_ctx *cx, uint32_t i,
+                                     uint32_t b, uint32_t isig, uint32_t *lip, uint32_t *nlip, uint32_t *lsp,
+                                     uint32_t *nlsp, uint32_t p, uint32_t full)
+{
+    const uint32_t tree = i & ~0xFFFFu, ii = SRM_NODE_INDEX(i);
+    const uint32_t c0 = v->first_child[b][ii], last = c0 + v->num_children[b][ii] - 1u;
+    const uint8_t *klass = v->klass[b];
+    srm_coef *pc = NODE_COEF(v, i);
+    uint32_t c, found = 0; /* significant children so far */
+    int32_t bit;
+    for (c = c0; c <= last; ++c) {
+        const uint32_t node = tree | c;
+        /* The last child of a set with none found yet is likely the one
+         * that made the set significant. */
+        const uint32_t sib = found == 0 && c == last ? 3u : found != 0;
+        srm_ctx *k = &cx[SRM_CTX_CHILD + 8u * klass[c] + 4u * isig + sib];
+        if ((bit = symbol(ctx, SRM_SYM_COEF, node, p, 1, k)) < 0) return 0;
+        if (bit) {
+            if (!make_significant(symbol, ctx, v, cx, node, b, pc, p, full)) return 0;
+            lsp[(*nlsp)++] = node;
+            ++found;
+        } else {
+            lip[(*nlip)++] = node;
+        }
+    }
     return 1;
 }
 
@@ -137,77 +212,50 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_forest *f, uint32_t max_dir_bits, sy
     srm_ctx *cx = (srm_ctx *)((char *)scratch + srm_ws_array((size_t)count * 4u, sizeof(uint32_t)));
     uint32_t nlip = 0, nlsp = 0, nlis = 0, t;
     int32_t top, plane;
+    forest_view v;
+    view_init(&v, f, coef);
     memset(coef, 0, (size_t)count * sizeof *coef);
     for (t = 0; t < SRM_SPIHT_CONTEXTS; ++t) srm_ctx_init(&cx[t]);
     if ((top = symbol(ctx, SRM_SYM_TOP, 0, 0, 5, 0)) < 0) return SRM_OK;
     if (top > SRM_MAX_PLANE) return SRM_E_CORRUPT;
     for (t = 0; t < f->num_trees; ++t) lip[nlip++] = SRM_NODE(t, 0);
     for (t = 0; t < f->num_trees; ++t)
-        if (f->shapes[f->boundary[t]]->num_children[0]) lis[nlis++] = SRM_NODE(t, 0);
+        if (v.num_children[v.boundary[t]][0]) lis[nlis++] = SRM_NODE(t, 0);
     for (plane = top; plane >= 0; --plane) {
-        const uint32_t p = (uint32_t)plane, refine = nlsp;
+        const uint32_t p = (uint32_t)plane, refine = nlsp, full = srm_direction_bits(p, max_dir_bits);
         uint32_t r, w;
         int32_t bit;
-        /* Sorting pass, 1: single coefficients still insignificant. */
-        for (r = w = 0; r < nlip; ++r) {
-            const uint32_t i = lip[r];
-            const srm_shape *s = SHAPE(f, i);
-            const srm_coef *pc;
-            const uint32_t ps = parent_state(f, coef, s, i, &pc);
-            srm_ctx *c = &cx[SRM_CTX_LIP + 3u * s->klass[SRM_NODE_INDEX(i)] + ps];
-            if ((bit = symbol(ctx, SRM_SYM_COEF, i, p, 1, c)) < 0) return SRM_OK;
-            if (bit) {
-                if (!make_significant(symbol, ctx, f, coef, cx, i, p, max_dir_bits)) return SRM_OK;
-                lsp[nlsp++] = i;
-            } else {
-                lip[w++] = i;
-            }
-        }
-        nlip = w;
+        if (!lip_pass(symbol, ctx, &v, cx, lip, &nlip, lsp, &nlsp, p, full)) return SRM_OK;
         /* Sorting pass, 2: sets. Entries appended here are visited in this
          * same pass, after the ones already listed. */
         for (r = w = 0; r < nlis; ++r) {
             const uint32_t e = lis[r], i = e & ~TYPE_B, tree = i & ~0xFFFFu;
-            const srm_shape *s = SHAPE(f, i);
-            const uint32_t ii = SRM_NODE_INDEX(i), c0 = s->first_child[ii], nc = s->num_children[ii];
-            const uint32_t isig = COEF(f, coef, i)->sig;
+            const uint32_t b = NODE_SHAPE(&v, i), ii = SRM_NODE_INDEX(i);
+            const uint32_t kl = v.klass[b][ii];
+            const srm_coef *ic = NODE_COEF(&v, i);
+            const uint32_t isig = ic->sig;
             uint32_t c;
             if (!(e & TYPE_B)) {
-                const uint32_t root = ii == 0;
-                uint32_t found = 0; /* significant children so far */
-                srm_ctx *k = &cx[SRM_CTX_DESC + 6u * s->klass[ii] + 3u * isig + !root];
+                srm_ctx *k = &cx[SRM_CTX_DESC + 6u * kl + 3u * isig + (ii != 0)];
                 if ((bit = symbol(ctx, SRM_SYM_DESC, i, p, 1, k)) < 0) return SRM_OK;
                 if (!bit) {
                     lis[w++] = e;
                     continue;
                 }
-                for (c = c0; c < c0 + nc; ++c) {
-                    const uint32_t node = tree | c;
-                    /* The last child of a set with none found yet is
-                     * likely the one that made the set significant. */
-                    const uint32_t sib = found == 0 && c + 1 == c0 + nc ? 3u : found != 0;
-                    k = &cx[SRM_CTX_CHILD + 8u * s->klass[c] + 4u * isig + sib];
-                    if ((bit = symbol(ctx, SRM_SYM_COEF, node, p, 1, k)) < 0) return SRM_OK;
-                    if (bit) {
-                        if (!make_significant(symbol, ctx, f, coef, cx, node, p, max_dir_bits)) return SRM_OK;
-                        lsp[nlsp++] = node;
-                        ++found;
-                    } else {
-                        lip[nlip++] = node;
-                    }
-                }
+                if (!split_children(symbol, ctx, &v, cx, i, b, isig, lip, &nlip, lsp, &nlsp, p, full))
+                    return SRM_OK;
                 /* L(i) is not empty when the children have children. */
-                if (s->num_children[c0]) lis[nlis++] = i | TYPE_B;
+                if (v.num_children[b][v.first_child[b][ii]]) lis[nlis++] = i | TYPE_B;
             } else {
-                const uint32_t sc = COEF(f, coef, i)->sig_children;
-                srm_ctx *k = &cx[SRM_CTX_GRAND + 4u * s->klass[ii] + (sc < 3 ? sc : 3)];
+                const uint32_t sc = ic->sig_children, c0 = v.first_child[b][ii], nc = v.num_children[b][ii];
+                srm_ctx *k = &cx[SRM_CTX_GRAND + 4u * kl + (sc < 3 ? sc : 3)];
                 if ((bit = symbol(ctx, SRM_SYM_GRAND, i, p, 1, k)) < 0) return SRM_OK;
                 if (!bit) {
                     lis[w++] = e;
                     continue;
                 }
                 for (c = c0; c < c0 + nc; ++c)
-                    if (s->num_children[c]) lis[nlis++] = tree | c;
+                    if (v.num_children[b][c]) lis[nlis++] = tree | c;
             }
         }
         /* Compact: the kept entries are at [0, w), appended ones were moved
@@ -219,9 +267,9 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_forest *f, uint32_t max_dir_bits, sy
          * (both or neither). */
         for (r = 0; r < refine; ++r) {
             const uint32_t i = lsp[r];
-            srm_coef *c = COEF(f, coef, i);
+            srm_coef *c = NODE_COEF(&v, i);
             const uint32_t first = (c->mag >> (p + 1)) == 1u;
-            srm_ctx *k = &cx[SRM_CTX_REFINE + 2u * SHAPE(f, i)->klass[SRM_NODE_INDEX(i)] + first];
+            srm_ctx *k = &cx[SRM_CTX_REFINE + 2u * v.klass[NODE_SHAPE(&v, i)][SRM_NODE_INDEX(i)] + first];
             if ((bit = symbol(ctx, SRM_SYM_REFINE, i, p, 1, k)) < 0) return SRM_OK;
             c->mag |= (uint32_t)bit << p;
             c->plane = (uint8_t)p;
