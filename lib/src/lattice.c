@@ -657,6 +657,54 @@ static void predict_edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
     }
 }
 
+/* The 8-point butterfly of the edge ip -> iq = ip + dr[d] of the table,
+ * when it applies on the spot: neither end a base vertex (so neither is a
+ * corner of the face, whose ring predict_edge() looks up) and all eight
+ * points present, which makes both ends regular (predict_edge()'s
+ * rp.regular && rq.regular). Most edges are such; this computes exactly
+ * what predict_edge() does for them. Returns 0 otherwise. */
+static inline int predict_regular(const level_ctx *L, uint32_t vid, int32_t ip, int d)
+{
+    const uint32_t *g = L->g + ip, *h = g + L->dr[d];
+    const int32_t *dr = L->dr;
+    const uint32_t vp = g[0], vq = h[0], a = g[dr[d + 1]], b = g[dr[d + 5]];
+    const uint32_t p2 = g[dr[d + 2]], p3 = g[dr[d + 3]], p4 = g[dr[d + 4]];
+    const uint32_t q2 = h[dr[d + 5]], q3 = h[dr[d]], q4 = h[dr[d + 1]];
+    const uint32_t nv = L->t->num_vertices;
+    if (vp < nv || vq < nv) return 0;
+    if (a == NO_VERTEX || b == NO_VERTEX || p2 == NO_VERTEX || p3 == NO_VERTEX || p4 == NO_VERTEX ||
+        q2 == NO_VERTEX || q3 == NO_VERTEX || q4 == NO_VERTEX)
+        return 0;
+    {
+        const int32_t *pos = L->pos;
+        const int32_t *xp = pos + 3 * (size_t)vp, *xq = pos + 3 * (size_t)vq, *xa = pos + 3 * (size_t)a,
+                      *xb = pos + 3 * (size_t)b, *x2 = pos + 3 * (size_t)p2, *x4 = pos + 3 * (size_t)p4,
+                      *y2 = pos + 3 * (size_t)q2, *y4 = pos + 3 * (size_t)q4;
+        const uint32_t st[4] = {vp, vq, a, b};
+        int32_t pred[3];
+        int c;
+        for (c = 0; c < 3; ++c) {
+            const int64_t v = 8 * ((int64_t)xp[c] + xq[c]) + 2 * ((int64_t)xa[c] + xb[c]) -
+                              ((int64_t)x2[c] + x4[c] + y2[c] + y4[c]);
+            pred[c] = floor_shift(v + 8, 4);
+        }
+        L->fn(L->ctx, vid, pred, st);
+    }
+    return 1;
+}
+
+/* Edge (pi, pj) -> (pi, pj) + R_d: the 8-point butterfly at once where it
+ * applies, else predict_edge(). */
+static inline void edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
+{
+    const int32_t m = L->m, S = L->S, W = m + 3;
+    const int32_t mi = (2 * pi + kDir[d][1]) * S / 2, mj = (2 * pj + kDir[d][2]) * S / 2;
+    if (!L->dirty &&
+        predict_regular(L, srm_face_vid(L->t, L->n, L->f, m * S - mi - mj, mi, mj), (pi + 1) * W + pj + 1, d))
+        return;
+    predict_edge(L, pi, pj, d);
+}
+
 void srm_predict_level(const srm_topo *t, uint32_t n, uint32_t spacing, const int32_t *pos,
                        srm_pred_fn fn, void *ctx, void *scratch)
 {
@@ -703,17 +751,17 @@ void srm_predict_level_masked(const srm_topo *t, uint32_t n, uint32_t spacing, c
         for (j = 0; j < m; ++j)
             for (i = 0; i < m - j; ++i) {
                 if (j == 0 && t->edge_he[t->edge_of[3 * f]] != 3 * f) continue;
-                predict_edge(&L, i, j, 0);
+                edge(&L, i, j, 0);
             }
         for (c = 1; c <= m; ++c)
             for (i = 1; i <= c; ++i) {
                 if (c == m && t->edge_he[t->edge_of[3 * f + 1]] != 3 * f + 1) continue;
-                predict_edge(&L, i, c - i, 2);
+                edge(&L, i, c - i, 2);
             }
         for (i = 0; i < m; ++i)
             for (j = 1; j <= m - i; ++j) {
                 if (i == 0 && t->edge_he[t->edge_of[3 * f + 2]] != 3 * f + 2) continue;
-                predict_edge(&L, i, j, 4);
+                edge(&L, i, j, 4);
             }
     }
 }
