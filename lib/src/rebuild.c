@@ -128,19 +128,8 @@ static void rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3], const
     int c;
     if (d->comps == 3 && (x[0] | x[1] | x[2])) {
         /* Values in the frame of the coarse positions around the edge. */
-        int32_t axes[9], v[3];
-        v[0] = x[0];
-        v[1] = x[1];
-        v[2] = x[2];
-        if (x[1] | x[2]) {
-            srm_frame_axes(d->positions, stencil, axes);
-            srm_frame_apply(axes, v, x);
-        } else {
-            /* Most values: the normal one alone, which needs neither
-             * tangent (srm_frame_apply with the others 0). */
-            srm_frame_normal(d->positions, stencil, axes);
-            srm_frame_apply_normal(axes, v[0], x);
-        }
+        const int32_t v[3] = {x[0], x[1], x[2]};
+        srm_frame_value(d->positions, stencil, v, x);
     }
     for (c = 0; c < 3; ++c) x[c] = clamp_position((int64_t)pred[c] + x[c]);
 }

@@ -4,6 +4,14 @@
 #include "wavelet.h"
 #include "lattice.h"
 
+/* The frame's steps are small and run once or twice per vertex: inlined
+ * where the compiler allows it, so that their vectors stay in registers. */
+#if defined(__GNUC__)
+#define SRM_INLINE static inline __attribute__((always_inline))
+#else
+#define SRM_INLINE static inline
+#endif
+
 /* round(65536 * sqrt((5 * 4^d + 1) / 6)) for d = levels - level. */
 static const uint32_t kScale[8] = {65536, 122607, 240795, 479355, 957588,
                                                1914616, 3828952, 7657763};
@@ -27,7 +35,7 @@ uint32_t srm_direction_bits(uint32_t plane, uint32_t max_bits)
 /* The hardware square root of the nearest double (within a unit or two of
  * the answer for any 64-bit v), then made exact in integers, so the result
  * is floor(sqrt(v)) whatever the rounding of the estimate. */
-uint64_t srm_isqrt64(uint64_t v)
+SRM_INLINE uint64_t isqrt64(uint64_t v)
 {
     uint64_t r;
     double y;
@@ -38,6 +46,8 @@ uint64_t srm_isqrt64(uint64_t v)
     while (r < 0xFFFFFFFFu && (r + 1) * (r + 1) <= v) ++r;
     return r;
 }
+
+uint64_t srm_isqrt64(uint64_t v) { return isqrt64(v); }
 
 /* round(num / den) for den > 0, halves away from zero. */
 static int64_t div_round(int64_t num, int64_t den)
@@ -70,14 +80,14 @@ void srm_wavelet_vector(uint32_t mag, int negative, uint32_t bits, uint32_t cx, 
 
 /* floor(v / 2^k) for |v| < 2^61: v moved up by 2^61, a multiple of 2^k,
  * so that an unsigned shift floors it without a branch on the sign. */
-static int64_t floor_pow2(int64_t v, int k)
+SRM_INLINE int64_t floor_pow2(int64_t v, int k)
 {
     const uint64_t bias = (uint64_t)1 << 61;
     return (int64_t)(((uint64_t)v + bias) >> k) - (int64_t)(bias >> k);
 }
 
 /* The number of bits of m > 0. */
-static int bit_length(uint64_t m)
+SRM_INLINE int bit_length(uint64_t m)
 {
 #if defined(__GNUC__)
     return 64 - __builtin_clzll(m);
@@ -95,7 +105,7 @@ static int bit_length(uint64_t m)
 
 /* v scaled by a power of two so that its largest |component| is in
  * [2^14, 2^15] (section 6.2); 0 if v is 0. */
-static int scale15(const int64_t v[3], int64_t out[3])
+SRM_INLINE int scale15(const int64_t v[3], int64_t out[3])
 {
     int64_t m = 0;
     int c, b;
@@ -118,9 +128,9 @@ static int scale15(const int64_t v[3], int64_t out[3])
 
 /* v / |v| in Q15 through one reciprocal; 0 if v is 0. |v|^2 must fit 64
  * bits and |v_c| 2^31. */
-static int unit15(const int64_t v[3], int32_t out[3])
+SRM_INLINE int unit15(const int64_t v[3], int32_t out[3])
 {
-    const uint64_t len = srm_isqrt64((uint64_t)(v[0] * v[0]) + (uint64_t)(v[1] * v[1]) + (uint64_t)(v[2] * v[2]));
+    const uint64_t len = isqrt64((uint64_t)(v[0] * v[0]) + (uint64_t)(v[1] * v[1]) + (uint64_t)(v[2] * v[2]));
     int64_t inv;
     int c;
     if (len == 0) return 0;
@@ -131,7 +141,7 @@ static int unit15(const int64_t v[3], int32_t out[3])
 
 /* The normal axis (axes[0..2]) and the edge scaled to 15 bits (es); 0 for
  * the grid's axes instead (a degenerate edge, side or normal). */
-static int frame_normal(const int32_t *pos, const uint32_t st[4], int32_t axes[9], int64_t es[3])
+SRM_INLINE int frame_normal(const int32_t *pos, const uint32_t st[4], int32_t axes[9], int64_t es[3])
 {
     const int32_t *p = pos + 3 * (size_t)st[0], *q = pos + 3 * (size_t)st[1];
     int64_t e[3], f[3], fs[3], n[3];
@@ -201,5 +211,18 @@ void srm_frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3])
     for (c = 0; c < 3; ++c) {
         const int64_t w = floor_pow2((int64_t)v * axes[c] + 16384, 15);
         out[c] = (int32_t)(w > 0x7FFFFFFF ? 0x7FFFFFFF : w < -0x7FFFFFFF ? -0x7FFFFFFF : w);
+    }
+}
+
+void srm_frame_value(const int32_t *pos, const uint32_t st[4], const int32_t v[3], int32_t out[3])
+{
+    int32_t axes[9];
+    int64_t es[3];
+    if (v[1] | v[2]) {
+        srm_frame_axes(pos, st, axes);
+        srm_frame_apply(axes, v, out);
+    } else {
+        frame_normal(pos, st, axes, es);
+        srm_frame_apply_normal(axes, v[0], out);
     }
 }

@@ -46,4 +46,10 @@ void srm_frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3]);
 /* srm_frame_apply of (v, 0, 0): the normal axis alone. */
 void srm_frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3]);
 
+/* The vector of the frame values v (normal, along, across) of the edge of
+ * stencil st: srm_frame_axes() and srm_frame_apply(), or for a value with
+ * no along-surface part (most) srm_frame_normal() and
+ * srm_frame_apply_normal(), which give the same without either tangent. */
+void srm_frame_value(const int32_t *pos, const uint32_t st[4], const int32_t v[3], int32_t out[3]);
+
 #endif
