@@ -423,18 +423,66 @@ size_t srm_predict_scratch_size(uint32_t n, uint32_t num_faces, uint32_t num_ver
                       srm_ws_array(w * w, sizeof(uint32_t)));
 }
 
-/* Vertex of the point of face f (frame coordinates b) as ring_of() and
- * srm_predict() find it: across at most one edge, or none. */
-static uint32_t table_vertex(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2)
+/* A face's table holds the vertex of each of its points as ring_of() and
+ * srm_predict() find it: in the face, or across one edge as
+ * pred_normalize() brings it there, or none. For the latter, the face
+ * across edge k of face f (the edge opposite corner k): the twin
+ * half-edge's face and corner, or none when the edge is cut (a boundary or
+ * a crease: 4.4). */
+typedef struct across {
+    uint32_t g, jg;
+    int open;
+} across;
+
+static void face_across(const srm_topo *t, uint32_t f, across out[3])
 {
-    srm_pt p;
-    if (b0 >= 0 && b1 >= 0 && b2 >= 0) return srm_face_vid(t, n, f, b0, b1, b2);
-    p.f = f;
-    p.b[0] = b0;
-    p.b[1] = b1;
-    p.b[2] = b2;
-    if (!pred_normalize(t, &p)) return NO_VERTEX;
-    return srm_pt_vid(t, n, &p);
+    uint32_t k;
+    for (k = 0; k < 3; ++k) {
+        const uint32_t h = 3 * f + (k + 1) % 3;
+        const int32_t twin = t->twin[h];
+        out[k].open = !srm_he_cut(t, h);
+        out[k].g = out[k].open ? (uint32_t)twin / 3 : 0;
+        out[k].jg = out[k].open ? (uint32_t)twin % 3 : 0;
+    }
+}
+
+/* The vertex of a point with b[k] < 0 (and the others >= 0): through the
+ * face across edge k, as pred_normalize() brings it there. */
+static uint32_t across_vertex(const srm_topo *t, uint32_t n, const across *x, int k, const int32_t b[3])
+{
+    int32_t nb[3];
+    if (!x->open) return NO_VERTEX;
+    nb[(x->jg + 1) % 3] = b[(k + 1) % 3] + b[k];
+    nb[x->jg] = b[(k + 2) % 3] + b[k];
+    nb[(x->jg + 2) % 3] = -b[k];
+    if (nb[0] < 0 || nb[1] < 0 || nb[2] < 0) return NO_VERTEX;
+    return srm_face_vid(t, n, x->g, nb[0], nb[1], nb[2]);
+}
+
+/* The table of face f at spacing S (m = n / S steps): entry (i + 1) W + j + 1,
+ * W = m + 3, is the vertex of the point S (m - i - j, i, j), for
+ * -1 <= i, j and -1 <= m - i - j <= m + 1. The points inside the face are
+ * numbered column by column (4.2), so those come by steps of S. */
+static void face_table(const srm_topo *t, uint32_t n, uint32_t f, int32_t m, int32_t S, uint32_t *g)
+{
+    const int32_t W = m + 3;
+    across x[3];
+    int32_t i, j;
+    face_across(t, f, x);
+    for (i = -1; i <= m + 1; ++i) {
+        /* Row i holds j from max(-1, -1 - i) to min(m + 1, m + 1 - i). */
+        const int32_t j0 = i < 0 ? -1 - i : -1, j1 = i < 0 ? m + 1 : m + 1 - i;
+        const uint32_t col = i > 0 && i < m - 1 ? srm_face_vid(t, n, f, (m - i - 1) * S, i * S, S) : 0;
+        for (j = j0; j <= j1; ++j) {
+            const int32_t b[3] = {(m - i - j) * S, i * S, j * S};
+            uint32_t *e = &g[(i + 1) * W + j + 1];
+            if (b[0] > 0 && b[1] > 0 && b[2] > 0) *e = col + (uint32_t)((j - 1) * S);
+            else if (b[0] < 0) *e = across_vertex(t, n, &x[0], 0, b);
+            else if (b[1] < 0) *e = across_vertex(t, n, &x[1], 1, b);
+            else if (b[2] < 0) *e = across_vertex(t, n, &x[2], 2, b);
+            else *e = srm_border_vid(t, n, f, b[0], b[1], b[2]);
+        }
+    }
 }
 
 static void acc_add(int64_t acc[3], const int32_t *pos, uint32_t vid, int64_t w)
@@ -742,11 +790,7 @@ void srm_predict_level_masked(const srm_topo *t, uint32_t n, uint32_t spacing, c
         int32_t i, j, c;
         if (mask && mask->faces && !mask->faces[f]) continue;
         L.f = f;
-        for (i = -1; i <= m + 1; ++i)
-            for (j = -1; j <= m + 1; ++j) {
-                const int32_t b0 = m - i - j;
-                if (b0 >= -1 && b0 <= m + 1) g[(i + 1) * W + j + 1] = table_vertex(t, n, f, b0 * S, i * S, j * S);
-            }
+        face_table(t, n, f, m, S, g);
         /* The loops of srm_for_each_edge(), in units of S. */
         for (j = 0; j < m; ++j)
             for (i = 0; i < m - j; ++i) {
