@@ -87,13 +87,18 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
         } else {
             /* Node j of the frame shape is component vnode & 3 of node vnode >> 2. */
             const srm_shape *fs = f.shapes[f.boundary[t]];
+            const uint32_t *vnode = fs->vnode, *vids = d->vids;
             for (i = 0; i < fs->count; ++i) {
-                const uint32_t v = fs->vnode[i] >> 2;
-                int32_t x;
-                if (v >= count || (only && !BIT(only, d->vids[v]))) continue;
-                x = coef[i].sig ? srm_coef_value(&coef[i], scale[fs->level[i]]) : 0;
-                w[3 * (size_t)d->vids[v] + (fs->vnode[i] & 3u)] = x;
-                sum[fs->level[i] - 1] += (double)x * x;
+                const uint32_t v = vnode[i] >> 2;
+                int32_t *x;
+                if (v >= count || (only && !BIT(only, vids[v]))) continue;
+                x = &w[3 * (size_t)vids[v] + (vnode[i] & 3u)];
+                if (!coef[i].sig) { /* most values: 0, which adds nothing to the sum */
+                    *x = 0;
+                    continue;
+                }
+                *x = srm_coef_value(&coef[i], scale[fs->level[i]]);
+                sum[fs->level[i] - 1] += (double)*x * *x;
             }
         }
     }
