@@ -78,6 +78,93 @@ int32_t srm_spiht_rc_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, 
     return read_symbol(ctx, kind, node, plane, bits, c);
 }
 
+/* srm_spiht_decode's range decoder, split for the passes' loops: what
+ * every decision touches (range, code, the current piece's bytes) in a
+ * struct whose address never escapes, so that the compiler keeps it in
+ * registers; the rest (the pieces after this one, the bytes read past the
+ * end) in the srm_rc it was started as, which only a used-up piece and the
+ * `past` test reach. Its decisions are read_symbol()'s on that srm_rc. */
+typedef struct fast_rc {
+    uint32_t range, code;
+    const uint8_t *p, *end;
+    srm_rc *rest;
+} fast_rc;
+
+#if defined(__GNUC__)
+#define SRM_NOINLINE __attribute__((noinline))
+#else
+#define SRM_NOINLINE
+#endif
+
+/* srm_rc_byte() once the current piece is used up. */
+static SRM_NOINLINE uint32_t rest_byte(srm_rc *rest)
+{
+    rest->p = rest->end;
+    return srm_rc_byte(rest);
+}
+
+SRM_ALWAYS_INLINE void fast_normalize(fast_rc *r)
+{
+    while (r->range < (1u << 24)) {
+        uint32_t b;
+        if (r->p != r->end) {
+            b = *r->p++;
+        } else {
+            b = rest_byte(r->rest);
+            r->p = r->rest->p;
+            r->end = r->rest->end;
+        }
+        r->range <<= 8;
+        r->code = r->code << 8 | b;
+    }
+}
+
+/* srm_rc_decided() of the code against bound. */
+SRM_ALWAYS_INLINE int fast_decided(const fast_rc *r, uint32_t bound)
+{
+    const uint32_t past = r->rest->past;
+    const uint32_t unknown = past >= 4u ? 0xFFFFFFFFu : (1u << (8u * past)) - 1u;
+    return r->code >= bound || bound - r->code > unknown;
+}
+
+SRM_ALWAYS_INLINE int32_t read_fast(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits,
+                                    srm_ctx *c)
+{
+    fast_rc *r = (fast_rc *)ctx;
+    uint32_t n, v = 0;
+    (void)node;
+    (void)plane;
+    if (kind == SRM_SYM_PASS_END) return 0;
+    if (c) {
+        const uint32_t bound = (r->range >> SRM_CTX_BITS) * c->p;
+        uint32_t bit;
+        if (r->rest->past && !fast_decided(r, bound)) return -1;
+        if (r->code < bound) {
+            r->range = bound;
+            bit = 0;
+        } else {
+            r->code -= bound;
+            r->range -= bound;
+            bit = 1;
+        }
+        fast_normalize(r);
+        srm_ctx_update(c, bit);
+        return (int32_t)bit;
+    }
+    n = kind == SRM_SYM_TOP ? 5u : bits;
+    while (n--) {
+        if (r->rest->past && !fast_decided(r, r->range >> 1)) return -1;
+        r->range >>= 1;
+        v <<= 1;
+        if (r->code >= r->range) {
+            r->code -= r->range;
+            v |= 1u;
+        }
+        fast_normalize(r);
+    }
+    return (int32_t)v;
+}
+
 typedef int32_t (*symbol_fn)(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits, srm_ctx *c);
 
 /* The forest as the passes read it: every table in a local, so that the
@@ -297,6 +384,12 @@ srm_error srm_spiht_decode(const srm_forest *f, uint32_t max_dir_bits, const srm
                            uint32_t num_pieces, srm_coef *coef, void *scratch)
 {
     srm_rc rc;
+    fast_rc r;
     srm_rc_init_pieces(&rc, pieces, num_pieces, 1);
-    return spiht(f, max_dir_bits, read_symbol, &rc, coef, scratch);
+    r.range = rc.range;
+    r.code = rc.code;
+    r.p = rc.p;
+    r.end = rc.end;
+    r.rest = &rc;
+    return spiht(f, max_dir_bits, read_fast, &r, coef, scratch);
 }
