@@ -103,24 +103,26 @@ uint32_t srm_lattice_vertex_count(const srm_topo *t, uint32_t n)
  * edge point. */
 uint32_t srm_border_vid(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2)
 {
-    const int32_t b[3] = {b0, b1, b2};
-    int k, zeros = 0, zero = 0;
-    for (k = 0; k < 3; ++k)
-        if (b[k] == 0) {
-            ++zeros;
-            zero = k;
-        }
-    if (zeros == 2) { /* a corner: the base vertex */
-        for (k = 0; k < 3; ++k)
-            if (b[k] != 0) return t->faces[3 * f + (uint32_t)k];
+    /* Two weights 0: the corner of the third, a base vertex. One weight 0,
+     * say b_k: a point on the edge opposite corner k, half-edge
+     * h = 3f + (k + 1) % 3, at weight `along` of h's head. */
+    uint32_t h, along, e, idx;
+    if (b0 == 0) {
+        if (b1 == 0) return t->faces[3 * f + 2];
+        if (b2 == 0) return t->faces[3 * f + 1];
+        h = 3 * f + 1;
+        along = (uint32_t)b2;
+    } else if (b1 == 0) {
+        if (b2 == 0) return t->faces[3 * f];
+        h = 3 * f + 2;
+        along = (uint32_t)b0;
+    } else {
+        h = 3 * f;
+        along = (uint32_t)b1;
     }
-    { /* on the edge opposite corner `zero` */
-        const uint32_t h = 3 * f + (uint32_t)(zero + 1) % 3;
-        const uint32_t e = t->edge_of[h];
-        const uint32_t along = (uint32_t)b[(zero + 2) % 3]; /* weight of h's head */
-        const uint32_t idx = t->edge_he[e] == h ? along : n - along;
-        return t->num_vertices + e * (n - 1) + idx - 1;
-    }
+    e = t->edge_of[h];
+    idx = t->edge_he[e] == h ? along : n - along;
+    return t->num_vertices + e * (n - 1) + idx - 1;
 }
 
 uint32_t srm_pt_vid(const srm_topo *t, uint32_t n, const srm_pt *p)
