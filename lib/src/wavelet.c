@@ -189,12 +189,6 @@ void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
     for (c = 0; c < 3; ++c) axes[6 + c] = (int32_t)floor_pow2(t[c] + 16384, 15);
 }
 
-void srm_frame_normal(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
-{
-    int64_t es[3];
-    frame_normal(pos, st, axes, es);
-}
-
 void srm_frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3])
 {
     int c;
@@ -222,6 +216,7 @@ void srm_frame_value(const int32_t *pos, const uint32_t st[4], const int32_t v[3
         srm_frame_axes(pos, st, axes);
         srm_frame_apply(axes, v, out);
     } else {
+        /* Most values: the normal one alone, which needs neither tangent. */
         frame_normal(pos, st, axes, es);
         srm_frame_apply_normal(axes, v[0], out);
     }

@@ -36,10 +36,6 @@ void srm_wavelet_vector(uint32_t mag, int negative, uint32_t bits, uint32_t cx, 
  * edge; the grid axes where that normal is zero. */
 void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9]);
 
-/* The normal axis alone, axes[0..2] as srm_frame_axes gives it (the others
- * are left undefined): all a value with no along-surface part needs. */
-void srm_frame_normal(const int32_t *pos, const uint32_t st[4], int32_t axes[9]);
-
 /* out = div(sum_k v[k] axes[k], 2^15) per component, saturated. */
 void srm_frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3]);
 
@@ -48,7 +44,7 @@ void srm_frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3]);
 
 /* The vector of the frame values v (normal, along, across) of the edge of
  * stencil st: srm_frame_axes() and srm_frame_apply(), or for a value with
- * no along-surface part (most) srm_frame_normal() and
+ * no along-surface part (most) the normal axis alone and
  * srm_frame_apply_normal(), which give the same without either tangent. */
 void srm_frame_value(const int32_t *pos, const uint32_t st[4], const int32_t v[3], int32_t out[3]);
 
