@@ -833,7 +833,23 @@ void srm_lattice_triangles(const srm_topo *t, uint32_t n, uint32_t *out)
              * has points inside the face. */
             uint32_t a = srm_face_vid(t, n, f, N - j, 0, j), c = srm_face_vid(t, n, f, N - j - 1, 0, j + 1);
             uint32_t cs = N > 2 ? column_start(t, n, f, 1) : 0;
-            for (i = 0; i < N - j; ++i) {
+            i = 0;
+            /* Off row 0, up to the last two steps of the row, (i + 1, j)
+             * and (i + 1, j + 1) are both inside: the common case. */
+            for (; j > 0 && i < N - j - 2; ++i) {
+                const uint32_t b = cs + (uint32_t)j - 1u, d = b + 1u;
+                out[o] = a;
+                out[o + 1] = b;
+                out[o + 2] = c;
+                out[o + 3] = b;
+                out[o + 4] = d;
+                out[o + 5] = c;
+                o += 6;
+                a = b;
+                c = d;
+                cs += n - 2u - (uint32_t)i;
+            }
+            for (; i < N - j; ++i) {
                 /* (i + 1, j) is inside when j > 0 and i + 1 < N - j. */
                 const uint32_t b = j > 0 && i + 1 < N - j ? cs + (uint32_t)j - 1u
                                                           : srm_face_vid(t, n, f, N - i - j - 1, i + 1, j);
