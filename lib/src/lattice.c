@@ -432,8 +432,9 @@ size_t srm_predict_scratch_size(uint32_t n, uint32_t num_faces, uint32_t num_ver
  * half-edge's face and corner, or none when the edge is cut (a boundary or
  * a crease: 4.4). */
 typedef struct across {
-    uint32_t g, jg;
+    uint32_t g;
     int open;
+    uint8_t head, tail, far; /* the twin's corners: the edge's two ends (see below) and the third */
 } across;
 
 static void face_across(const srm_topo *t, uint32_t f, across out[3])
@@ -441,10 +442,14 @@ static void face_across(const srm_topo *t, uint32_t f, across out[3])
     uint32_t k;
     for (k = 0; k < 3; ++k) {
         const uint32_t h = 3 * f + (k + 1) % 3;
-        const int32_t twin = t->twin[h];
+        const uint32_t tw = (uint32_t)t->twin[h], jg = tw % 3;
         out[k].open = !srm_he_cut(t, h);
-        out[k].g = out[k].open ? (uint32_t)twin / 3 : 0;
-        out[k].jg = out[k].open ? (uint32_t)twin % 3 : 0;
+        out[k].g = out[k].open ? tw / 3 : 0;
+        /* The twin runs from corner k + 2 to corner k + 1: its corner jg
+         * is our k + 2, jg + 1 our k + 1 (cross_edge()). */
+        out[k].head = (uint8_t)((jg + 1) % 3);
+        out[k].tail = (uint8_t)jg;
+        out[k].far = (uint8_t)((jg + 2) % 3);
     }
 }
 
@@ -454,9 +459,9 @@ static uint32_t across_vertex(const srm_topo *t, uint32_t n, const across *x, in
 {
     int32_t nb[3];
     if (!x->open) return NO_VERTEX;
-    nb[(x->jg + 1) % 3] = b[(k + 1) % 3] + b[k];
-    nb[x->jg] = b[(k + 2) % 3] + b[k];
-    nb[(x->jg + 2) % 3] = -b[k];
+    nb[x->head] = b[(k + 1) % 3] + b[k];
+    nb[x->tail] = b[(k + 2) % 3] + b[k];
+    nb[x->far] = -b[k];
     if (nb[0] < 0 || nb[1] < 0 || nb[2] < 0) return NO_VERTEX;
     return srm_face_vid(t, n, x->g, nb[0], nb[1], nb[2]);
 }
