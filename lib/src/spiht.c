@@ -13,18 +13,18 @@ size_t srm_spiht_scratch_size(uint32_t num_trees, uint32_t stride)
                       srm_ws_array(SRM_SPIHT_CONTEXTS, sizeof(srm_ctx)));
 }
 
-uint32_t srm_coef_magnitude(const srm_coef *c)
-{
-    if (!c->sig) return 0;
-    return c->mag + (c->plane > 0 ? 1u << (c->plane - 1) : 0u);
-}
+/* srm_coef_magnitude() of a significant coefficient; inlined into the
+ * callers below. */
+static uint32_t magnitude(const srm_coef *c) { return c->mag + (c->plane > 0 ? 1u << (c->plane - 1) : 0u); }
+
+uint32_t srm_coef_magnitude(const srm_coef *c) { return c->sig ? magnitude(c) : 0u; }
 
 int32_t srm_coef_value(const srm_coef *c, uint32_t scale_q16)
 {
     uint64_t a, v;
     int32_t m;
     if (!c->sig) return 0; /* most along-surface values: no division */
-    a = srm_coef_magnitude(c);
+    a = magnitude(c);
     v = (a * 65536u + scale_q16 / 2) / scale_q16; /* a <= 2^31 - 1 + 2^29 */
     m = (int32_t)(v > 0x7FFFFFFFu ? 0x7FFFFFFFu : v);
     return c->neg ? -m : m;
@@ -42,7 +42,7 @@ void srm_coef_wavelet(const srm_coef *c, uint32_t scale_q16, int32_t out[3])
         cx = cx << shift | mid;
         cy = cy << shift | mid;
     }
-    srm_wavelet_vector(srm_coef_magnitude(c), c->neg, c->full, cx, cy, scale_q16, out);
+    srm_wavelet_vector(magnitude(c), c->neg, c->full, cx, cy, scale_q16, out);
 }
 
 /* Always inlined where the compiler allows it: the decoder's SPIHT below
