@@ -54,10 +54,13 @@ static inline void srm_ctx_init(srm_ctx *c)
  * then 1/32. */
 static inline void srm_ctx_update(srm_ctx *c, uint32_t bit)
 {
+    /* By seen: the rate's shift, and seen + 1 up to SRM_CTX_SEEN_MAX (a
+     * look-up, cheaper in the decoder's hot loops than the comparison). */
     static const uint8_t shift_of[SRM_CTX_SEEN_MAX + 1] = {1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5};
+    static const uint8_t next_seen[SRM_CTX_SEEN_MAX + 1] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 15};
     const uint32_t n = c->seen, shift = shift_of[n], p = c->p;
     c->p = (uint16_t)(bit ? p - (p >> shift) : p + ((SRM_CTX_ONE - p) >> shift));
-    c->seen = (uint16_t)(n + (n < SRM_CTX_SEEN_MAX));
+    c->seen = next_seen[n];
 }
 
 /* A byte string in pieces. */
