@@ -5,8 +5,9 @@
 #include "lattice.h"
 
 /* The frame's steps are small and run once or twice per vertex: inlined
- * where the compiler allows it, so that their vectors stay in registers. */
-#if defined(__GNUC__)
+ * where the compiler allows it, so that their vectors stay in registers;
+ * left to the compiler in a build for size. */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 #define SRM_INLINE static inline __attribute__((always_inline))
 #else
 #define SRM_INLINE static inline
