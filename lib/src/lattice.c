@@ -727,9 +727,9 @@ static inline int predict_regular(const level_ctx *L, uint32_t vid, int32_t ip, 
     const uint32_t q2 = h[dr[d + 5]], q3 = h[dr[d]], q4 = h[dr[d + 1]];
     const uint32_t nv = L->t->num_vertices;
     if (vp < nv || vq < nv) return 0;
-    if (a == NO_VERTEX || b == NO_VERTEX || p2 == NO_VERTEX || p3 == NO_VERTEX || p4 == NO_VERTEX ||
-        q2 == NO_VERTEX || q3 == NO_VERTEX || q4 == NO_VERTEX)
-        return 0;
+    /* Vertex numbers are below 2^31 (srm_lattice_vertex_count()), so the
+     * top bit is set in NO_VERTEX alone: one test for all eight. */
+    if ((a | b | p2 | p3 | p4 | q2 | q3 | q4) >> 31) return 0;
     {
         const int32_t *pos = L->pos;
         const int32_t *xp = pos + 3 * (size_t)vp, *xq = pos + 3 * (size_t)vq, *xa = pos + 3 * (size_t)a,
