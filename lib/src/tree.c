@@ -156,17 +156,18 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
     q[0].p.b[j] = (int32_t)n;
     q[0].q.b[(j + 1) % 3] = (int32_t)n;
     for (i = 0; i < count; ++i) {
-        const tedge e = q[i];
+        tedge e;
         srm_pt m;
         int32_t hd[3]; /* half the edge: (q - p) / 2 */
         int k;
-        m.f = e.p.f;
+        m.f = q[i].p.f;
         for (k = 0; k < 3; ++k) {
-            hd[k] = (e.q.b[k] - e.p.b[k]) / 2;
-            m.b[k] = e.p.b[k] + hd[k];
+            hd[k] = (q[i].q.b[k] - q[i].p.b[k]) / 2;
+            m.b[k] = q[i].p.b[k] + hd[k];
         }
         vids[i] = srm_face_vid(t, n, m.f, m.b[0], m.b[1], m.b[2]);
         if (s->level[i] >= out_level || s->num_children[i] == 0) continue;
+        e = q[i]; /* a copy: the children are written through q, which the compiler cannot tell from q[i] */
         /* Halves. */
         q[tail].p = e.p;
         q[tail++].q = m;
