@@ -752,8 +752,10 @@ static inline int predict_regular(const level_ctx *L, uint32_t vid, int32_t ip, 
  * applies, else predict_edge(). */
 static inline void edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
 {
-    const int32_t m = L->m, S = L->S, W = m + 3;
-    const int32_t mi = (2 * pi + kDir[d][1]) * S / 2, mj = (2 * pj + kDir[d][2]) * S / 2;
+    const int32_t m = L->m, S = L->S, W = m + 3, half = (int32_t)((uint32_t)S >> 1);
+    /* The midpoint in the level-n lattice; S is even and 2 p + R_d >= 0 in
+     * every loop, so no rounding is involved. */
+    const int32_t mi = (2 * pi + kDir[d][1]) * half, mj = (2 * pj + kDir[d][2]) * half;
     if (!L->dirty &&
         predict_regular(L, srm_face_vid(L->t, L->n, L->f, m * S - mi - mj, mi, mj), (pi + 1) * W + pj + 1, d))
         return;
