@@ -96,6 +96,14 @@ typedef struct fast_rc {
 #define SRM_NOINLINE
 #endif
 
+/* The decoder's decisions: inlined into each of the passes' reads in a
+ * build for speed, one function in a build for size. */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+#define SRM_HOT static inline __attribute__((always_inline))
+#else
+#define SRM_HOT static
+#endif
+
 /* srm_rc_byte() once the current piece is used up. */
 static SRM_NOINLINE uint32_t rest_byte(srm_rc *rest)
 {
@@ -103,7 +111,7 @@ static SRM_NOINLINE uint32_t rest_byte(srm_rc *rest)
     return srm_rc_byte(rest);
 }
 
-SRM_ALWAYS_INLINE void fast_normalize(fast_rc *r)
+SRM_HOT void fast_normalize(fast_rc *r)
 {
     while (r->range < (1u << 24)) {
         uint32_t b;
@@ -120,15 +128,14 @@ SRM_ALWAYS_INLINE void fast_normalize(fast_rc *r)
 }
 
 /* srm_rc_decided() of the code against bound. */
-SRM_ALWAYS_INLINE int fast_decided(const fast_rc *r, uint32_t bound)
+SRM_HOT int fast_decided(const fast_rc *r, uint32_t bound)
 {
     const uint32_t past = r->rest->past;
     const uint32_t unknown = past >= 4u ? 0xFFFFFFFFu : (1u << (8u * past)) - 1u;
     return r->code >= bound || bound - r->code > unknown;
 }
 
-SRM_ALWAYS_INLINE int32_t read_fast(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits,
-                                    srm_ctx *c)
+SRM_HOT int32_t read_fast(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits, srm_ctx *c)
 {
     fast_rc *r = (fast_rc *)ctx;
     uint32_t n, v = 0;
