@@ -116,9 +116,12 @@ uint32_t srm_border_vid(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, i
         if (b2 == 0) return t->faces[3 * f];
         h = 3 * f + 2;
         along = (uint32_t)b0;
-    } else {
+    } else if (b2 == 0) {
         h = 3 * f;
         along = (uint32_t)b1;
+    } else { /* no weight 0 (callers pass border points): as before, the edge opposite corner 0 */
+        h = 3 * f + 1;
+        along = (uint32_t)b2;
     }
     e = t->edge_of[h];
     idx = t->edge_he[e] == h ? along : n - along;
