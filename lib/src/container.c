@@ -198,6 +198,8 @@ srm_error srm_decoder_init(srm_decoder **out, void *workspace, size_t workspace_
     if ((e = srm_read_header(head, head_size, &info)) != SRM_OK) return e;
     if (level > info.levels) return SRM_E_INVALID_ARGUMENT;
     if (head_size < info.head_size) return SRM_E_TRUNCATED;
+    /* 0: a mesh too large to number (2^31 vertices or more) or to size. */
+    if (srm_decoder_workspace_size(&info, level) == 0) return SRM_E_LIMIT;
     if (workspace_size < srm_decoder_workspace_size(&info, level)) return SRM_E_WORKSPACE_TOO_SMALL;
     if ((e = srm_arena_init(&ws, workspace, workspace_size)) != SRM_OK) return e;
     /* 3.1: part 0's CRC covers the base mesh and the part. */
