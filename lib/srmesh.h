@@ -217,8 +217,10 @@ uint64_t srm_level_vertices(const srm_info *info, uint32_t level);
 uint64_t srm_level_faces(const srm_info *info, uint32_t level);
 
 /* Workspace bytes for a decoder that rebuilds the mesh at `level`
- * (0..info->levels); 0 if that does not fit in a size_t. It holds room for
- * every chunk of the file, so its size depends on the header alone. */
+ * (0..info->levels); 0 if that does not fit in a size_t or the mesh has
+ * 2^31 vertices or more (srm_decoder_init then gives SRM_E_LIMIT). It holds
+ * room for every chunk of the file, so its size depends on the header
+ * alone. */
 size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level);
 
 typedef struct srm_decoder srm_decoder;
