@@ -103,24 +103,29 @@ uint32_t srm_lattice_vertex_count(const srm_topo *t, uint32_t n)
  * edge point. */
 uint32_t srm_border_vid(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2)
 {
-    const int32_t b[3] = {b0, b1, b2};
-    int k, zeros = 0, zero = 0;
-    for (k = 0; k < 3; ++k)
-        if (b[k] == 0) {
-            ++zeros;
-            zero = k;
-        }
-    if (zeros == 2) { /* a corner: the base vertex */
-        for (k = 0; k < 3; ++k)
-            if (b[k] != 0) return t->faces[3 * f + (uint32_t)k];
+    /* Two weights 0: the corner of the third, a base vertex. One weight 0,
+     * say b_k: a point on the edge opposite corner k, half-edge
+     * h = 3f + (k + 1) % 3, at weight `along` of h's head. */
+    uint32_t h, along, e, idx;
+    if (b0 == 0) {
+        if (b1 == 0) return t->faces[3 * f + 2];
+        if (b2 == 0) return t->faces[3 * f + 1];
+        h = 3 * f + 1;
+        along = (uint32_t)b2;
+    } else if (b1 == 0) {
+        if (b2 == 0) return t->faces[3 * f];
+        h = 3 * f + 2;
+        along = (uint32_t)b0;
+    } else if (b2 == 0) {
+        h = 3 * f;
+        along = (uint32_t)b1;
+    } else { /* no weight 0 (callers pass border points): as before, the edge opposite corner 0 */
+        h = 3 * f + 1;
+        along = (uint32_t)b2;
     }
-    { /* on the edge opposite corner `zero` */
-        const uint32_t h = 3 * f + (uint32_t)(zero + 1) % 3;
-        const uint32_t e = t->edge_of[h];
-        const uint32_t along = (uint32_t)b[(zero + 2) % 3]; /* weight of h's head */
-        const uint32_t idx = t->edge_he[e] == h ? along : n - along;
-        return t->num_vertices + e * (n - 1) + idx - 1;
-    }
+    e = t->edge_of[h];
+    idx = t->edge_he[e] == h ? along : n - along;
+    return t->num_vertices + e * (n - 1) + idx - 1;
 }
 
 uint32_t srm_pt_vid(const srm_topo *t, uint32_t n, const srm_pt *p)
@@ -423,18 +428,71 @@ size_t srm_predict_scratch_size(uint32_t n, uint32_t num_faces, uint32_t num_ver
                       srm_ws_array(w * w, sizeof(uint32_t)));
 }
 
-/* Vertex of the point of face f (frame coordinates b) as ring_of() and
- * srm_predict() find it: across at most one edge, or none. */
-static uint32_t table_vertex(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2)
+/* A face's table holds the vertex of each of its points as ring_of() and
+ * srm_predict() find it: in the face, or across one edge as
+ * pred_normalize() brings it there, or none. For the latter, the face
+ * across edge k of face f (the edge opposite corner k): the twin
+ * half-edge's face and corner, or none when the edge is cut (a boundary or
+ * a crease: 4.4). */
+typedef struct across {
+    uint32_t g;
+    int open;
+    uint8_t head, tail, far; /* the twin's corners: the edge's two ends (see below) and the third */
+} across;
+
+static void face_across(const srm_topo *t, uint32_t f, across out[3])
 {
-    srm_pt p;
-    if (b0 >= 0 && b1 >= 0 && b2 >= 0) return srm_face_vid(t, n, f, b0, b1, b2);
-    p.f = f;
-    p.b[0] = b0;
-    p.b[1] = b1;
-    p.b[2] = b2;
-    if (!pred_normalize(t, &p)) return NO_VERTEX;
-    return srm_pt_vid(t, n, &p);
+    uint32_t k;
+    for (k = 0; k < 3; ++k) {
+        const uint32_t h = 3 * f + (k + 1) % 3;
+        const uint32_t tw = (uint32_t)t->twin[h], jg = tw % 3;
+        out[k].open = !srm_he_cut(t, h);
+        out[k].g = out[k].open ? tw / 3 : 0;
+        /* The twin runs from corner k + 2 to corner k + 1: its corner jg
+         * is our k + 2, jg + 1 our k + 1 (cross_edge()). */
+        out[k].head = (uint8_t)((jg + 1) % 3);
+        out[k].tail = (uint8_t)jg;
+        out[k].far = (uint8_t)((jg + 2) % 3);
+    }
+}
+
+/* The vertex of a point with b[k] < 0 (and the others >= 0): through the
+ * face across edge k, as pred_normalize() brings it there. */
+static uint32_t across_vertex(const srm_topo *t, uint32_t n, const across *x, int k, const int32_t b[3])
+{
+    int32_t nb[3];
+    if (!x->open) return NO_VERTEX;
+    nb[x->head] = b[(k + 1) % 3] + b[k];
+    nb[x->tail] = b[(k + 2) % 3] + b[k];
+    nb[x->far] = -b[k];
+    if (nb[0] < 0 || nb[1] < 0 || nb[2] < 0) return NO_VERTEX;
+    return srm_face_vid(t, n, x->g, nb[0], nb[1], nb[2]);
+}
+
+/* The table of face f at spacing S (m = n / S steps): entry (i + 1) W + j + 1,
+ * W = m + 3, is the vertex of the point S (m - i - j, i, j), for
+ * -1 <= i, j and -1 <= m - i - j <= m + 1. The points inside the face are
+ * numbered column by column (4.2), so those come by steps of S. */
+static void face_table(const srm_topo *t, uint32_t n, uint32_t f, int32_t m, int32_t S, uint32_t *g)
+{
+    const int32_t W = m + 3;
+    across x[3];
+    int32_t i, j;
+    face_across(t, f, x);
+    for (i = -1; i <= m + 1; ++i) {
+        /* Row i holds j from max(-1, -1 - i) to min(m + 1, m + 1 - i). */
+        const int32_t j0 = i < 0 ? -1 - i : -1, j1 = i < 0 ? m + 1 : m + 1 - i;
+        const uint32_t col = i > 0 && i < m - 1 ? srm_face_vid(t, n, f, (m - i - 1) * S, i * S, S) : 0;
+        for (j = j0; j <= j1; ++j) {
+            const int32_t b[3] = {(m - i - j) * S, i * S, j * S};
+            uint32_t *e = &g[(i + 1) * W + j + 1];
+            if (b[0] > 0 && b[1] > 0 && b[2] > 0) *e = col + (uint32_t)((j - 1) * S);
+            else if (b[0] < 0) *e = across_vertex(t, n, &x[0], 0, b);
+            else if (b[1] < 0) *e = across_vertex(t, n, &x[1], 1, b);
+            else if (b[2] < 0) *e = across_vertex(t, n, &x[2], 2, b);
+            else *e = srm_border_vid(t, n, f, b[0], b[1], b[2]);
+        }
+    }
 }
 
 static void acc_add(int64_t acc[3], const int32_t *pos, uint32_t vid, int64_t w)
@@ -657,6 +715,56 @@ static void predict_edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
     }
 }
 
+/* The 8-point butterfly of the edge ip -> iq = ip + dr[d] of the table,
+ * when it applies on the spot: neither end a base vertex (so neither is a
+ * corner of the face, whose ring predict_edge() looks up) and all eight
+ * points present, which makes both ends regular (predict_edge()'s
+ * rp.regular && rq.regular). Most edges are such; this computes exactly
+ * what predict_edge() does for them. Returns 0 otherwise. */
+static inline int predict_regular(const level_ctx *L, uint32_t vid, int32_t ip, int d)
+{
+    const uint32_t *g = L->g + ip, *h = g + L->dr[d];
+    const int32_t *dr = L->dr;
+    const uint32_t vp = g[0], vq = h[0], a = g[dr[d + 1]], b = g[dr[d + 5]];
+    const uint32_t p2 = g[dr[d + 2]], p3 = g[dr[d + 3]], p4 = g[dr[d + 4]];
+    const uint32_t q2 = h[dr[d + 5]], q3 = h[dr[d]], q4 = h[dr[d + 1]];
+    const uint32_t nv = L->t->num_vertices;
+    if (vp < nv || vq < nv) return 0;
+    /* Vertex numbers are below 2^31 (srm_lattice_vertex_count()), so the
+     * top bit is set in NO_VERTEX alone: one test for all eight. */
+    if ((a | b | p2 | p3 | p4 | q2 | q3 | q4) >> 31) return 0;
+    {
+        const int32_t *pos = L->pos;
+        const int32_t *xp = pos + 3 * (size_t)vp, *xq = pos + 3 * (size_t)vq, *xa = pos + 3 * (size_t)a,
+                      *xb = pos + 3 * (size_t)b, *x2 = pos + 3 * (size_t)p2, *x4 = pos + 3 * (size_t)p4,
+                      *y2 = pos + 3 * (size_t)q2, *y4 = pos + 3 * (size_t)q4;
+        const uint32_t st[4] = {vp, vq, a, b};
+        int32_t pred[3];
+        int c;
+        for (c = 0; c < 3; ++c) {
+            const int64_t v = 8 * ((int64_t)xp[c] + xq[c]) + 2 * ((int64_t)xa[c] + xb[c]) -
+                              ((int64_t)x2[c] + x4[c] + y2[c] + y4[c]);
+            pred[c] = floor_shift(v + 8, 4);
+        }
+        L->fn(L->ctx, vid, pred, st);
+    }
+    return 1;
+}
+
+/* Edge (pi, pj) -> (pi, pj) + R_d: the 8-point butterfly at once where it
+ * applies, else predict_edge(). */
+static inline void edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
+{
+    const int32_t m = L->m, S = L->S, W = m + 3, half = (int32_t)((uint32_t)S >> 1);
+    /* The midpoint in the level-n lattice; S is even and 2 p + R_d >= 0 in
+     * every loop, so no rounding is involved. */
+    const int32_t mi = (2 * pi + kDir[d][1]) * half, mj = (2 * pj + kDir[d][2]) * half;
+    if (!L->dirty &&
+        predict_regular(L, srm_face_vid(L->t, L->n, L->f, m * S - mi - mj, mi, mj), (pi + 1) * W + pj + 1, d))
+        return;
+    predict_edge(L, pi, pj, d);
+}
+
 void srm_predict_level(const srm_topo *t, uint32_t n, uint32_t spacing, const int32_t *pos,
                        srm_pred_fn fn, void *ctx, void *scratch)
 {
@@ -694,28 +802,32 @@ void srm_predict_level_masked(const srm_topo *t, uint32_t n, uint32_t spacing, c
         int32_t i, j, c;
         if (mask && mask->faces && !mask->faces[f]) continue;
         L.f = f;
-        for (i = -1; i <= m + 1; ++i)
-            for (j = -1; j <= m + 1; ++j) {
-                const int32_t b0 = m - i - j;
-                if (b0 >= -1 && b0 <= m + 1) g[(i + 1) * W + j + 1] = table_vertex(t, n, f, b0 * S, i * S, j * S);
-            }
+        face_table(t, n, f, m, S, g);
         /* The loops of srm_for_each_edge(), in units of S. */
         for (j = 0; j < m; ++j)
             for (i = 0; i < m - j; ++i) {
                 if (j == 0 && t->edge_he[t->edge_of[3 * f]] != 3 * f) continue;
-                predict_edge(&L, i, j, 0);
+                edge(&L, i, j, 0);
             }
         for (c = 1; c <= m; ++c)
             for (i = 1; i <= c; ++i) {
                 if (c == m && t->edge_he[t->edge_of[3 * f + 1]] != 3 * f + 1) continue;
-                predict_edge(&L, i, c - i, 2);
+                edge(&L, i, c - i, 2);
             }
         for (i = 0; i < m; ++i)
             for (j = 1; j <= m - i; ++j) {
                 if (i == 0 && t->edge_he[t->edge_of[3 * f + 2]] != 3 * f + 2) continue;
-                predict_edge(&L, i, j, 4);
+                edge(&L, i, j, 4);
             }
     }
+}
+
+/* Vertex numbers of the points (i, j) of face f inside it (0 < i, 0 < j,
+ * i + j < n) are column by column: (i, j) is column i's start plus j - 1,
+ * and column i + 1 starts n - 1 - i after column i (4.2). */
+static uint32_t column_start(const srm_topo *t, uint32_t n, uint32_t f, uint32_t i)
+{
+    return srm_face_vid(t, n, f, (int32_t)(n - i - 1), (int32_t)i, 1);
 }
 
 void srm_lattice_triangles(const srm_topo *t, uint32_t n, uint32_t *out)
@@ -727,21 +839,43 @@ void srm_lattice_triangles(const srm_topo *t, uint32_t n, uint32_t *out)
         int32_t i, j;
         for (j = 0; j < N; ++j) {
             /* Along the row, a point's right neighbours become the next
-             * step's a and c. */
+             * step's a and c; cs is the start of column i + 1 while it
+             * has points inside the face. */
             uint32_t a = srm_face_vid(t, n, f, N - j, 0, j), c = srm_face_vid(t, n, f, N - j - 1, 0, j + 1);
-            for (i = 0; i < N - j; ++i) {
-                const uint32_t b = srm_face_vid(t, n, f, N - i - j - 1, i + 1, j);
+            uint32_t cs = N > 2 ? column_start(t, n, f, 1) : 0;
+            i = 0;
+            /* Off row 0, up to the last two steps of the row, (i + 1, j)
+             * and (i + 1, j + 1) are both inside: the common case. */
+            for (; j > 0 && i < N - j - 2; ++i) {
+                const uint32_t b = cs + (uint32_t)j - 1u, d = b + 1u;
+                out[o] = a;
+                out[o + 1] = b;
+                out[o + 2] = c;
+                out[o + 3] = b;
+                out[o + 4] = d;
+                out[o + 5] = c;
+                o += 6;
+                a = b;
+                c = d;
+                cs += n - 2u - (uint32_t)i;
+            }
+            for (; i < N - j; ++i) {
+                /* (i + 1, j) is inside when j > 0 and i + 1 < N - j. */
+                const uint32_t b = j > 0 && i + 1 < N - j ? cs + (uint32_t)j - 1u
+                                                          : srm_face_vid(t, n, f, N - i - j - 1, i + 1, j);
                 out[o++] = a;
                 out[o++] = b;
                 out[o++] = c;
                 if (i + j < N - 1) {
-                    const uint32_t d = srm_face_vid(t, n, f, N - i - j - 2, i + 1, j + 1);
+                    /* (i + 1, j + 1) is inside when i + 1 < N - j - 1. */
+                    const uint32_t d = i + 2 < N - j ? cs + (uint32_t)j : srm_face_vid(t, n, f, N - i - j - 2, i + 1, j + 1);
                     out[o++] = b;
                     out[o++] = d;
                     out[o++] = c;
                     c = d;
                 }
                 a = b;
+                cs += n - 2u - (uint32_t)i;
             }
         }
     }

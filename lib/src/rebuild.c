@@ -87,13 +87,18 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
         } else {
             /* Node j of the frame shape is component vnode & 3 of node vnode >> 2. */
             const srm_shape *fs = f.shapes[f.boundary[t]];
+            const uint32_t *vnode = fs->vnode, *vids = d->vids;
             for (i = 0; i < fs->count; ++i) {
-                const uint32_t v = fs->vnode[i] >> 2;
-                int32_t x;
-                if (v >= count || (only && !BIT(only, d->vids[v]))) continue;
-                x = coef[i].sig ? srm_coef_value(&coef[i], scale[fs->level[i]]) : 0;
-                w[3 * (size_t)d->vids[v] + (fs->vnode[i] & 3u)] = x;
-                sum[fs->level[i] - 1] += (double)x * x;
+                const uint32_t v = vnode[i] >> 2;
+                int32_t *x;
+                if (v >= count || (only && !BIT(only, vids[v]))) continue;
+                x = &w[3 * (size_t)vids[v] + (vnode[i] & 3u)];
+                if (!coef[i].sig) { /* most values: 0, which adds nothing to the sum */
+                    *x = 0;
+                    continue;
+                }
+                *x = srm_coef_value(&coef[i], scale[fs->level[i]]);
+                sum[fs->level[i] - 1] += (double)*x * *x;
             }
         }
     }
@@ -128,19 +133,8 @@ static void rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3], const
     int c;
     if (d->comps == 3 && (x[0] | x[1] | x[2])) {
         /* Values in the frame of the coarse positions around the edge. */
-        int32_t axes[9], v[3];
-        v[0] = x[0];
-        v[1] = x[1];
-        v[2] = x[2];
-        if (x[1] | x[2]) {
-            srm_frame_axes(d->positions, stencil, axes);
-            srm_frame_apply(axes, v, x);
-        } else {
-            /* Most values: the normal one alone, which needs neither
-             * tangent (srm_frame_apply with the others 0). */
-            srm_frame_normal(d->positions, stencil, axes);
-            srm_frame_apply_normal(axes, v[0], x);
-        }
+        const int32_t v[3] = {x[0], x[1], x[2]};
+        srm_frame_value(d->positions, stencil, v, x);
     }
     for (c = 0; c < 3; ++c) x[c] = clamp_position((int64_t)pred[c] + x[c]);
 }
