@@ -555,6 +555,18 @@ void test_malformed_heads(void **) {
     assert_int_equal(read(var_with(3, 0)), SRM_E_CORRUPT);                            // no base mesh
     assert_int_equal(read(var_with(4, 7)), SRM_E_CORRUPT);                            // part 0 too short
     assert_int_equal(read(var_with(5, info.head_size - 1)), SRM_E_CORRUPT);           // file shorter than its head
+    {  // A mesh of 2^31 vertices or more at the level asked for: beyond the
+       // decoder's vertex numbers, refused before any workspace is looked at.
+        std::vector<uint64_t> x = var;
+        x[0] = 35002, x[1] = 70000, x[2] = 105000;  // 70,000 base faces, 8 levels: 2.3e9 vertices
+        const std::vector<uint8_t> g = header(2, P, F & ~SRM_FLAG_CREASES, 8, D, G, J, 0, x);  // no crease bytes to hold
+        srm_info big;
+        assert_int_equal(srm_read_header(g.data(), g.size(), &big), SRM_OK);
+        assert_true(srm_decoder_workspace_size(&big, 8) == 0);
+        assert_true(srm_decoder_workspace_size(&big, 1) > 0);
+        assert_int_equal(Dec(g, 8).error, SRM_E_LIMIT);
+        assert_int_not_equal(Dec(g, 1).error, SRM_E_LIMIT);
+    }
     {  // a varint of six bytes
         std::vector<uint8_t> g = {0x89, 'S', 'R', 'M', 2, P, F, L, D, G, J, 0, 0x80, 0x80, 0x80, 0x80, 0x80, 0x01};
         assert_int_equal(read(g), SRM_E_CORRUPT);
