@@ -46,44 +46,19 @@ void srm_coef_wavelet(const srm_coef *c, uint32_t scale_q16, int32_t out[3])
 }
 
 /* Always inlined where the compiler allows it: the decoder's SPIHT below
- * then decodes its bits without a call per symbol. */
+ * then runs its passes without a call per step. */
 #if defined(__GNUC__)
 #define SRM_ALWAYS_INLINE static inline __attribute__((always_inline))
 #else
 #define SRM_ALWAYS_INLINE static inline
 #endif
 
-SRM_ALWAYS_INLINE int32_t read_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits,
-                                      srm_ctx *c)
-{
-    srm_rc *rc = (srm_rc *)ctx;
-    uint32_t n, v = 0;
-    (void)node;
-    (void)plane;
-    if (kind == SRM_SYM_PASS_END) return 0;
-    if (c) {
-        if (rc->past && !srm_rc_decided(rc, (rc->range >> SRM_CTX_BITS) * c->p)) return -1;
-        return (int32_t)srm_rc_ctx_bit(rc, c);
-    }
-    n = kind == SRM_SYM_TOP ? 5u : bits;
-    while (n--) {
-        if (rc->past && !srm_rc_decided(rc, rc->range >> 1)) return -1;
-        v = v << 1 | srm_rc_bypass(rc);
-    }
-    return (int32_t)v;
-}
-
-int32_t srm_spiht_rc_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits, srm_ctx *c)
-{
-    return read_symbol(ctx, kind, node, plane, bits, c);
-}
-
 /* srm_spiht_decode's range decoder, split for the passes' loops: what
  * every decision touches (range, code, the current piece's bytes) in a
  * struct whose address never escapes, so that the compiler keeps it in
  * registers; the rest (the pieces after this one, the bytes read past the
  * end) in the srm_rc it was started as, which only a used-up piece and the
- * `past` test reach. Its decisions are read_symbol()'s on that srm_rc. */
+ * `past` test reach. */
 typedef struct fast_rc {
     uint32_t range, code;
     const uint8_t *p, *end;
@@ -170,6 +145,27 @@ SRM_HOT int32_t read_fast(void *ctx, int kind, uint32_t node, uint32_t plane, ui
         fast_normalize(r);
     }
     return (int32_t)v;
+}
+
+/* The same reader over a caller's srm_rc (the vector generator and the
+ * stream study trace the symbols through it): its hot state moved into a
+ * fast_rc for the one symbol and back. */
+int32_t srm_spiht_rc_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits, srm_ctx *c)
+{
+    srm_rc *rc = (srm_rc *)ctx;
+    fast_rc r;
+    int32_t v;
+    r.range = rc->range;
+    r.code = rc->code;
+    r.p = rc->p;
+    r.end = rc->end;
+    r.rest = rc;
+    v = read_fast(&r, kind, node, plane, bits, c);
+    rc->range = r.range;
+    rc->code = r.code;
+    rc->p = r.p;
+    rc->end = r.end;
+    return v;
 }
 
 typedef int32_t (*symbol_fn)(void *ctx, int kind, uint32_t node, uint32_t plane, uint32_t bits, srm_ctx *c);
