@@ -73,7 +73,8 @@ const char kHelp[] =
     "  --size PX        render cells of PX x PX pixels (default 320; quick 192)\n"
     "  --layer-ratio R  encode with this layer ratio (default: the encoder's)\n"
     "  --segment-trees N  encode with N trees a segment (default: the encoder's)\n"
-    "  --base-faces N, --levels L, --fit-target DB, --grid-bits B, --reach N  encode with these\n"
+    "  --base-faces N, --levels L, --fit-target DB, --grid-bits B, --reach N,\n"
+    "  --creases keep|ignore|best  encode with these\n"
     "                   (default: the encoder's)\n"
     "  --help           this text\n";
 
@@ -363,6 +364,7 @@ struct Options {
     double fit_target = 0;           // 0: the encoder's default
     int grid_bits = 0;               // 0: the encoder's default
     int reach = -1;                  // -1: the encoder's default
+    std::string creases;             // empty: the encoder's default
 };
 
 // Headline figures of one mesh.
@@ -485,6 +487,8 @@ Summary evaluate(const std::string &path, const Options &opt) {
         if (opt.fit_target > 0) o.fit_target_db = opt.fit_target;
         if (opt.grid_bits > 0) o.grid_bits = opt.grid_bits;
         if (opt.reach >= 0) o.reach_passes = opt.reach;
+        if (opt.creases == "keep") o.creases = srm::EncodeOptions::Creases::keep;
+        if (opt.creases == "ignore") o.creases = srm::EncodeOptions::Creases::ignore;
         o.scaled = u == 0;
         // Fig. 9 compares the same mesh coded both ways: the unscaled file
         // takes the scaled one's base, levels and creases.
@@ -1140,6 +1144,13 @@ int main(int argc, char **argv) {
         else if (a == "--fit-target") opt.fit_target = std::atof(value().c_str());
         else if (a == "--grid-bits") opt.grid_bits = std::atoi(value().c_str());
         else if (a == "--reach") opt.reach = std::atoi(value().c_str());
+        else if (a == "--creases") {
+            opt.creases = value();
+            if (opt.creases != "keep" && opt.creases != "ignore" && opt.creases != "best") {
+                std::fprintf(stderr, "eval: --creases takes keep, ignore or best\n");
+                return 2;
+            }
+        }
         else if (a == "--size") opt.size = std::min(2048, std::max(32, std::atoi(value().c_str())));
         else {
             std::fprintf(stderr, "eval: unknown option %s (see --help)\n", a.c_str());

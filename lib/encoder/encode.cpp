@@ -96,29 +96,49 @@ int auto_levels(size_t input_faces, size_t base_faces) {
     return l;
 }
 
-// Moves target (a point of the input) to where the line through the
-// prediction pred (grid units) along the frame's normal (axes[0..2]) meets
-// the input, if that point is within a fifth of the coarse edge st[0] ->
-// st[1] of it and neither point is on a face by a crease (crease: per
-// input face), where the move would cut the crease's corner. pos: the
-// coarse grid positions.
+// Moves target (the fitted vertex) to the nearest point of the line
+// through the prediction pred (grid units) along the frame's normal
+// (axes[0..2]), if that point is within a fifth of the coarse edge
+// st[0] -> st[1] of it and target is not on a face by a crease (crease:
+// per input face), where sliding the sample along the surface would cut
+// the crease's corner. The move is along the surface alone: the vertex
+// keeps the height over it that the fit chose (reach.cpp moves the last
+// levels off the surface, towards the input points their triangles pass
+// by), which the point where that line meets the input would give up.
+// Where the slide takes the vertex more than a fiftieth of the coarse
+// edge further from the input than the fit put it (a thin part, a tight
+// bend), it goes to where the line meets the input instead, if that is
+// as near and off creases. pos: the coarse grid positions.
 void snap_to_normal(const SurfaceIndex &surface, const std::vector<uint8_t> &crease, const srm_grid &grid,
                     double step, const int32_t *pos, const uint32_t st[4], const int32_t pred[3], const int32_t axes[9],
                     double target[3]) {
     if (axes[0] == 32768 && axes[4] == 32768) return;  // no normal: the grid's axes
     const int32_t *a = &pos[3 * size_t(st[0])], *b = &pos[3 * size_t(st[1])];
-    double origin[3], dir[3], edge2 = 0;
+    double origin[3], dir[3], edge2 = 0, t = 0;
     for (int c = 0; c < 3; ++c) {
         origin[c] = grid.origin[c] + pred[c] * step;
         dir[c] = axes[c] / 32768.0;
         edge2 += (double(b[c]) - a[c]) * (double(b[c]) - a[c]) * step * step;
+        t += (target[c] - origin[c]) * dir[c];
+    }
+    double on[3], off2 = 0;
+    for (int c = 0; c < 3; ++c) {
+        on[c] = origin[c] + t * dir[c];
+        off2 += (on[c] - target[c]) * (on[c] - target[c]);
+    }
+    if (!(edge2 > 0) || off2 > 0.04 * edge2) return;
+    const SurfaceIndex::Hit fitted = surface.closest(target);
+    if (crease[fitted.face]) return;
+    const double edge = std::sqrt(edge2);
+    if (std::sqrt(surface.closest(on).dist2) <= std::sqrt(fitted.dist2) + 0.02 * edge) {
+        std::copy(on, on + 3, target);
+        return;
     }
     SurfaceIndex::Hit hit;
-    const double edge = std::sqrt(edge2);
-    if (!(edge > 0) || !surface.intersect_line(origin, dir, edge, &hit)) return;
+    if (!surface.intersect_line(origin, dir, edge, &hit)) return;
     double d2 = 0;
     for (int c = 0; c < 3; ++c) d2 += (hit.point[c] - target[c]) * (hit.point[c] - target[c]);
-    if (d2 > 0.04 * edge2 || crease[hit.face] || crease[surface.closest(target).face]) return;
+    if (d2 > 0.04 * edge2 || crease[hit.face]) return;
     std::copy(hit.point, hit.point + 3, target);
 }
 
@@ -499,9 +519,9 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 int32_t axes[9], got[3];
                 srm_edge_stencil(&topo, n, &it.p, &it.q, st);
                 srm_frame_axes(pos.data(), st, axes);
-                // A vertex of the last level goes where that frame's normal
-                // through the prediction meets the input, if that is near the
-                // fitted vertex (within a fifth of the coarse edge): its wavelet
+                // A vertex of the last level slides onto that frame's normal
+                // through the prediction, if that is near the fitted vertex
+                // (within a fifth of the coarse edge; snap_to_normal): its wavelet
                 // then lies along the normal, and its parts along the surface,
                 // which would move the sample but carry no shape, are zero. (At
                 // coarser levels the move would pull the finer vertices' fit
