@@ -162,7 +162,9 @@ void test_full_rate_is_exact(void **) {
                                {"bumpy sphere, 5 trees a segment", srm::make_bumpy_sphere(4, 0.15f), 80, 3, 5},
                                {"torus", srm::make_torus(48, 24, 1.0f, 0.35f), 96, 3, 1},
                                {"height field (boundary)", srm::make_height_field(24), 64, 3, 3}};
+#if !defined(__SANITIZE_ADDRESS__)  // ten times slower there: the height field has a boundary too
     if (have_shared()) cases.push_back({"camelhead (boundary)", srm::load_mesh(std::string(kShared) + "/camelhead.off"), 200, 3, 2});
+#endif
     // Both forms of wavelets (scaled), each exact; and the encoder's own
     // choice (unscaled) says in its report what the header says.
     for (const Case &c : cases)

@@ -226,10 +226,12 @@ const Bar kBars[] = {
     {"rocker-arm.obj", 70, 0}, {"spot.obj", 65, 12},      {"Box.glb", 70, 0},
 };
 
-// Under the sanitizers (ten times slower) the three largest meshes are
-// left to the release run: the smaller ones go through the same code.
+// Under the sanitizers (ten times slower) the meshes above 15,000 faces
+// are left to the release run: the smaller ones go through the same code
+// (creases, genus, the smallest bases; boundaries come in generated
+// meshes in test_codec).
 #if defined(__SANITIZE_ADDRESS__)
-const size_t kMaxFaces = 30000;
+const size_t kMaxFaces = 15000;
 #else
 const size_t kMaxFaces = SIZE_MAX;
 #endif
@@ -265,8 +267,9 @@ void test_shared_meshes_fidelity(void **) {
             EXPECT(c.boundary_loops == c.reference_boundary_loops);
             EXPECT(c.components == c.reference_components);
             // And the full-rate decode is the fitted mesh up to the grid
-            // (14 bits: about 90 dB).
-            EXPECT(r.fit_psnr > std::min(r.remesh_psnr, 90.0) - 3);
+            // (14 bits: about 90 dB) and the last level's slide onto its
+            // frames' normals, which keeps the fit's height over the surface.
+            EXPECT(r.fit_psnr > std::min(r.remesh_psnr, 90.0) - 1);
         }
     });
 }

@@ -66,6 +66,9 @@ void test_creases_coded_at_once(void **) {
 }
 
 void test_shared_mesh(void **) {
+#if defined(__SANITIZE_ADDRESS__)  // ten times slower there: the generated meshes take the same paths
+    skip();
+#endif
     const char *path = "../shared/meshes/spot.obj";
     if (std::FILE *f = std::fopen(path, "rb")) {
         std::fclose(f);
