@@ -239,8 +239,8 @@ const size_t kMaxFaces = SIZE_MAX;
 void test_shared_meshes_fidelity(void **) {
     if (!have_shared()) skip();
     run([] {
-        std::printf("  %-24s %6s %8s %8s %8s %7s %7s %8s\n", "mesh", "levels", "fit dB", "full dB", "flipped",
-                    "degen", "genus", "seconds");
+        std::printf("  %-24s %6s %8s %8s %8s %8s %7s %8s %7s %8s\n", "mesh", "levels", "fit dB", "full dB", "flipped",
+                    "at full", "degen", "at full", "genus", "seconds");
         for (const Bar &bar : kBars) {
             const char *name = bar.name;
             const std::string path = std::string(kMeshDir) + "/" + name;
@@ -255,8 +255,8 @@ void test_shared_meshes_fidelity(void **) {
             const std::vector<uint8_t> file = srm::encode(input, o, &r);
             const srm::Mesh full = srm::decode_full(file, r.levels);
             const srm::SurfaceComparison c = srm::compare_surfaces(full, input);
-            std::printf("  %-24s %6zu %8.1f %8.1f %8zu %7zu %3ld/%-3ld %8.2f%s\n", name, r.levels, r.remesh_psnr,
-                        r.fit_psnr, r.remesh_flipped, r.remesh_degenerate, c.genus, c.reference_genus, r.seconds,
+            std::printf("  %-24s %6zu %8.1f %8.1f %8zu %8zu %7zu %8zu %3ld/%-3ld %8.2f%s\n", name, r.levels, r.remesh_psnr,
+                        r.fit_psnr, r.remesh_flipped, r.flipped_faces, r.remesh_degenerate, r.degenerate_faces, c.genus, c.reference_genus, r.seconds,
                         r.remesh_psnr >= bar.min_psnr && r.remesh_flipped <= bar.max_flipped ? "" : "  (below the bar)");
             if (r.remesh_psnr < bar.min_psnr) note(__LINE__, "%s: %.1f dB, bar %.1f", name, r.remesh_psnr, bar.min_psnr);
             if (r.remesh_flipped > bar.max_flipped)
@@ -270,6 +270,12 @@ void test_shared_meshes_fidelity(void **) {
             // (14 bits: about 90 dB) and the last level's slide onto its
             // frames' normals, which keeps the fit's height over the surface.
             EXPECT(r.fit_psnr > std::min(r.remesh_psnr, 90.0) - 1);
+            // The last level's slide turns few faces: where it turns one
+            // against the surface, its vertices keep their fitted places.
+            // Where faces come out smaller than the grid's step, rounding
+            // turns some too, about as many as it makes degenerate
+            // (camelhead: 1,183 degenerate, 1,280 turned of 72,704).
+            EXPECT(r.flipped_faces <= r.remesh_flipped + 2 * r.degenerate_faces + r.faces / 1000);
         }
     });
 }

@@ -108,11 +108,12 @@ int auto_levels(size_t input_faces, size_t base_faces) {
 // Where the slide takes the vertex more than a fiftieth of the coarse
 // edge further from the input than the fit put it (a thin part, a tight
 // bend), it goes to where the line meets the input instead, if that is
-// as near and off creases. pos: the coarse grid positions.
-void snap_to_normal(const SurfaceIndex &surface, const std::vector<uint8_t> &crease, const srm_grid &grid,
+// as near and off creases. pos: the coarse grid positions. Returns
+// whether target moved.
+bool snap_to_normal(const SurfaceIndex &surface, const std::vector<uint8_t> &crease, const srm_grid &grid,
                     double step, const int32_t *pos, const uint32_t st[4], const int32_t pred[3], const int32_t axes[9],
                     double target[3]) {
-    if (axes[0] == 32768 && axes[4] == 32768) return;  // no normal: the grid's axes
+    if (axes[0] == 32768 && axes[4] == 32768) return false;  // no normal: the grid's axes
     const int32_t *a = &pos[3 * size_t(st[0])], *b = &pos[3 * size_t(st[1])];
     double origin[3], dir[3], edge2 = 0, t = 0;
     for (int c = 0; c < 3; ++c) {
@@ -126,20 +127,21 @@ void snap_to_normal(const SurfaceIndex &surface, const std::vector<uint8_t> &cre
         on[c] = origin[c] + t * dir[c];
         off2 += (on[c] - target[c]) * (on[c] - target[c]);
     }
-    if (!(edge2 > 0) || off2 > 0.04 * edge2) return;
+    if (!(edge2 > 0) || off2 > 0.04 * edge2) return false;
     const SurfaceIndex::Hit fitted = surface.closest(target);
-    if (crease[fitted.face]) return;
+    if (crease[fitted.face]) return false;
     const double edge = std::sqrt(edge2);
     if (std::sqrt(surface.closest(on).dist2) <= std::sqrt(fitted.dist2) + 0.02 * edge) {
         std::copy(on, on + 3, target);
-        return;
+        return true;
     }
     SurfaceIndex::Hit hit;
-    if (!surface.intersect_line(origin, dir, edge, &hit)) return;
+    if (!surface.intersect_line(origin, dir, edge, &hit)) return false;
     double d2 = 0;
     for (int c = 0; c < 3; ++c) d2 += (hit.point[c] - target[c]) * (hit.point[c] - target[c]);
-    if (d2 > 0.04 * edge2 || crease[hit.face]) return;
+    if (d2 > 0.04 * edge2 || crease[hit.face]) return false;
     std::copy(hit.point, hit.point + 3, target);
+    return true;
 }
 
 // RMS surface PSNR against the input (`index`: SurfaceIndex(input)) of
@@ -486,6 +488,8 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         std::vector<double> energy, tangential;
         std::vector<size_t> nonzero;
     };
+    std::vector<uint32_t> lattice_tris(3 * size_t(topo.num_faces) * n * n);
+    srm_lattice_triangles(&topo, n, lattice_tris.data());
     // One level's vertices depend only on coarser ones (their predictions
     // and frames), so they are coded in blocks on up to `threads` threads;
     // the sums over a level are taken afterwards, in vertex order.
@@ -508,8 +512,8 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             const size_t items = edges.items.size();
             std::vector<std::array<int32_t, 3>> wavelet(items);
             std::vector<double> tangential(items);
-            std::vector<uint8_t> nonzeros(items);
-            auto code_vertex = [&](size_t i) {
+            std::vector<uint8_t> nonzeros(items), slid(items, 0);
+            auto code_vertex = [&](size_t i, bool slide) {
                 const EdgeList::Item &it = edges.items[i];
                 int32_t pred[3], *w = wavelet[i].data();
                 srm_predict(&topo, n, pos.data(), &it.p, &it.q, pred);
@@ -528,8 +532,8 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 // apart.) Boundary vertices stay on the boundary.
                 double target[3];
                 std::copy(&fit.targets[3 * size_t(it.vid)], &fit.targets[3 * size_t(it.vid)] + 3, target);
-                if (o.normal_placement && l == L && st[2] != SRM_NO_VERTEX && st[3] != SRM_NO_VERTEX)
-                    snap_to_normal(surface, crease, grid, step, pos.data(), st, pred, axes, target);
+                slid[i] = slide && o.normal_placement && l == L && st[2] != SRM_NO_VERTEX && st[3] != SRM_NO_VERTEX &&
+                          snap_to_normal(surface, crease, grid, step, pos.data(), st, pred, axes, target);
                 for (int c = 0; c < 3; ++c) {
                     const double g = std::floor((target[c] - grid.origin[c]) / step + 0.5);
                     const double d = std::max(-double(kPositionLimit), std::min(double(kPositionLimit), g)) - pred[c];
@@ -565,8 +569,46 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             };
             constexpr size_t kBlock = 1024;
             parallel_for(threads, (items + kBlock - 1) / kBlock, [&](size_t b) {
-                for (size_t i = b * kBlock; i < std::min(items, (b + 1) * kBlock); ++i) code_vertex(i);
+                for (size_t i = b * kBlock; i < std::min(items, (b + 1) * kBlock); ++i) code_vertex(i, true);
             });
+            // A slide can turn a face of the last level against the surface
+            // it stands for; the vertices of such faces are coded again at
+            // their fitted places (each depends only on coarser vertices, so
+            // the others stay as they are), twice at most.
+            if (l == L) {
+                std::vector<int32_t> item_of(V, -1);
+                for (size_t i = 0; i < items; ++i) item_of[edges.items[i].vid] = int32_t(i);
+                for (int round = 0; round < 2; ++round) {
+                    std::vector<size_t> again;
+                    std::vector<uint8_t> marked(items, 0);
+                    for (size_t f = 0; 3 * f + 2 < fit.surface_normal.size(); ++f) {
+                        const uint32_t *t = &lattice_tris[3 * f];
+                        double e1[3], e2[3], nrm = 0;
+                        for (int c = 0; c < 3; ++c) {
+                            e1[c] = double(pos[3 * size_t(t[1]) + c]) - pos[3 * size_t(t[0]) + c];
+                            e2[c] = double(pos[3 * size_t(t[2]) + c]) - pos[3 * size_t(t[0]) + c];
+                        }
+                        const double nf[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                                              e1[0] * e2[1] - e1[1] * e2[0]};
+                        const double *sn = &fit.surface_normal[3 * f];
+                        if (sn[0] == 0 && sn[1] == 0 && sn[2] == 0) continue;  // no surface to face
+                        for (int c = 0; c < 3; ++c) nrm += nf[c] * sn[c];
+                        if (nrm > 0) continue;
+                        for (int k = 0; k < 3; ++k) {
+                            const int32_t j = item_of[t[k]];
+                            if (j >= 0 && slid[size_t(j)] && !marked[size_t(j)]) {
+                                marked[size_t(j)] = 1;
+                                again.push_back(size_t(j));
+                            }
+                        }
+                    }
+                    if (again.empty()) break;
+                    parallel_for(threads, (again.size() + kBlock - 1) / kBlock, [&](size_t b) {
+                        for (size_t k = b * kBlock; k < std::min(again.size(), (b + 1) * kBlock); ++k)
+                            code_vertex(again[k], false);
+                    });
+                }
+            }
             for (size_t i = 0; i < items; ++i) {
                 out.tangential[l - 1] += tangential[i];
                 for (int c = 0; c < 3; ++c) out.energy[l - 1] += double(wavelet[i][c]) * wavelet[i][c];
