@@ -18,6 +18,7 @@
 
 #include "codec_internal.hpp"
 #include "geometry.hpp"
+#include "geometry_triangle.hpp"
 #include "parameterize.hpp"
 #include "remesh.hpp"
 #include "container_writer.hpp"
@@ -142,6 +143,33 @@ bool snap_to_normal(const SurfaceIndex &surface, const std::vector<uint8_t> &cre
     if (d2 > 0.04 * edge2 || crease[hit.face]) return false;
     std::copy(hit.point, hit.point + 3, target);
     return true;
+}
+
+// The items (index into item_of's values) whose vertex slid (slid[item])
+// and is a corner of a lattice face (tris: 3 per face) that faces against
+// the surface it stands for (surface_normal: 3 per face, zero where none)
+// at the grid positions pos, each once, in face order.
+std::vector<size_t> slid_on_turned(const std::vector<uint32_t> &tris, const std::vector<double> &surface_normal,
+                                   const std::vector<int32_t> &pos, const std::vector<int32_t> &item_of,
+                                   const std::vector<uint8_t> &slid) {
+    using geom::Vec;
+    auto at = [&](uint32_t v) { return Vec{double(pos[3 * size_t(v)]), double(pos[3 * size_t(v) + 1]), double(pos[3 * size_t(v) + 2])}; };
+    std::vector<size_t> out;
+    std::vector<uint8_t> taken(slid.size(), 0);
+    for (size_t f = 0; 3 * f + 2 < surface_normal.size(); ++f) {
+        const uint32_t *t = &tris[3 * f];
+        const Vec sn = geom::load(&surface_normal[3 * f]);
+        if (sn.x == 0 && sn.y == 0 && sn.z == 0) continue;  // no surface to face
+        if (geom::dot(geom::cross(at(t[1]) - at(t[0]), at(t[2]) - at(t[0])), sn) > 0) continue;
+        for (int k = 0; k < 3; ++k) {
+            const int32_t j = item_of[t[k]];
+            if (j >= 0 && slid[size_t(j)] && !taken[size_t(j)]) {
+                taken[size_t(j)] = 1;
+                out.push_back(size_t(j));
+            }
+        }
+    }
+    return out;
 }
 
 // RMS surface PSNR against the input (`index`: SurfaceIndex(input)) of
@@ -579,29 +607,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 std::vector<int32_t> item_of(V, -1);
                 for (size_t i = 0; i < items; ++i) item_of[edges.items[i].vid] = int32_t(i);
                 for (int round = 0; round < 2; ++round) {
-                    std::vector<size_t> again;
-                    std::vector<uint8_t> marked(items, 0);
-                    for (size_t f = 0; 3 * f + 2 < fit.surface_normal.size(); ++f) {
-                        const uint32_t *t = &lattice_tris[3 * f];
-                        double e1[3], e2[3], nrm = 0;
-                        for (int c = 0; c < 3; ++c) {
-                            e1[c] = double(pos[3 * size_t(t[1]) + c]) - pos[3 * size_t(t[0]) + c];
-                            e2[c] = double(pos[3 * size_t(t[2]) + c]) - pos[3 * size_t(t[0]) + c];
-                        }
-                        const double nf[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                                              e1[0] * e2[1] - e1[1] * e2[0]};
-                        const double *sn = &fit.surface_normal[3 * f];
-                        if (sn[0] == 0 && sn[1] == 0 && sn[2] == 0) continue;  // no surface to face
-                        for (int c = 0; c < 3; ++c) nrm += nf[c] * sn[c];
-                        if (nrm > 0) continue;
-                        for (int k = 0; k < 3; ++k) {
-                            const int32_t j = item_of[t[k]];
-                            if (j >= 0 && slid[size_t(j)] && !marked[size_t(j)]) {
-                                marked[size_t(j)] = 1;
-                                again.push_back(size_t(j));
-                            }
-                        }
-                    }
+                    const std::vector<size_t> again = slid_on_turned(lattice_tris, fit.surface_normal, pos, item_of, slid);
                     if (again.empty()) break;
                     parallel_for(threads, (again.size() + kBlock - 1) / kBlock, [&](size_t b) {
                         for (size_t k = b * kBlock; k < std::min(again.size(), (b + 1) * kBlock); ++k)
