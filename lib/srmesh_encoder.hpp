@@ -174,6 +174,12 @@ struct EncodeOptions {
     // the file whose prefixes come closer to the input at 0.5 to 8 bits per
     // input vertex (false: the fit target's levels).
     bool level_choice = true;
+    // Automatic base: also code bases of twice the faces, up to input faces
+    // / 32 (within 64..512), while each needs fewer bytes than the one
+    // before for the same distances to the input, on average from the lower
+    // head's to the lower best of the two, and keep the last one ahead
+    // (false: the base from the head's budget alone).
+    bool base_choice = true;
     // Crease lines (chains of 8 or more input edges whose faces turn by 30
     // degrees or more, where they hold three quarters of all such edges):
     // kept as base edges that the decoder's prediction does not smooth

@@ -18,6 +18,7 @@
 
 #include "../lib/encoder/codec_internal.hpp"
 #include "../lib/encoder/range_encoder.hpp"
+#include "../lib/encoder/rate_curve.hpp"
 #include "../lib/encoder/remesh.hpp"
 #include "client.hpp"
 #include "srmesh.h"
@@ -49,6 +50,7 @@ Encoded encode(const srm::Mesh &m, int base_faces, int levels, bool scaled, int 
     o.scaled = scaled;
     o.keep_mesh = true;
     o.segment_trees = segment_trees;
+    o.base_choice = false;  // the base asked for (test_base_choice tries larger ones)
     Encoded e;
     e.file = srm::encode(m, o, &e.report);
     return e;
@@ -941,6 +943,7 @@ void test_level_choice(void **) {
     for (const Case &c : cases) {
         srm::EncodeOptions o;
         srm::EncodeReport fixed, chosen;
+        o.base_choice = false;  // the same base for both
         o.level_choice = false;
         const std::vector<uint8_t> a = srm::encode(c.m, o, &fixed);
         o.level_choice = true;
@@ -964,6 +967,93 @@ void test_level_choice(void **) {
         assert_true(used > 0);
         assert_true(pb >= pa - 0.05 * used);  // the two measures differ in their sampling only
         if (chosen.levels == fixed.levels) assert_true(a == b);
+    }
+}
+
+// Bytes for a distance to the input, from a few measured prefixes: the
+// head's bytes below the head's PSNR, log-bytes linear in PSNR between
+// prefixes, nothing above the best; and the mean ratio of two such curves.
+void test_rate_curve(void **) {
+    using srm::RatePoint;
+    const std::vector<RatePoint> a{{100, 30}, {200, 40}, {400, 50}, {800, 60}};
+    assert_true(srm::bytes_for(a, 20) == 100);
+    assert_true(srm::bytes_for(a, 30) == 100);
+    assert_true(std::fabs(srm::bytes_for(a, 45) - std::sqrt(200.0 * 400.0)) < 1e-9);
+    assert_true(std::fabs(srm::bytes_for(a, 60) - 800) < 1e-9);
+    assert_true(srm::bytes_for(a, 60.5) == 0);
+    // A prefix that measures below an earlier one counts as the earlier one.
+    const std::vector<RatePoint> dip{{100, 30}, {200, 40}, {300, 38}, {400, 50}};
+    assert_true(std::fabs(srm::bytes_for(dip, 40) - 200) < 1e-9);
+    assert_true(std::fabs(srm::bytes_for(dip, 45) - std::sqrt(300.0 * 400.0)) < 1e-9);
+    // Half the bytes at every quality: -1, whichever order the points come in.
+    std::vector<RatePoint> half;
+    for (auto it = a.rbegin(); it != a.rend(); ++it) half.push_back({it->bytes / 2, it->psnr});
+    double from = 0, to = 0;
+    assert_true(std::fabs(srm::mean_log2_bytes_ratio(a, half, &from, &to) + 1) < 1e-9);
+    assert_true(from == 30 && to == 60);
+    assert_true(std::fabs(srm::mean_log2_bytes_ratio(half, a) - 1) < 1e-9);
+    // A larger head that is ahead from a little above it: the range starts
+    // at the lower head, and the ratio is what the two curves give there.
+    const std::vector<RatePoint> big{{250, 45}, {400, 56}, {800, 62}};
+    const double r = srm::mean_log2_bytes_ratio(a, big, &from, &to);
+    assert_true(from == 30 && to == 60);
+    double sum = 0;  // the same mean, by a finer sum
+    for (int k = 0; k < 30000; ++k) {
+        const double q = 30 + 30 * (k + 0.5) / 30000;
+        sum += std::log2(srm::bytes_for(big, q) / srm::bytes_for(a, q));
+    }
+    assert_true(std::fabs(r - sum / 30000) < 1e-3);
+    assert_true(std::fabs(r + srm::mean_log2_bytes_ratio(big, a)) < 1e-12);
+    // Its head costs 250 bytes at 30 dB, where a needs 100: a head twice as
+    // large again loses what it gains above.
+    const std::vector<RatePoint> bigger{{700, 45}, {800, 62}};
+    assert_true(srm::mean_log2_bytes_ratio(a, bigger) > 0);
+    assert_true(srm::mean_log2_bytes_ratio(a, std::vector<RatePoint>{}) == 0);  // no range: neither ahead
+}
+
+// With the base left to the encoder, a larger base is kept only where its
+// prefixes need fewer bytes for the same distance to the input, measured
+// here on the test's own decodes (another sampling than the encoder's).
+void test_base_choice(void **) {
+    struct Case {
+        const char *name;
+        srm::Mesh m;
+    };
+    std::vector<Case> cases;
+    cases.push_back({"bumpy sphere", srm::make_bumpy_sphere(4, 0.15f)});
+#if !defined(__SANITIZE_ADDRESS__)  // ten times slower there: the release run covers it
+    if (have_shared()) cases.push_back({"spot", srm::load_mesh(std::string(kShared) + "/spot.obj")});
+#endif
+    for (const Case &c : cases) {
+        srm::EncodeOptions o;
+        srm::EncodeReport rule, chosen;
+        o.base_choice = false;
+        const std::vector<uint8_t> a = srm::encode(c.m, o, &rule);
+        o.base_choice = true;
+        const std::vector<uint8_t> b = srm::encode(c.m, o, &chosen);
+        std::printf("  %-12s base of %zu faces (head %zu bytes) -> %zu faces (head %zu bytes)", c.name,
+                    rule.base_faces, rule.head_bytes, chosen.base_faces, chosen.head_bytes);
+        if (chosen.base_faces == rule.base_faces) {
+            std::printf(", the same file\n");
+            assert_true(a == b);
+            continue;
+        }
+        assert_true(chosen.base_faces >= 2 * rule.base_faces);
+        auto curve = [&](const std::vector<uint8_t> &f, const srm::EncodeReport &r) {
+            std::vector<srm::RatePoint> pts{{double(r.head_bytes), prefix_distance_psnr(f, r.head_bytes, c.m)}};
+            for (double bpv = 0.25;; bpv *= 2) {
+                const size_t bytes = size_t(bpv * double(r.input_vertices) / 8);
+                if (bytes >= f.size()) break;
+                if (bytes > r.head_bytes) pts.push_back({double(bytes), prefix_distance_psnr(f, bytes, c.m)});
+            }
+            pts.push_back({double(f.size()), prefix_distance_psnr(f, f.size(), c.m)});
+            return pts;
+        };
+        double from, to;
+        const double ratio = srm::mean_log2_bytes_ratio(curve(a, rule), curve(b, chosen), &from, &to);
+        std::printf(": %+.1f %% bytes for the same distance, %.1f to %.1f dB\n", 100 * (std::exp2(ratio) - 1), from,
+                    to);
+        assert_true(ratio < 0.02);  // the two measures differ in their sampling only
     }
 }
 
@@ -1084,6 +1174,8 @@ int main(int argc, char **argv) {
         cmocka_unit_test(test_levels_below_the_finest),
         cmocka_unit_test(test_segment_normals_and_spreads),
         cmocka_unit_test(test_level_choice),
+        cmocka_unit_test(test_rate_curve),
+        cmocka_unit_test(test_base_choice),
         cmocka_unit_test(test_creases),
         cmocka_unit_test(test_isqrt_is_the_floor),
         cmocka_unit_test(test_prefix_decides_what_the_stream_says),

@@ -252,6 +252,7 @@ void test_shared_meshes_fidelity(void **) {
             srm::EncodeReport r;
             srm::EncodeOptions o;
             o.level_choice = false;  // the remesher at the fit target's levels
+            o.base_choice = false;   // over the head budget's base (test_codec tries larger ones)
             const std::vector<uint8_t> file = srm::encode(input, o, &r);
             const srm::Mesh full = srm::decode_full(file, r.levels);
             const srm::SurfaceComparison c = srm::compare_surfaces(full, input);

@@ -23,6 +23,7 @@
 #include "remesh.hpp"
 #include "container_writer.hpp"
 #include "parallel.hpp"
+#include "rate_curve.hpp"
 
 namespace srm {
 namespace {
@@ -866,6 +867,26 @@ static void keep_closer(std::vector<uint8_t> &fa, EncodeReport &a, std::vector<u
     }
 }
 
+// The measured prefixes of a file for mean_log2_bytes_ratio: its head, the
+// budgets of a quarter bit per input vertex and each doubling of it that
+// the file holds past its head, and the whole file.
+static std::vector<RatePoint> prefix_curve(const std::vector<uint8_t> &f, const EncodeReport &r, const Mesh &mesh,
+                                           const SurfaceIndex &index, const EncodeOptions &o,
+                                           const Progress &progress) {
+    std::vector<PrefixJob> jobs{{&f, r.head_bytes, uint32_t(r.levels)}};
+    for (double bpv = 0.25;; bpv *= 2) {
+        const size_t bytes = size_t(bpv * double(mesh.num_vertices()) / 8);
+        if (bytes >= f.size()) break;
+        if (bytes > r.head_bytes) jobs.push_back({&f, bytes, uint32_t(r.levels)});
+    }
+    jobs.push_back({&f, f.size(), uint32_t(r.levels)});
+    const std::vector<double> psnr =
+        prefix_psnrs(jobs, mesh, index, resolve_threads(o.threads), r.faces > kLargeFaces, progress);
+    std::vector<RatePoint> c;
+    for (size_t i = 0; i < jobs.size(); ++i) c.push_back({double(jobs[i].bytes), psnr[i]});
+    return c;
+}
+
 // With the levels left to the encoder, they are added to reach the fit
 // target; where that makes the finest level four times the input's faces
 // or more, the lattice samples the input more finely than the input has
@@ -927,7 +948,7 @@ bool has_creases(const Mesh &input) {
 
 }  // namespace
 
-std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
+static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     if (o.creases != EncodeOptions::Creases::best) return encode_levels(input, o, report);
     const auto t0 = std::chrono::steady_clock::now();
     const int threads = resolve_threads(o.threads);
@@ -978,6 +999,58 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             fb = encode_levels(input, oi, &b);
         }
         keep_closer(fa, a, fb, b, input, o, progress, "without creases", "with them");
+    }
+    a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (report) *report = std::move(a);
+    return fa;
+}
+
+// The head's budget fixes the base, but a larger base can follow more of
+// the shape with its own edges (a CAD part's many creases, where the
+// wavelets over a coarse one only round them off) and give more per byte
+// from a little above its head on. So with the base left to the encoder,
+// bases of twice the faces are coded, up to the old cap (input faces / 32
+// within 64..512), while each comes out ahead of the one before; ahead is
+// fewer bytes, on average, for each distance to the input from the lower
+// head's to the lower of the two files' best (mean_log2_bytes_ratio, over
+// the prefixes at the head, every doubling of the bits per input vertex
+// from a quarter, and the whole file). A larger head costs its bytes at
+// every quality below the one it gives alone, so the low rates it gives up
+// count against it.
+std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Progress progress{o};
+    EncodeReport a;
+    std::vector<uint8_t> fa = encode_creases(input, o, &a);
+    if (o.base_choice && o.base_faces == 0) {
+        const Mesh mesh = clean(input, nullptr);
+        const size_t cap = std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
+        const SurfaceIndex index(mesh);
+        std::vector<RatePoint> ca;
+        for (size_t more = 2 * a.base_faces; more <= std::min(cap, mesh.num_faces()); more = 2 * a.base_faces) {
+            progress.say("a base of %zu faces: again with %zu", a.base_faces, more);
+            EncodeOptions o2 = o;
+            o2.base_faces = int(more);
+            EncodeReport b;
+            std::vector<uint8_t> fb;
+            try {
+                fb = encode_creases(input, o2, &b);
+            } catch (const Error &err) {  // the file made stands
+                progress.say("note: a base of %zu faces fails (%s); keeping the file made", more, err.what());
+                break;
+            }
+            if (b.base_faces <= a.base_faces) break;  // the simplifier stopped short
+            if (ca.empty()) ca = prefix_curve(fa, a, mesh, index, o, progress);
+            std::vector<RatePoint> cb = prefix_curve(fb, b, mesh, index, o, progress);
+            double from, to;
+            const double r = mean_log2_bytes_ratio(ca, cb, &from, &to);
+            progress.say("a base of %zu faces against %zu: %+.1f %% bytes for the same distance, %.1f to %.1f dB",
+                         b.base_faces, a.base_faces, 100 * (std::exp2(r) - 1), from, to);
+            if (!(r < 0)) break;
+            a = std::move(b);
+            fa = std::move(fb);
+            ca = std::move(cb);
+        }
     }
     a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (report) *report = std::move(a);
