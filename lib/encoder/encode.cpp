@@ -1031,6 +1031,14 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             progress.say("a base of %zu faces: again with %zu", a.base_faces, more);
             EncodeOptions o2 = o;
             o2.base_faces = int(more);
+            // What the first file chose between, the larger bases take as
+            // chosen: the form of the wavelets and the crease lines follow
+            // from the input's shape more than from the base's size, and
+            // each larger base is kept only if it comes out ahead anyway.
+            if (o.wavelets == EncodeOptions::Wavelets::best)
+                o2.wavelets = a.frame ? EncodeOptions::Wavelets::frame : EncodeOptions::Wavelets::vector;
+            if (o.creases == EncodeOptions::Creases::best)
+                o2.creases = a.crease_edges > 0 ? EncodeOptions::Creases::keep : EncodeOptions::Creases::ignore;
             EncodeReport b;
             std::vector<uint8_t> fb;
             try {
