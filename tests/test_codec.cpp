@@ -1079,6 +1079,7 @@ void test_creases(void **) {
     }
     srm::EncodeOptions o;
     srm::EncodeReport kept, ignored, best;
+    o.base_choice = false;  // with and without creases over the head budget's base
     o.creases = srm::EncodeOptions::Creases::keep;
     const std::vector<uint8_t> a = srm::encode(box, o, &kept);
     o.creases = srm::EncodeOptions::Creases::ignore;
