@@ -930,17 +930,24 @@ double prefix_distance_psnr(const std::vector<uint8_t> &f, size_t bytes, const s
     return srm::compare_surfaces(out, input).psnr_rms;
 }
 
-void test_level_choice(void **) {
-    struct Case {
-        const char *name;
-        srm::Mesh m;
-    };
-    std::vector<Case> cases;
-    cases.push_back({"bumpy sphere", srm::make_bumpy_sphere(3, 0.15f)});
-#if !defined(__SANITIZE_ADDRESS__)  // ten times slower there: the release run covers it
+// The meshes the encoder's choices are tried on: a generated bumpy sphere
+// and, where the shared meshes are, spot (not under the sanitizers, which
+// are ten times slower: the release run covers it).
+struct NamedMesh {
+    const char *name;
+    srm::Mesh m;
+};
+std::vector<NamedMesh> choice_meshes(int sphere_levels) {
+    std::vector<NamedMesh> cases;
+    cases.push_back({"bumpy sphere", srm::make_bumpy_sphere(sphere_levels, 0.15f)});
+#if !defined(__SANITIZE_ADDRESS__)
     if (have_shared()) cases.push_back({"spot", srm::load_mesh(std::string(kShared) + "/spot.obj")});
 #endif
-    for (const Case &c : cases) {
+    return cases;
+}
+
+void test_level_choice(void **) {
+    for (const NamedMesh &c : choice_meshes(3)) {
         srm::EncodeOptions o;
         srm::EncodeReport fixed, chosen;
         o.base_choice = false;  // the same base for both
@@ -1015,16 +1022,7 @@ void test_rate_curve(void **) {
 // prefixes need fewer bytes for the same distance to the input, measured
 // here on the test's own decodes (another sampling than the encoder's).
 void test_base_choice(void **) {
-    struct Case {
-        const char *name;
-        srm::Mesh m;
-    };
-    std::vector<Case> cases;
-    cases.push_back({"bumpy sphere", srm::make_bumpy_sphere(4, 0.15f)});
-#if !defined(__SANITIZE_ADDRESS__)  // ten times slower there: the release run covers it
-    if (have_shared()) cases.push_back({"spot", srm::load_mesh(std::string(kShared) + "/spot.obj")});
-#endif
-    for (const Case &c : cases) {
+    for (const NamedMesh &c : choice_meshes(4)) {
         srm::EncodeOptions o;
         srm::EncodeReport rule, chosen;
         o.base_choice = false;
