@@ -180,6 +180,13 @@ struct EncodeOptions {
     // head's to the lower best of the two, and keep the last one ahead
     // (false: the base from the head's budget alone).
     bool base_choice = true;
+    // Also code the input itself single-rate with libdraco (edgebreaker,
+    // 8 to 16 bits) and report, for each of those files, what the
+    // container needs for the same distance to the input
+    // (EncodeReport::single_rate): where no prefix of the container comes
+    // as close for as few bytes as any of them, a single-rate file serves
+    // better, and the container written is only the closest progressive one.
+    bool single_rate_check = false;
     // Crease lines (chains of 8 or more input edges whose faces turn by 30
     // degrees or more, where they hold three quarters of all such edges):
     // kept as base edges that the decoder's prediction does not smooth
@@ -232,6 +239,16 @@ struct EncodeReport {
     size_t map_clamped = 0;  // input vertices the map clamped into a triangle
     double seconds = 0;
     std::vector<int32_t> grid_positions;           // level-L vertices (keep_mesh only)
+    // single_rate_check: the input coded by libdraco at `bits`, its bytes
+    // and RMS surface PSNR to the input, and the bytes the container's
+    // prefixes need for that PSNR (0: none of them reaches it).
+    struct SingleRate {
+        int bits = 0;
+        size_t bytes = 0;
+        double psnr = 0, container_bytes = 0;
+    };
+    std::vector<SingleRate> single_rate;
+    bool single_rate_better = false;  // every file above closer than the container for its bytes
 };
 
 // Encodes a mesh into a container (spec/container.md). The mesh is cleaned

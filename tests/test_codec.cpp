@@ -1016,6 +1016,11 @@ void test_rate_curve(void **) {
     const std::vector<RatePoint> bigger{{700, 45}, {800, 62}};
     assert_true(srm::mean_log2_bytes_ratio(a, bigger) > 0);
     assert_true(srm::mean_log2_bytes_ratio(a, std::vector<RatePoint>{}) == 0);  // no range: neither ahead
+    // An exact copy (infinite PSNR) counts as 200 dB: its bytes, not a NaN.
+    const std::vector<RatePoint> exact{{100, 30}, {300, HUGE_VAL}};
+    assert_true(std::fabs(srm::bytes_for(exact, HUGE_VAL) - 300) < 1e-9);
+    assert_true(std::isfinite(srm::bytes_for(exact, 150)) && srm::bytes_for(exact, 150) > 100);
+    assert_true(std::isfinite(srm::mean_log2_bytes_ratio(a, exact)));
 }
 
 // With the base left to the encoder, a larger base is kept only where its
@@ -1052,6 +1057,45 @@ void test_base_choice(void **) {
         std::printf(": %+.1f %% bytes for the same distance, %.1f to %.1f dB\n", 100 * (std::exp2(ratio) - 1), from,
                     to);
         assert_true(ratio < 0.02);  // the two measures differ in their sampling only
+    }
+}
+
+// The input coded single-rate by libdraco beside the container: five files
+// of rising size and fidelity, each with the bytes the container's prefixes
+// need for as close (a prefix that long, decoded here, is that close), and
+// the verdict; a box of 12 triangles, which Draco codes whole in fewer bytes
+// than the container's head, goes to Draco, a smooth sphere to the container.
+void test_single_rate_check(void **) {
+    struct Case {
+        const char *name;
+        srm::Mesh m;
+        bool draco_better;
+    };
+    const Case cases[] = {{"bumpy sphere", srm::make_bumpy_sphere(4, 0.15f), false},
+                          {"12-face box", srm::make_box(1, 0.0f), true}};
+    for (const Case &c : cases) {
+        srm::EncodeOptions o;
+        o.single_rate_check = true;
+        srm::EncodeReport r;
+        const std::vector<uint8_t> f = srm::encode(c.m, o, &r);
+        std::printf("  %-12s container %zu bytes; libdraco", c.name, f.size());
+        assert_int_equal(r.single_rate.size(), 5);
+        bool ahead = false;
+        for (size_t i = 0; i < r.single_rate.size(); ++i) {
+            const auto &p = r.single_rate[i];
+            std::printf(" %d bits %zu B %.1f dB (container %.0f B)", p.bits, p.bytes, p.psnr, p.container_bytes);
+            assert_int_equal(p.bits, 8 + 2 * int(i));
+            if (i > 0) assert_true(p.bytes >= r.single_rate[i - 1].bytes && p.psnr >= r.single_rate[i - 1].psnr);
+            if (p.container_bytes > 0) {
+                assert_true(p.container_bytes <= double(f.size()));
+                const double q = prefix_distance_psnr(f, size_t(std::ceil(p.container_bytes)), c.m);
+                assert_true(q >= p.psnr - 0.5);
+                ahead = ahead || p.container_bytes <= double(p.bytes);
+            }
+        }
+        std::printf("\n");
+        assert_true(r.single_rate_better == !ahead);
+        assert_true(r.single_rate_better == c.draco_better);
     }
 }
 
@@ -1175,6 +1219,7 @@ int main(int argc, char **argv) {
         cmocka_unit_test(test_level_choice),
         cmocka_unit_test(test_rate_curve),
         cmocka_unit_test(test_base_choice),
+        cmocka_unit_test(test_single_rate_check),
         cmocka_unit_test(test_creases),
         cmocka_unit_test(test_isqrt_is_the_floor),
         cmocka_unit_test(test_prefix_decides_what_the_stream_says),

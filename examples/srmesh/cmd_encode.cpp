@@ -31,6 +31,9 @@ static const char kHelp[] =
     "                     the one kept whose prefixes come closer to the input)\n"
     "  --dir-bits B       vector wavelets: direction bits per axis at most, 1..12 (default 12)\n"
     "  --no-scaling       do not scale wavelets by sqrt(W_l) (the paper's ref. [9] baseline)\n"
+    "  --no-single-rate   do not code the input single-rate with libdraco (8 to 16 bits) to say\n"
+    "                     what the container needs for as close, and whether one such file\n"
+    "                     would serve better\n"
     "  --segment-trees N  trees (base edges) per segment, 1..255 (default: automatic)\n"
     "  --layer-ratio R    each layer adds R times the bytes of the one before, the first\n"
     "                     a tenth of the head or so (default 2^(1/3), about 1.26)\n"
@@ -71,6 +74,7 @@ int cmd_encode(Args args) {
                  : wavelets == "vector" ? srm::EncodeOptions::Wavelets::vector
                                         : srm::EncodeOptions::Wavelets::best;
     o.scaled = !args.has("--no-scaling");
+    o.single_rate_check = !args.has("--no-single-rate");
     o.segment_trees = static_cast<int>(args.integer("--segment-trees", 0, 1, 255));
     o.layer_ratio = args.number("--layer-ratio", 0, 1.01, 100);
     o.repair_passes = static_cast<int>(args.integer("--repair", 20, 0, 1000));
@@ -125,6 +129,26 @@ int cmd_encode(Args args) {
                 r.trees, r.layers, r.chunks);
     std::printf("head         %.3f bits per input vertex\n", 8.0 * r.head_bytes / r.input_vertices);
     std::printf("rate         %.2f bits per input vertex at full rate\n", 8.0 * r.file_bytes / r.input_vertices);
+    if (!r.single_rate.empty()) {
+        std::printf("single-rate  libdraco of the input at");
+        for (const auto &p : r.single_rate) std::printf(" %d", p.bits);
+        std::printf(" bits: %zu", r.single_rate[0].bytes);
+        for (size_t i = 1; i < r.single_rate.size(); ++i) std::printf(" / %zu", r.single_rate[i].bytes);
+        std::printf(" bytes, %.1f", r.single_rate[0].psnr);
+        for (size_t i = 1; i < r.single_rate.size(); ++i) std::printf(" / %.1f", r.single_rate[i].psnr);
+        std::printf(" dB RMS;\n             the container's prefixes need");
+        for (size_t i = 0; i < r.single_rate.size(); ++i) {
+            const double b = r.single_rate[i].container_bytes;
+            std::printf(i ? " / " : " ");
+            if (b > 0) std::printf("%.0f", b);
+            else std::printf("never");
+        }
+        std::printf(" bytes for as close\n");
+        if (r.single_rate_better)
+            std::printf("note         a single-rate libdraco file of the input is closer for its bytes than any prefix of\n"
+                        "             the container, at every size above: the container is the closest progressive\n"
+                        "             coding, but a client that fetches one file is better served by one of those\n");
+    }
     std::printf("time         %.2f s\n", r.seconds);
     std::printf("written      %s\n", out.c_str());
     return 0;

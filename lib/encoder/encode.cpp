@@ -1022,11 +1022,16 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     const Progress progress{o};
     EncodeReport a;
     std::vector<uint8_t> fa = encode_creases(input, o, &a);
+    if (!(o.base_choice && o.base_faces == 0) && !o.single_rate_check) {
+        a.seconds = seconds_since(t0);
+        if (report) *report = std::move(a);
+        return fa;
+    }
+    const Mesh mesh = clean(input, nullptr);
+    const SurfaceIndex index(mesh);
+    std::vector<RatePoint> ca;
     if (o.base_choice && o.base_faces == 0) {
-        const Mesh mesh = clean(input, nullptr);
         const size_t cap = std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
-        const SurfaceIndex index(mesh);
-        std::vector<RatePoint> ca;
         for (size_t more = 2 * a.base_faces; more <= std::min(cap, mesh.num_faces()); more = 2 * a.base_faces) {
             progress.say("a base of %zu faces: again with %zu", a.base_faces, more);
             EncodeOptions o2 = o;
@@ -1060,7 +1065,33 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             ca = std::move(cb);
         }
     }
-    a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (o.single_rate_check) {
+        if (ca.empty()) ca = prefix_curve(fa, a, mesh, index, o, progress);
+        a.single_rate_better = true;
+        for (int bits = 8; bits <= 16; bits += 2) {
+            DracoOptions d;  // about as the draco_encoder command codes a mesh by default
+            d.quantization_bits = bits;
+            d.speed = 3;
+            d.traversal = DracoOptions::Traversal::valence;
+            d.prediction = DracoOptions::Prediction::multi_parallelogram;
+            const std::vector<uint8_t> stream = encode_draco(mesh, d);
+            const DracoReference r = decode_draco_reference(stream);
+            Mesh m;
+            m.positions = r.positions;
+            m.indices = r.indices;
+            EncodeReport::SingleRate p;
+            p.bits = bits;
+            p.bytes = stream.size();
+            p.psnr = surface_distance(mesh, m, 50000, 1, resolve_threads(o.threads), &index).psnr_rms;
+            p.container_bytes = bytes_for(ca, p.psnr);
+            if (p.container_bytes > 0 && p.container_bytes <= double(p.bytes)) a.single_rate_better = false;
+            progress.say("libdraco single-rate at %d bits: %zu bytes, %.1f dB; the container's prefixes need %.0f bytes "
+                         "for as close",
+                         bits, p.bytes, p.psnr, p.container_bytes);
+            a.single_rate.push_back(p);
+        }
+    }
+    a.seconds = seconds_since(t0);
     if (report) *report = std::move(a);
     return fa;
 }

@@ -7,9 +7,16 @@
 namespace srm {
 namespace {
 
+// An exact copy has an infinite PSNR; above this, PSNRs count as this (no
+// grid comes near it), so that the curves stay finite.
+constexpr double kExact = 200;
+
 std::vector<RatePoint> rising(std::vector<RatePoint> c) {
     std::sort(c.begin(), c.end(), [](const RatePoint &x, const RatePoint &y) { return x.bytes < y.bytes; });
-    for (size_t i = 1; i < c.size(); ++i) c[i].psnr = std::max(c[i].psnr, c[i - 1].psnr);
+    for (size_t i = 0; i < c.size(); ++i) {
+        c[i].psnr = std::min(c[i].psnr, kExact);
+        if (i > 0) c[i].psnr = std::max(c[i].psnr, c[i - 1].psnr);
+    }
     return c;
 }
 
@@ -30,7 +37,9 @@ double bytes_on_rising(const std::vector<RatePoint> &c, double psnr) {
 
 }  // namespace
 
-double bytes_for(const std::vector<RatePoint> &curve, double psnr) { return bytes_on_rising(rising(curve), psnr); }
+double bytes_for(const std::vector<RatePoint> &curve, double psnr) {
+    return bytes_on_rising(rising(curve), std::min(psnr, kExact));
+}
 
 double mean_log2_bytes_ratio(const std::vector<RatePoint> &a, const std::vector<RatePoint> &b, double *from,
                              double *to) {

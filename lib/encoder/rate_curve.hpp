@@ -17,7 +17,8 @@ struct RatePoint {
 // prefixes (the first of them its head): the head's bytes at or below the
 // head's PSNR; between two prefixes, log-bytes linear in PSNR; 0 above the
 // best the file reaches. The PSNR is taken as the best of the prefixes up
-// to each one, so that the curve only rises.
+// to each one, so that the curve only rises, and at most 200 dB (an exact
+// copy's infinite PSNR counts as that).
 double bytes_for(const std::vector<RatePoint> &curve, double psnr);
 
 // The mean, over PSNRs from the lower of the two heads' to the lower of
