@@ -122,6 +122,11 @@ Base decode_base(const std::vector<uint8_t> &file, const srm_info &info) {
 }
 
 const char *kShared = "../shared/meshes";
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kUnderSanitizers = true;
+#else
+constexpr bool kUnderSanitizers = false;
+#endif
 
 bool have_shared() {
     std::FILE *f = std::fopen("../shared/meshes/spot.obj", "rb");
@@ -164,9 +169,9 @@ void test_full_rate_is_exact(void **) {
                                {"bumpy sphere, 5 trees a segment", srm::make_bumpy_sphere(4, 0.15f), 80, 3, 5},
                                {"torus", srm::make_torus(48, 24, 1.0f, 0.35f), 96, 3, 1},
                                {"height field (boundary)", srm::make_height_field(24), 64, 3, 3}};
-#if !defined(__SANITIZE_ADDRESS__)  // ten times slower there: the height field has a boundary too
-    if (have_shared()) cases.push_back({"camelhead (boundary)", srm::load_mesh(std::string(kShared) + "/camelhead.off"), 200, 3, 2});
-#endif
+    // Not under the sanitizers, ten times slower there: the height field has a boundary too.
+    if (!kUnderSanitizers && have_shared())
+        cases.push_back({"camelhead (boundary)", srm::load_mesh(std::string(kShared) + "/camelhead.off"), 200, 3, 2});
     // Both forms of wavelets (scaled), each exact; and the encoder's own
     // choice (unscaled) says in its report what the header says.
     for (const Case &c : cases)
@@ -940,9 +945,7 @@ struct NamedMesh {
 std::vector<NamedMesh> choice_meshes(int sphere_levels) {
     std::vector<NamedMesh> cases;
     cases.push_back({"bumpy sphere", srm::make_bumpy_sphere(sphere_levels, 0.15f)});
-#if !defined(__SANITIZE_ADDRESS__)
-    if (have_shared()) cases.push_back({"spot", srm::load_mesh(std::string(kShared) + "/spot.obj")});
-#endif
+    if (!kUnderSanitizers && have_shared()) cases.push_back({"spot", srm::load_mesh(std::string(kShared) + "/spot.obj")});
     return cases;
 }
 

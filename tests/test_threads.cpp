@@ -46,7 +46,11 @@ void same_for_counts(const srm::Mesh &mesh, const char *name, const std::vector<
 
 void test_generated_mesh(void **) {
     srm::EncodeReport r;
+#if defined(__SANITIZE_ADDRESS__)  // ten times slower there: one count besides 1 (the release run tries three)
+    same_for_counts(srm::make_bumpy_sphere(4, 0.15f), "bumpy sphere", {3}, &r);
+#else
     same_for_counts(srm::make_bumpy_sphere(4, 0.15f), "bumpy sphere", {2, 3, 0}, &r);
+#endif
     // Both forms of the wavelets and several segments were coded.
     assert_true(r.segments > 1);
     assert_true(r.levels >= 2);
