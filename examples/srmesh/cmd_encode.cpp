@@ -145,9 +145,10 @@ int cmd_encode(Args args) {
         }
         std::printf(" bytes for as close\n");
         if (r.single_rate_better)
-            std::printf("note         a single-rate libdraco file of the input is closer for its bytes than any prefix of\n"
-                        "             the container, at every size above: the container is the closest progressive\n"
-                        "             coding, but a client that fetches one file is better served by one of those\n");
+            std::printf("note         each libdraco file above is closer to the input than any prefix of the container\n"
+                        "             of its size: a client that can fetch one of them whole is better served by it;\n"
+                        "             below %zu bytes the container is what there is\n",
+                        r.single_rate[0].bytes);
     }
     std::printf("time         %.2f s\n", r.seconds);
     std::printf("written      %s\n", out.c_str());
