@@ -629,7 +629,10 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         // one SPIHT stream over its trees; 6. layers, index parts and header
         // (container_writer.cpp). Where the index comes to more than 2.5 % of
         // the file (many segments, each with many small chunks), segments take
-        // one more tree and the streams are coded again, up to 16 trees.
+        // more trees, up to 16: the fewest that bring the index within 2.5 %,
+        // found by bisection (the index's share falls as segments grow), or 16
+        // where none does. Each try codes every stream again, so the search
+        // takes at most six codings where a step of one tree took up to 16.
         TreeShape shapes[2], fshapes[2];
         shapes[0].build(L, false);
         shapes[1].build(L, true);
@@ -640,15 +643,17 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         const TreeShape *forest_shapes = frame ? fshapes : shapes;
         const size_t scratch_bytes = srm_tree_scratch_size(&shapes[0].shape, L);
         const uint32_t stride = shapes[0].shape.count;
-        uint32_t &G = out.G, &S = out.S;
-        G = std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(trees_per_segment), T));
-        size_t &stream_bytes = out.stream_bytes;
-        ContainerLayout &layout = out.layout;
-        std::vector<uint8_t> &file = out.file;
-        for (;;) {
-            S = (T + G - 1) / G;
+        struct Segmented {
+            uint32_t G = 0, S = 0;
+            size_t stream_bytes = 0;
+            ContainerLayout layout;
+            std::vector<uint8_t> file;
+        };
+        auto segment = [&](uint32_t G) {
+            Segmented out;
+            out.G = G;
+            const uint32_t S = out.S = (T + G - 1) / G;
             std::vector<SegmentStream> segments(S);
-            stream_bytes = 0;
             // Each segment's stream is its own: coded on up to `threads`
             // threads, 250 at a time between lines of progress.
             auto code_segment = [&](uint32_t sg) {
@@ -677,8 +682,8 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             for (uint32_t first = 0; first < S; first += 250) {
                 const uint32_t count = std::min<uint32_t>(250, S - first);
                 parallel_for(threads, count, [&](size_t i) { code_segment(first + uint32_t(i)); });
-                for (uint32_t sg = first; sg < first + count; ++sg) stream_bytes += segments[sg].bytes.size();
-                progress.say("segments of %u trees: %u of %u coded, %zu bytes%s", G, first + count, S, stream_bytes,
+                for (uint32_t sg = first; sg < first + count; ++sg) out.stream_bytes += segments[sg].bytes.size();
+                progress.say("segments of %u trees: %u of %u coded, %zu bytes%s", G, first + count, S, out.stream_bytes,
                              time_left(coding, first + count, S).c_str());
             }
             ContainerInput ci;
@@ -695,13 +700,39 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             ci.creases = best->bt.creases.empty() ? nullptr : &best->bt.creases;
             ci.segments = &segments;
             if (o.layer_ratio > 1) ci.layer_ratio = o.layer_ratio;
-            file = write_container(ci, &layout);
+            out.file = write_container(ci, &out.layout);
+            const ContainerLayout &layout = out.layout;
             progress.say("layers: %zu, head %zu bytes (header %zu, base %zu, index part 0 %zu), index %zu bytes in all (%.1f %%)",
                          layout.part_bytes.size(), layout.head, layout.header, layout.base, layout.part_bytes[0], layout.index,
-                         100.0 * double(layout.index) / double(file.size()));
-            if (o.segment_trees > 0 || G >= 16 || G >= T || double(layout.index) <= 0.025 * double(file.size())) break;
-            ++G;
+                         100.0 * double(layout.index) / double(out.file.size()));
+            return out;
+        };
+        auto small_index = [](const Segmented &s) { return double(s.layout.index) <= 0.025 * double(s.file.size()); };
+        const uint32_t first = std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(trees_per_segment), T));
+        const uint32_t last = std::max(first, std::min<uint32_t>(16, T));
+        Segmented kept = segment(first);
+        if (o.segment_trees == 0 && !small_index(kept) && last > first) {
+            // Invariant: `lo` fails, and `kept` is `hi`'s coding, which
+            // passes or is the last size.
+            uint32_t lo = first, hi = last;
+            kept = segment(hi);
+            if (small_index(kept))
+                while (hi - lo > 1) {
+                    const uint32_t mid = lo + (hi - lo) / 2;
+                    Segmented s = segment(mid);
+                    if (small_index(s)) {
+                        hi = mid;
+                        kept = std::move(s);
+                    } else {
+                        lo = mid;
+                    }
+                }
         }
+        out.G = kept.G;
+        out.S = kept.S;
+        out.stream_bytes = kept.stream_bytes;
+        out.layout = std::move(kept.layout);
+        out.file = std::move(kept.file);
         return out;
     };
     const std::vector<double> budgets_bpv = {0.5, 1, 2, 4, 8};

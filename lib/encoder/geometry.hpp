@@ -43,6 +43,13 @@ public:
     // faces or p is not finite.
     Hit closest(const double p[3]) const;
 
+    // The squared distance of closest(p), the same value bit for bit,
+    // searched from a guess: *hint names a triangle (any value will do;
+    // 0 to start) whose distance bounds the search, and is set to the one
+    // found. Queries in spatial order, each with the last one's hint,
+    // prune most of the tree before the first leaf.
+    double closest_dist2(const double p[3], uint32_t *hint) const;
+
     // The intersection of the line origin + t*dir, |t| <= max_t (both signs
     // of t, t in units of |dir|), with the smallest |t|; false if none.
     // Zero-area faces are never hit. Throws srm::Error when dir is zero or

@@ -246,6 +246,51 @@ SurfaceIndex::Hit SurfaceIndex::closest(const double p[3]) const {
     return h;
 }
 
+double SurfaceIndex::closest_dist2(const double p[3], uint32_t *hint) const {
+    if (tris_.empty()) throw Error("closest point on a surface: the mesh has no faces");
+    if (!finite3(p)) throw Error("closest point on a surface: the query point is not finite");
+    const Vec q = geom::load(p);
+    auto dist2_to = [&](uint32_t i) {
+        const Triangle &t = tris_[i];
+        return geom::closest_on_triangle(q, geom::load(t.v[0]), geom::load(t.v[1]), geom::load(t.v[2])).dist2;
+    };
+    uint32_t best_tri = *hint < tris_.size() ? *hint : 0;
+    double best = dist2_to(best_tri);
+    // As closest(), but a box is searched only if it may hold something
+    // strictly nearer than the best so far: the minimum over the triangles
+    // is the same, whichever of equally near ones is found.
+    struct Entry {
+        uint32_t node;
+        double d2;
+    };
+    Entry stack[kStackSize];
+    int top = 0;
+    const double root = box_dist2(nodes_[0].lo, nodes_[0].hi, p);
+    if (root < best) stack[top++] = {0, root};
+    while (top > 0) {
+        const Entry e = stack[--top];
+        if (e.d2 >= best) continue;
+        const Node &n = nodes_[e.node];
+        if (n.count) {
+            for (uint32_t i = n.index; i < n.index + n.count; ++i) {
+                const double d2 = dist2_to(i);
+                if (d2 < best) {
+                    best = d2;
+                    best_tri = i;
+                }
+            }
+            continue;
+        }
+        Entry near = {n.index, box_dist2(nodes_[n.index].lo, nodes_[n.index].hi, p)};
+        Entry far = {n.index + 1, box_dist2(nodes_[n.index + 1].lo, nodes_[n.index + 1].hi, p)};
+        if (far.d2 < near.d2) std::swap(near, far);
+        if (far.d2 < best) stack[top++] = far;
+        if (near.d2 < best) stack[top++] = near;
+    }
+    *hint = best_tri;
+    return best;
+}
+
 bool SurfaceIndex::intersect_line(const double origin[3], const double dir[3], double max_t, Hit *hit) const {
     if (!finite3(origin) || !finite3(dir) || std::isnan(max_t))
         throw Error("line intersection: the origin, direction or range is not finite");

@@ -5,6 +5,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <utility>
 
 #include "geometry_internal.hpp"
 #include "parallel.hpp"
@@ -91,15 +92,55 @@ double rounding_floor(const Mesh &a, const Mesh &b) {
     return 1e-12 * scale;
 }
 
-// The closest-point queries run in blocks on up to `threads` threads; the
-// sum is taken afterwards, in sample order, as on one thread.
+// Samples drawn by area come in no spatial order, so the queries go in the
+// order of the points' Morton codes (on a 2^21 grid over their box), each
+// searched from the triangle the one before found: neighbours' closest
+// points are near each other, and the first guess prunes most of the tree.
+// Each distance is the same whatever the order, and the sums stay in
+// sample order.
+std::vector<uint32_t> spatial_order(const std::vector<double> &points) {
+    const size_t n = points.size() / 3;
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) lo[k] = hi[k] = n ? points[k] : 0;
+    for (size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], points[3 * i + k]), hi[k] = std::max(hi[k], points[3 * i + k]);
+    const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+    const double scale = extent > 0 ? 2097151.0 / extent : 0;
+    // Every third bit of a 21-bit coordinate, from bit 0 up.
+    auto spread = [](uint64_t x) {
+        x &= 0x1fffff;
+        x = (x | x << 32) & 0x1f00000000ffffULL;
+        x = (x | x << 16) & 0x1f0000ff0000ffULL;
+        x = (x | x << 8) & 0x100f00f00f00f00fULL;
+        x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+        x = (x | x << 2) & 0x1249249249249249ULL;
+        return x;
+    };
+    std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
+    for (size_t i = 0; i < n; ++i) {
+        uint64_t key = 0;
+        for (int k = 0; k < 3; ++k)
+            key |= spread(static_cast<uint64_t>((points[3 * i + k] - lo[k]) * scale)) << k;
+        keyed[i] = {key, static_cast<uint32_t>(i)};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<uint32_t> order(n);
+    for (size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
+    return order;
+}
+
+// The closest-point queries run in blocks of that order on up to `threads`
+// threads; the sum is taken afterwards, in sample order, as on one thread.
 OneSided one_sided(const std::vector<double> &points, const SurfaceIndex &to, double rounding, int threads) {
     OneSided r;
     r.n = points.size() / 3;
     std::vector<double> d2(r.n);
+    const std::vector<uint32_t> order = spatial_order(points);
     constexpr size_t kBlock = 4096;
     parallel_for(threads, (r.n + kBlock - 1) / kBlock, [&](size_t b) {
-        for (size_t i = b * kBlock; i < std::min(r.n, (b + 1) * kBlock); ++i) d2[i] = to.closest(&points[3 * i]).dist2;
+        uint32_t hint = 0;
+        for (size_t j = b * kBlock; j < std::min(r.n, (b + 1) * kBlock); ++j)
+            d2[order[j]] = to.closest_dist2(&points[3 * size_t(order[j])], &hint);
     });
     for (size_t i = 0; i < r.n; ++i) {
         const double e = d2[i] < rounding * rounding ? 0 : d2[i];
