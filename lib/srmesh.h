@@ -82,15 +82,20 @@ uint32_t srm_crc32(uint32_t crc, const void *data, size_t size);
 /*                                                                           */
 /* Positions are integers q in [0, 2^bits - 1] per axis. To get floats, a    */
 /* decoder computes, in IEEE single precision, in this order:                */
-/*     step = range / (float)(2^bits - 1)                                    */
+/*     step = range / (float)(2^(bits - shift) - 1)                          */
+/*     step = step * 2^-shift          (exact)                               */
 /*     f    = (float)q * step          (rounded to float)                    */
 /*     f    = f + origin[axis]         (rounded to float)                    */
-/* which is exactly what libdraco does, so the floats match it bit for bit.  */
+/* With shift 0 that is exactly what libdraco does, so the floats match it   */
+/* bit for bit. A container's grid is its base mesh's with shift more bits   */
+/* (the base coded coarser than the wavelets): the base's integers times     */
+/* 2^shift, and the same floats for them.                                    */
 /* ------------------------------------------------------------------------ */
 typedef struct srm_grid {
     float origin[3];  /* position of grid point (0, 0, 0) */
-    float range;      /* length covered by 2^bits - 1 grid steps (> 0) */
+    float range;      /* length covered by (2^(bits - shift) - 1) 2^shift grid steps (> 0) */
     uint32_t bits;    /* grid bits per axis */
+    uint32_t shift;   /* bits the grid has past its base mesh's (0 for a Draco mesh) */
 } srm_grid;
 
 /* Converts count grid points (3 * count integers, xyz interleaved) to floats
@@ -183,6 +188,7 @@ srm_error srm_draco_decode(const void *src, size_t size, void *workspace,
 #define SRM_HEADER_MAX 48   /* no header is longer; fetch this much first */
 #define SRM_MAX_LEVELS 8    /* most subdivision levels a container has */
 #define SRM_MAX_LAYERS 64   /* most layers (and index parts) a container has */
+#define SRM_MAX_BASE_SHIFT 8 /* most grid bits past the base mesh's */
 #define SRM_FLAG_SCALED 1u  /* wavelets scaled by sqrt(W_l) (paper Eq. 6) */
 #define SRM_FLAG_FRAME 2u   /* wavelets as three scalars in a local frame, not vectors */
 #define SRM_FLAG_CREASES 4u /* some base edges are creases (index part 0 starts with their bits) */
@@ -195,6 +201,7 @@ typedef struct srm_info {
     uint32_t dir_bits;           /* direction bits per axis, at most (0 with SRM_FLAG_FRAME) */
     uint32_t segment_trees;      /* trees (base edges) per segment */
     uint32_t layers;             /* layers, and index parts: 1..64 */
+    uint32_t base_shift;         /* grid bits past the base mesh's: 0..SRM_MAX_BASE_SHIFT */
     uint32_t num_base_vertices, num_base_faces;
     uint32_t num_trees;          /* = base edges */
     uint32_t num_segments;       /* ceil(num_trees / segment_trees) */

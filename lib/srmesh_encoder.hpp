@@ -146,6 +146,7 @@ struct EncodeOptions {
     int base_faces = 0;          // target faces of the base mesh (0: automatic)
     int levels = 0;              // subdivision levels L, 1..8 (0: automatic)
     int grid_bits = 14;          // integer grid bits per axis, 8..20
+    int base_bits = 0;           // the base mesh's bits, 8..grid_bits (0: automatic)
     // Wavelets as three values in the local frame of the coarse surface
     // (normal, along the edge, across it), as vectors (magnitude and an
     // octahedral direction of dir_bits bits per axis at most, 1..12), or

@@ -363,6 +363,7 @@ struct Options {
     int base_faces = 0, levels = 0;  // 0: the encoder's default
     double fit_target = 0;           // 0: the encoder's default
     int grid_bits = 0;               // 0: the encoder's default
+    int base_bits = 0;               // 0: the encoder's default
     int reach = -1;                  // -1: the encoder's default
     std::string creases;             // empty: the encoder's default
 };
@@ -486,6 +487,7 @@ Summary evaluate(const std::string &path, const Options &opt) {
         o.levels = opt.levels;
         if (opt.fit_target > 0) o.fit_target_db = opt.fit_target;
         if (opt.grid_bits > 0) o.grid_bits = opt.grid_bits;
+        if (opt.base_bits > 0) o.base_bits = opt.base_bits;
         if (opt.reach >= 0) o.reach_passes = opt.reach;
         if (opt.creases == "keep") o.creases = srm::EncodeOptions::Creases::keep;
         if (opt.creases == "ignore") o.creases = srm::EncodeOptions::Creases::ignore;
@@ -1143,6 +1145,7 @@ int main(int argc, char **argv) {
         else if (a == "--levels") opt.levels = std::atoi(value().c_str());
         else if (a == "--fit-target") opt.fit_target = std::atof(value().c_str());
         else if (a == "--grid-bits") opt.grid_bits = std::atoi(value().c_str());
+        else if (a == "--base-bits") opt.base_bits = std::atoi(value().c_str());
         else if (a == "--reach") opt.reach = std::atoi(value().c_str());
         else if (a == "--creases") {
             opt.creases = value();

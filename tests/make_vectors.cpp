@@ -877,6 +877,7 @@ void write_containers(const std::string &dir) {
         const char *covers;
         bool frame = false;  // wavelets in local frames (dir_bits unused)
         bool creases = false;  // the input's creases kept as base edges
+        int base_shift = 0;    // the base mesh coded at the grid's bits less this
     };
     const Case cases[] = {
         {"sphere-l3.srm", srm::make_bumpy_sphere(3, 0.2f), 40, 3, 12, 1, true,
@@ -898,6 +899,10 @@ void write_containers(const std::string &dir) {
          "corners of 3 creases, rings cut at creases, frames with a crease edge's far side missing; 3 levels, "
          "scaled, 2 trees per segment",
          true, true},
+        {"sphere-shift2-l3.srm", srm::make_bumpy_sphere(3, 0.2f), 40, 3, 0, 2, true,
+         "encoder; a base of 12 bits on a grid of 14 (base_shift 2): base vertices times 4, the step a quarter of "
+         "the base's; local frames, closed, 3 levels, scaled, 2 trees per segment",
+         true, false, 2},
     };
     for (const Case &c : cases) {
         srm::EncodeOptions o;
@@ -908,6 +913,7 @@ void write_containers(const std::string &dir) {
         o.segment_trees = c.segment_trees;
         o.scaled = c.scaled;
         o.creases = c.creases ? srm::EncodeOptions::Creases::keep : srm::EncodeOptions::Creases::ignore;
+        o.base_bits = o.grid_bits - c.base_shift;
         srm::EncodeReport r;
         const std::vector<uint8_t> file = srm::encode(c.mesh, o, &r);
         if (c.creases != (r.crease_edges > 0)) fail(std::string(c.file) + ": creases other than asked for");

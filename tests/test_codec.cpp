@@ -518,8 +518,8 @@ void test_malformed_heads(void **) {
     // Headers with a valid CRC and impossible fields (the fixed fields; the
     // varints are rewritten).
     auto header = [&](uint8_t version, uint8_t profile, uint8_t flags, uint8_t levels, uint8_t dir, uint8_t trees,
-                      uint8_t layers, uint8_t reserved, std::vector<uint64_t> var) {
-        std::vector<uint8_t> g = {0x89, 'S', 'R', 'M', version, profile, flags, levels, dir, trees, layers, reserved};
+                      uint8_t layers, uint8_t shift, std::vector<uint64_t> var) {
+        std::vector<uint8_t> g = {0x89, 'S', 'R', 'M', version, profile, flags, levels, dir, trees, layers, shift};
         for (uint64_t v : var) do {
                 g.push_back(uint8_t((v & 0x7F) | (v > 0x7F ? 0x80 : 0)));
                 v >>= 7;
@@ -538,25 +538,26 @@ void test_malformed_heads(void **) {
     auto open = [&](const std::vector<uint8_t> &g) { return Dec(g, std::min<uint32_t>(info.levels, 1)).error; };
     const uint8_t L = uint8_t(info.levels), D = uint8_t(info.dir_bits), G = uint8_t(info.segment_trees),
                   J = uint8_t(info.layers), P = uint8_t(info.profile),
-                  F = uint8_t(info.flags);
-    assert_int_equal(read(header(2, P, F, L, D, G, J, 0, var)), SRM_OK);  // the generator itself is right
-    assert_int_equal(read(header(1, P, F, L, D, G, J, 0, var)), SRM_E_VERSION);    // container version 1
-    assert_int_equal(read(header(2, 7, F, L, D, G, J, 0, var)), SRM_E_VERSION);    // profile 7
-    assert_int_equal(read(header(2, P, F | 8, L, D, G, J, 0, var)), SRM_E_CORRUPT); // unknown flag
-    assert_int_equal(read(header(2, P, F, 9, D, G, J, 0, var)), SRM_E_CORRUPT);    // 9 levels
-    assert_int_equal(read(header(2, P, F, 0, D, G, J, 0, var)), SRM_E_CORRUPT);    // no level
-    assert_int_equal(read(header(2, P, F & ~2, L, 13, G, J, 0, var)), SRM_E_CORRUPT);  // 13 direction bits
-    assert_int_equal(read(header(2, P, F & ~2, L, 0, G, J, 0, var)), SRM_E_CORRUPT);   // vectors without direction bits
-    assert_int_equal(read(header(2, P, F | 2, L, 5, G, J, 0, var)), SRM_E_CORRUPT);    // local frames with direction bits
-    assert_int_equal(read(header(2, P, F & ~2, L, 5, G, J, 0, var)), SRM_OK);          // vectors of 5 bits
-    assert_int_equal(read(header(2, P, F, L, D, 0, J, 0, var)), SRM_E_CORRUPT);    // no tree a segment
-    assert_int_equal(read(header(2, P, F, L, D, G, 0, 0, var)), SRM_E_CORRUPT);    // no layer
-    assert_int_equal(read(header(2, P, F, L, D, G, 65, 0, var)), SRM_E_CORRUPT);   // 65 layers
-    assert_int_equal(read(header(2, P, F, L, D, G, J, 1, var)), SRM_E_CORRUPT);    // reserved byte
+                  F = uint8_t(info.flags), S = uint8_t(info.base_shift);
+    assert_int_equal(read(header(2, P, F, L, D, G, J, S, var)), SRM_OK);  // the generator itself is right
+    assert_int_equal(read(header(1, P, F, L, D, G, J, S, var)), SRM_E_VERSION);    // container version 1
+    assert_int_equal(read(header(2, 7, F, L, D, G, J, S, var)), SRM_E_VERSION);    // profile 7
+    assert_int_equal(read(header(2, P, F | 8, L, D, G, J, S, var)), SRM_E_CORRUPT); // unknown flag
+    assert_int_equal(read(header(2, P, F, 9, D, G, J, S, var)), SRM_E_CORRUPT);    // 9 levels
+    assert_int_equal(read(header(2, P, F, 0, D, G, J, S, var)), SRM_E_CORRUPT);    // no level
+    assert_int_equal(read(header(2, P, F & ~2, L, 13, G, J, S, var)), SRM_E_CORRUPT);  // 13 direction bits
+    assert_int_equal(read(header(2, P, F & ~2, L, 0, G, J, S, var)), SRM_E_CORRUPT);   // vectors without direction bits
+    assert_int_equal(read(header(2, P, F | 2, L, 5, G, J, S, var)), SRM_E_CORRUPT);    // local frames with direction bits
+    assert_int_equal(read(header(2, P, F & ~2, L, 5, G, J, S, var)), SRM_OK);          // vectors of 5 bits
+    assert_int_equal(read(header(2, P, F, L, D, 0, J, S, var)), SRM_E_CORRUPT);    // no tree a segment
+    assert_int_equal(read(header(2, P, F, L, D, G, 0, S, var)), SRM_E_CORRUPT);    // no layer
+    assert_int_equal(read(header(2, P, F, L, D, G, 65, S, var)), SRM_E_CORRUPT);   // 65 layers
+    assert_int_equal(read(header(2, P, F, L, D, G, J, 9, var)), SRM_E_CORRUPT);    // a base shift of 9
+    assert_int_equal(read(header(2, P, F, L, D, G, J, 8, var)), SRM_OK);           // of 8
     auto var_with = [&](size_t i, uint64_t v) {
         std::vector<uint64_t> x = var;
         x[i] = v;
-        return header(2, P, F, L, D, G, J, 0, x);
+        return header(2, P, F, L, D, G, J, S, x);
     };
     assert_int_equal(read(var_with(0, 2)), SRM_E_CORRUPT);                            // 2 base vertices
     assert_int_equal(read(var_with(1, 0)), SRM_E_CORRUPT);                            // no face
@@ -568,7 +569,7 @@ void test_malformed_heads(void **) {
        // decoder's vertex numbers, refused before any workspace is looked at.
         std::vector<uint64_t> x = var;
         x[0] = 35002, x[1] = 70000, x[2] = 105000;  // 70,000 base faces, 8 levels: 2.3e9 vertices
-        const std::vector<uint8_t> g = header(2, P, F & ~SRM_FLAG_CREASES, 8, D, G, J, 0, x);  // no crease bytes to hold
+        const std::vector<uint8_t> g = header(2, P, F & ~SRM_FLAG_CREASES, 8, D, G, J, S, x);  // no crease bytes to hold
         srm_info big;
         assert_int_equal(srm_read_header(g.data(), g.size(), &big), SRM_OK);
         assert_true(srm_decoder_workspace_size(&big, 8) == 0);
@@ -584,7 +585,39 @@ void test_malformed_heads(void **) {
     // the data. The header is one byte longer or shorter with other
     // varints, so the base and part 0 are where the new header says.
     assert_int_equal(open(var_with(2, info.num_trees - 1)), SRM_E_CORRUPT);        // tree count disagrees
-    assert_int_equal(open(var_with(0, info.num_base_vertices + 1)), SRM_E_CORRUPT); // base mesh disagrees
+    {  // The shift: the grid at most 20 bits (a base of 18 bits shifted by 2
+       // and by 3), and the base's vertices keep their floats whatever it is.
+        srm::EncodeOptions o;
+        o.base_faces = 64;
+        o.levels = 1;
+        o.grid_bits = 20;
+        o.wavelets = Wavelets::frame;
+        o.base_choice = false;
+        const std::vector<uint8_t> f20 = srm::encode(srm::make_torus(24, 12, 1.0f, 0.4f), o, nullptr);
+        srm_info i20;
+        assert_int_equal(srm_read_header(f20.data(), f20.size(), &i20), SRM_OK);
+        assert_int_equal(i20.base_shift, 2);  // the encoder's default: two bits fewer
+        auto shifted = [&](uint8_t shift) {
+            std::vector<uint8_t> g = f20;
+            g[11] = shift;
+            return with_crc(g, 0, i20.header_size - 4);
+        };
+        assert_int_equal(Dec(shifted(3), 0).error, SRM_E_CORRUPT);
+        const Dec d(f20, 0), d0(shifted(0), 0);
+        assert_int_equal(d.error, SRM_OK);
+        assert_int_equal(d0.error, SRM_OK);
+        const srm_grid g = srm_decoder_info(d.d)->grid;
+        assert_int_equal(g.bits, 20);
+        assert_int_equal(g.shift, 2);
+        srm_mesh m0, m;
+        assert_int_equal(srm_decoder_reconstruct(d0.d, &m0), SRM_OK);
+        assert_int_equal(srm_decoder_reconstruct(d.d, &m), SRM_OK);
+        assert_int_equal(m.num_vertices, i20.num_base_vertices);
+        for (uint32_t k = 0; k < 3 * i20.num_base_vertices; ++k) {
+            assert_int_equal(m.grid_positions[k], m0.grid_positions[k] * 4);
+            assert_true(m.positions[k] == m0.positions[k]);
+        }
+    }
     {  // a file size the index does not end at: found with the last part
         std::vector<uint8_t> g = var_with(5, info.file_size + 5);
         g.resize(g.size() + 5);

@@ -226,7 +226,11 @@ void brute_force(const srm::Mesh &m, const char *name, double lo, double hi, uin
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> box(lo, hi), noise(-0.05, 0.05);
     std::uniform_int_distribution<uint32_t> vertex(0, static_cast<uint32_t>(m.num_vertices() - 1));
-    int bad = 0;
+    int bad = 0, hinted_bad = 0;
+    // The hinted search from the last query's triangle (as the surface
+    // distance chains them), from a random one and from one out of range.
+    uint32_t chain = 0;
+    std::uniform_int_distribution<uint32_t> any(0, 2 * static_cast<uint32_t>(m.num_faces()));
     for (int i = 0; i < 1000; ++i) {
         V p = {box(rng), box(rng), box(rng)};
         if (i % 2) {  // near the surface as well, where most queries of the encoder are
@@ -239,8 +243,14 @@ void brute_force(const srm::Mesh &m, const char *name, double lo, double hi, uin
         if (!(std::abs(h.dist2 - want) <= 1e-12 + 1e-9 * want) && bad++ < 3)
             note(__LINE__, "%s: query %d: dist2 %.17g, brute force %.17g", name, i, h.dist2, want);
         check_hit(m, h, p);
+        uint32_t random_hint = any(rng);
+        const double by_chain = index.closest_dist2(q, &chain), by_random = index.closest_dist2(q, &random_hint);
+        if ((by_chain != h.dist2 || by_random != h.dist2) && hinted_bad++ < 3)
+            note(__LINE__, "%s: query %d: dist2 %.17g, hinted %.17g and %.17g", name, i, h.dist2, by_chain, by_random);
+        if (index.closest_dist2(q, &chain) != h.dist2) ++hinted_bad;  // from its own answer
     }
     EXPECT(bad == 0);
+    EXPECT(hinted_bad == 0);
 }
 
 void closest_brute_force() {

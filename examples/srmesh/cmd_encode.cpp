@@ -25,6 +25,8 @@ static const char kHelp[] =
     "                     distances to the input, on average over its prefixes)\n"
     "  --levels L         subdivision levels 1..8 (default: added while the fit gains, see --fit-target)\n"
     "  --grid-bits B      integer grid bits 8..20 (default 14)\n"
+    "  --base-bits B      the base mesh's bits: the grid's or up to 8 fewer (default: by\n"
+    "                     the levels, below)\n"
     "  --wavelets W       frame (three values in the local frame of the coarse surface:\n"
     "                     normal, along the edge, across it), vector (magnitude and\n"
     "                     direction in the grid's axes) or best (default: both coded, and\n"
@@ -66,6 +68,7 @@ int cmd_encode(Args args) {
     o.base_faces = static_cast<int>(args.integer("--base-faces", 0, 4, 10000000));
     o.levels = static_cast<int>(args.integer("--levels", 0, 1, 8));
     o.grid_bits = static_cast<int>(args.integer("--grid-bits", 14, 8, 20));
+    o.base_bits = static_cast<int>(args.integer("--base-bits", 0, 8, 20));
     o.dir_bits = static_cast<int>(args.integer("--dir-bits", 12, 1, 12));
     const std::string wavelets = args.value("--wavelets", "best");
     if (wavelets != "best" && wavelets != "frame" && wavelets != "vector")

@@ -39,8 +39,8 @@ int cmd_info(Args args) {
     else
         std::printf("container  version %u, base-mesh profile %u, %s vector wavelets, direction bits <= %u\n",
                     i.version, i.profile, (i.flags & SRM_FLAG_SCALED) ? "scaled (Eq. 6)" : "unscaled", i.dir_bits);
-    std::printf("grid       %u bits, origin (%g, %g, %g), range %g\n", i.grid.bits, i.grid.origin[0],
-                i.grid.origin[1], i.grid.origin[2], i.grid.range);
+    std::printf("grid       %u bits (the base mesh's %u), origin (%g, %g, %g), range %g\n", i.grid.bits,
+                i.grid.bits - i.grid.shift, i.grid.origin[0], i.grid.origin[1], i.grid.origin[2], i.grid.range);
     std::printf("base mesh  %u vertices, %u faces, %u edges (= trees)%s\n", i.num_base_vertices, i.num_base_faces,
                 i.num_trees, (i.flags & SRM_FLAG_CREASES) ? ", some of them creases" : "");
     std::printf("segments   %u of up to %u trees each, %u layers\n", i.num_segments, i.segment_trees, i.layers);

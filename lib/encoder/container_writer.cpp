@@ -340,7 +340,7 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
     header.push_back(uint8_t(in.frame ? 0 : in.dir_bits));
     header.push_back(uint8_t(in.segment_trees));
     header.push_back(uint8_t(J));
-    header.push_back(0);
+    header.push_back(uint8_t(in.base_shift));
     putvar(header, in.base_vertices);
     putvar(header, in.base_faces);
     putvar(header, in.trees);

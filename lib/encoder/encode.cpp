@@ -276,11 +276,21 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         }
         if (edges) progress.say("creases: %zu edges, %zu corners, kept in the base", edges / 2, ends);
     }
-    DracoOptions dopt;
-    dopt.quantization_bits = o.grid_bits;
+    // The base mesh is coded on a grid of two bits fewer (at least 8),
+    // which the container's grid refines (srm_grid's shift): the head
+    // carries six fewer bits a base vertex (horse's base 14 % fewer bytes),
+    // whose error, about a step and a half of the grid, reaches only the
+    // wavelets next to the base's vertices, at their low bit planes. Against
+    // a base on the grid itself, on the shared meshes, that moves the
+    // margin over the peers by -0.1 to +1.9 dB at 0.25 to 1 bit per input
+    // vertex and -0.4 to +5.3 above (the head's savings also change the
+    // bases chosen); one bit fewer gained about half as much on fandisk
+    // and horse, four fewer lost 0.9 and 1.3 dB on fandisk at 4 and 8.
+    const int base_bits = o.base_bits > 0 ? o.base_bits : std::max(8, o.grid_bits - 2);
     struct Attempt {
         SurfaceMap map;
         std::vector<uint8_t> draco, dws;
+        std::vector<int32_t> base_grid;  // the base's positions on the container's grid
         srm_draco_mesh dm{};
         BaseTopology bt;
         FitResult fit;
@@ -336,6 +346,9 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
 
         // 3. Base through libdraco and back through the C99 decoder: everything
         // below builds on what a decoder will have.
+        const int base_shift = o.grid_bits - base_bits;
+        DracoOptions dopt;
+        dopt.quantization_bits = base_bits;
         A->draco = encode_draco(base, dopt);
         const std::vector<uint8_t> &draco = A->draco;
         srm_draco_info dinfo;
@@ -346,12 +359,19 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         if (e == SRM_OK) e = srm_draco_decode(draco.data(), draco.size(), dws.data(), dws.size(), &dm);
         if (e != SRM_OK) throw Error(std::string("internal: the base mesh does not decode: ") + srm_error_string(e));
         const uint32_t V0 = dm.info.num_points;
+        // On the container's grid, which has base_shift more bits (srm_grid).
+        A->base_grid.resize(3 * size_t(V0));
+        for (size_t i = 0; i < A->base_grid.size(); ++i)
+            A->base_grid[i] = int32_t(uint32_t(dm.positions[i]) << base_shift);
+        dm.positions = A->base_grid.data();
+        dm.grid.bits += uint32_t(base_shift);
+        dm.grid.shift = uint32_t(base_shift);
         BaseTopology &bt = A->bt;
         bt.build(std::vector<uint32_t>(dm.indices, dm.indices + 3 * size_t(dm.info.num_faces)), V0);
         const srm_grid grid = dm.grid;
         if (!map.crease_edges.empty()) {
             std::vector<double> xyz(3 * size_t(V0));
-            const double step = double(grid.range) / double((1u << grid.bits) - 1);
+            const double step = grid_step(grid);
             for (size_t i = 0; i < xyz.size(); ++i) xyz[i] = grid.origin[i % 3] + double(dm.positions[i]) * step;
             bt.set_creases(crease_edges_of(bt.topo, match_base_vertices(xyz.data(), V0, map), map));
         }
@@ -434,14 +454,15 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     // The base mesh from the head's budget: what a client needs before its
     // first picture (header, base mesh, index part 0) is to cost at most a
     // quarter bit per input vertex. A base of F faces costs about 95 + 2.8 F
-    // bytes at 14 bits (edgebreaker, 2.4 to 2.8 a face on the shared meshes);
-    // the header about 30 and part 0 about 30. The base is the
+    // bytes at 14 bits (edgebreaker, 2.4 to 2.8 a face on the shared meshes),
+    // most of it positions, so 2.8 F b / 14 at b bits; the header about 30
+    // and part 0 about 30. The base is the
     // largest that fits, within the old bounds (input faces / 32 within
     // 64..512) and at least 16 faces: small inputs get a coarse base with
     // more levels above it. Segments start at one tree each (step 5 may
     // group them).
     const double head_budget = double(mesh.num_vertices()) / 32.0;
-    auto head_estimate = [](double faces) { return 30 + 30 + 95 + 2.8 * faces; };
+    auto head_estimate = [&](double faces) { return 30 + 30 + 95 + 2.8 * faces * base_bits / 14.0; };
     const size_t base_cap = std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
     size_t want_base = o.base_faces > 0 ? size_t(o.base_faces) : base_cap;
     const int trees_per_segment = o.segment_trees > 0 ? o.segment_trees : 1;
@@ -491,7 +512,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     const srm_draco_mesh &dm = best->dm;
     const srm_topo &topo = best->bt.topo;
     const srm_grid grid = dm.grid;
-    const double step = double(grid.range) / double((1u << grid.bits) - 1);
+    const double step = grid_step(grid);
     const FitResult &fit = best->fit;
     const uint32_t L = best->L;
     const uint32_t V0 = dm.info.num_points;
@@ -688,7 +709,8 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             }
             ContainerInput ci;
             ci.base = &draco;
-            ci.profile = dopt.method == DracoOptions::Method::edgebreaker ? 2 : 1;
+            ci.profile = DracoOptions().method == DracoOptions::Method::edgebreaker ? 2 : 1;
+            ci.base_shift = grid.shift;
             ci.scaled = o.scaled;
             ci.levels = L;
             ci.dir_bits = uint32_t(o.dir_bits);

@@ -60,7 +60,7 @@ struct Fitter {
 
     Fitter(const srm_topo &t, uint32_t levels, const Mesh &in, const SurfaceIndex &s, const SurfaceMap &m,
            const srm_grid &g)
-        : topo(t), input_(in), map(m), surface(s), locator(m, in), grid(g), step(double(g.range) / double((1u << g.bits) - 1)),
+        : topo(t), input_(in), map(m), surface(s), locator(m, in), grid(g), step(grid_step(g)),
           n(1u << levels), V0(t.num_vertices) {}
 
     // Decoded base vertex -> the map's: the nearest, one to one.

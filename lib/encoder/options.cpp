@@ -34,6 +34,11 @@ void check_options(const EncodeOptions &o) {
     in_range("base faces", o.base_faces, 4, 10000000, true);
     in_range("levels", o.levels, 1, SRM_MAX_LEVELS, true);
     in_range("grid bits", o.grid_bits, 8, 20, false);
+    in_range("base bits", o.base_bits, 8, 20, true);
+    if (o.base_bits > 0 && (o.base_bits > o.grid_bits || o.base_bits + SRM_MAX_BASE_SHIFT < o.grid_bits))
+        throw Error("base bits must be the grid's (" + std::to_string(o.grid_bits) + ") or at most " +
+                        std::to_string(SRM_MAX_BASE_SHIFT) + " fewer (got " + std::to_string(o.base_bits) + ")",
+                    ErrorCode::bad_option);
     in_range("direction bits", o.dir_bits, 1, 12, false);
     in_range("trees per segment", o.segment_trees, 1, 255, true);
     in_range("repair passes", o.repair_passes, 0, 100000, false);

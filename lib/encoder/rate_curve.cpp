@@ -31,6 +31,9 @@ double bytes_on_rising(const std::vector<RatePoint> &c, double psnr) {
     if (psnr <= c[0].psnr) return c[0].bytes;
     size_t i = 1;
     while (c[i].psnr < psnr) ++i;  // c[i - 1].psnr < psnr <= c[i].psnr
+    // A point's own PSNR gives its own bytes, not exp2(log2()) of them,
+    // which may round past them (past the whole file, at its end).
+    if (psnr == c[i].psnr) return c[i].bytes;
     const double t = (psnr - c[i - 1].psnr) / (c[i].psnr - c[i - 1].psnr);
     return std::exp2((1 - t) * std::log2(c[i - 1].bytes) + t * std::log2(c[i].bytes));
 }

@@ -3,6 +3,7 @@
 #define SRMESH_REMESH_HPP
 
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "codec_internal.hpp"
@@ -52,6 +53,11 @@ struct FitResult {
 // Target positions for every vertex of the level-`levels` lattice over the
 // decoded base mesh (topo, base_grid on `grid`), which is `map`'s base mesh
 // coded and decoded, on the surface of `input`.
+// The length of one grid step (srm_grid_to_float's step, in double).
+inline double grid_step(const srm_grid &g) {
+    return std::ldexp(double(g.range) / double((1u << (g.bits - g.shift)) - 1), -int(g.shift));
+}
+
 FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *base_grid, const srm_grid &grid,
                           const Mesh &input, const SurfaceIndex &surface, const SurfaceMap &map,
                           const FitOptions &o);

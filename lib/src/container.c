@@ -26,6 +26,7 @@ static srm_error init_base(srm_decoder *d, const uint8_t *base, srm_arena *ws)
                                                                          d->info.num_base_vertices);
     void *tmp = srm_arena_alloc(ws, need);
     srm_error e;
+    size_t i;
     if (!tmp) return SRM_E_WORKSPACE_TOO_SMALL;
     if ((e = srm_draco_probe(base, d->info.base_size, &probe)) != SRM_OK) return e;
     /* A base whose stream asks for more than its counts allow is damaged. */
@@ -34,9 +35,14 @@ static srm_error init_base(srm_decoder *d, const uint8_t *base, srm_arena *ws)
     if (e != SRM_OK) return e;
     if (m.info.num_faces != d->info.num_base_faces || m.info.num_points != d->info.num_base_vertices)
         return SRM_E_CORRUPT;
+    /* 2: the grid is the base's with base_shift more bits, at most 20. */
+    if (m.grid.bits + d->info.base_shift > 20) return SRM_E_CORRUPT;
     d->info.grid = m.grid;
+    d->info.grid.bits += d->info.base_shift;
+    d->info.grid.shift = d->info.base_shift;
     memcpy(d->base_faces, m.indices, (size_t)m.info.num_faces * 3u * sizeof(uint32_t));
-    memcpy(d->base_positions, m.positions, (size_t)m.info.num_points * 3u * sizeof(int32_t));
+    for (i = 0; i < 3u * (size_t)m.info.num_points; ++i)
+        d->base_positions[i] = (int32_t)((uint32_t)m.positions[i] << d->info.base_shift);
     srm_arena_reset(ws, mark);
     e = srm_topo_build(&d->topo, d->base_faces, d->info.num_base_faces, d->info.num_base_vertices, ws);
     if (e == SRM_E_CORRUPT) return SRM_E_BASE_TOPOLOGY;

@@ -254,6 +254,7 @@ static srm_error read_grid(srm_rd *r, srm_grid *g)
     if (bits > 31) return SRM_E_CORRUPT;
     if (bits < MIN_GRID_BITS || bits > MAX_GRID_BITS) return SRM_E_DRACO_QUANTIZATION;
     g->bits = bits;
+    g->shift = 0;
     for (c = 0; c < 3; ++c)
         if (!srm_f32_is_finite(g->origin[c])) return SRM_E_CORRUPT;
     if (!srm_f32_is_finite(g->range) || !(g->range > 0.0f)) return SRM_E_CORRUPT;

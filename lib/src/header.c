@@ -39,6 +39,7 @@ uint32_t srm_header_parse(const uint8_t *p, size_t size, srm_info *info, srm_err
     info->dir_bits = p[8];
     info->segment_trees = p[9];
     info->layers = p[10];
+    info->base_shift = p[11];
     srm_rd_init(&r, p + FIXED_BYTES, size - FIXED_BYTES);
     for (i = 0; i < 6; ++i)
         if ((*err = srm_rd_var32(&r, var[i] ? var[i] : &file_size)) != SRM_OK) return 0;
@@ -70,7 +71,8 @@ srm_error srm_read_header(const void *src, size_t size, srm_info *info)
     }
     info->header_size = n;
     if (info->version != 2 || (info->profile != 1 && info->profile != 2)) return SRM_E_VERSION;
-    if (info->flags & ~(SRM_FLAG_SCALED | SRM_FLAG_FRAME | SRM_FLAG_CREASES) || p[11] != 0) return SRM_E_CORRUPT;
+    if (info->flags & ~(SRM_FLAG_SCALED | SRM_FLAG_FRAME | SRM_FLAG_CREASES)) return SRM_E_CORRUPT;
+    if (info->base_shift > SRM_MAX_BASE_SHIFT) return SRM_E_CORRUPT;
     if (info->levels < 1 || info->levels > SRM_MAX_LEVELS) return SRM_E_CORRUPT;
     if (info->flags & SRM_FLAG_FRAME ? info->dir_bits != 0
                                      : info->dir_bits < 1 || info->dir_bits > SRM_MAX_DIR_BITS)
