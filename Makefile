@@ -218,13 +218,15 @@ $(BUILD)/fuzz/replay_%: fuzz/fuzz_%.c fuzz/replay.c $(LIB_A)
 
 # Each test binary runs as its own target, so that `make -j2 test` runs two
 # at once (the encoder's tests spend much of their time on one thread);
-# its output goes to a log, printed whole when it ends. The longest first.
+# its output goes to a log, printed whole when it ends, after its name and
+# how many seconds it took. The longest first.
 TEST_ORDER := test_remesh test_codec test_threads
 TEST_BINS := $(addprefix $(BUILD)/tests/,$(TEST_ORDER)) $(filter-out $(addprefix $(BUILD)/tests/,$(TEST_ORDER)),$(C_TESTS) $(CXX_TESTS))
 TEST_RUNS := $(TEST_BINS:%=%.run)
 .PHONY: $(TEST_RUNS)
 $(TEST_RUNS): %.run: %
-	@if $< > $<.log 2>&1; then echo "== $<"; cat $<.log; else echo "== $< FAILED"; cat $<.log; exit 1; fi
+	@t=$$(date +%s); if $< > $<.log 2>&1; then echo "== $< ($$(( $$(date +%s) - t )) s)"; cat $<.log; \
+	  else echo "== $< FAILED ($$(( $$(date +%s) - t )) s)"; cat $<.log; exit 1; fi
 
 test: $(TEST_RUNS) $(REPLAY) check-c99 cli-check test-stream test-wasm test-browser
 	@echo "== replay: fuzz corpora and known crashers"
