@@ -83,7 +83,7 @@ uint32_t srm_crc32(uint32_t crc, const void *data, size_t size);
 /* Positions are integers q in [0, 2^bits - 1] per axis. To get floats, a    */
 /* decoder computes, in IEEE single precision, in this order:                */
 /*     step = range / (float)(2^(bits - shift) - 1)                          */
-/*     step = step * 2^-shift          (exact)                               */
+/*     step = step * 2^-shift          (rounded to float: exact unless tiny) */
 /*     f    = (float)q * step          (rounded to float)                    */
 /*     f    = f + origin[axis]         (rounded to float)                    */
 /* With shift 0 that is exactly what libdraco does, so the floats match it   */
@@ -95,7 +95,8 @@ typedef struct srm_grid {
     float origin[3];  /* position of grid point (0, 0, 0) */
     float range;      /* length covered by (2^(bits - shift) - 1) 2^shift grid steps (> 0) */
     uint32_t bits;    /* grid bits per axis */
-    uint32_t shift;   /* bits the grid has past its base mesh's (0 for a Draco mesh) */
+    uint32_t shift;   /* bits the grid has past its base mesh's: 0 for a Draco mesh,
+                         at most 8, and bits - shift at least 1 */
 } srm_grid;
 
 /* Converts count grid points (3 * count integers, xyz interleaved) to floats

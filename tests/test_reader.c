@@ -171,19 +171,31 @@ static void test_arena(void **state)
 static void test_grid_to_float(void **state)
 {
     srm_grid g;
-    int32_t q[6] = {0, 1023, 512, 1, 2, 3};
-    float f[6];
+    int32_t q[6] = {0, 1023, 512, 1, 2, 3}, q4[6];
+    float f[6], f4[6];
+    int i;
     (void)state;
     g.origin[0] = -1.0f;
     g.origin[1] = 0.5f;
     g.origin[2] = 10.0f;
     g.range = 2.0f;
     g.bits = 10;
+    g.shift = 0;
     srm_grid_to_float(&g, q, 2, f);
     assert_true(f[0] == -1.0f);
     assert_true(f[1] == 0.5f + 2.0f); /* top of the grid is origin + range */
     assert_true(f[2] == 512.0f * (2.0f / 1023.0f) + 10.0f);
     assert_true(f[3] == -1.0f + 2.0f / 1023.0f);
+    /* Two bits past the base's: its points, times 4, give the same floats,
+     * and one step is a quarter of the base's. */
+    g.bits = 12;
+    g.shift = 2;
+    for (i = 0; i < 6; ++i) q4[i] = 4 * q[i];
+    srm_grid_to_float(&g, q4, 2, f4);
+    for (i = 0; i < 6; ++i) assert_true(f4[i] == f[i]);
+    q4[0] = 1;
+    srm_grid_to_float(&g, q4, 1, f4);
+    assert_true(f4[0] == -1.0f + 2.0f / 1023.0f * 0.25f);
 }
 
 static void test_error_strings(void **state)

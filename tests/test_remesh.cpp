@@ -215,9 +215,9 @@ struct Bar {
 // simplifier reaches (16 to 72 faces here), which a few levels cannot make
 // follow every crease: their bars are what such a base gives today (the
 // knight's 1,000 faces of sharp creases over 16: 52 dB; fertility's genus 4
-// over 72: 65 dB; spot over 20: 67 dB). The larger meshes keep 70 dB; on
-// camelhead (open, 71 base faces) 8 of 72,000 fitted faces stay turned,
-// on fertility 10 of 74,000. The fit tolerates one face in 10,000 before it
+// over 72: 65 dB; spot over 20: 66 dB). The larger meshes keep 70 dB; on
+// camelhead (open, 83 base faces) 2 of 85,000 fitted faces stay turned,
+// on fertility 8 of 74,000. The fit tolerates one face in 10,000 before it
 // gives base faces up to midpoints (fandisk: 1 of 16,000).
 const Bar kBars[] = {
     {"armadillo.obj", 70, 0},  {"bun_zipper.ply", 70, 3}, {"camelhead.off", 70, 10},

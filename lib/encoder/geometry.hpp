@@ -68,6 +68,9 @@ private:
     struct Triangle {
         double v[3][3];
     };
+    template <class Visit>
+    void walk_nearest(const double p[3], const double &best, Visit visit) const;
+
     std::vector<Node> nodes_;
     std::vector<Triangle> tris_;      // in leaf order
     std::vector<uint32_t> face_ids_;  // mesh face of each entry of tris_

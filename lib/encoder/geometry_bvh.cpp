@@ -200,42 +200,51 @@ SurfaceIndex::SurfaceIndex(const Mesh &m) {
     for (uint32_t i = 0; i < nf; ++i) tris_[i] = tri[face_ids_[i]];
 }
 
-SurfaceIndex::Hit SurfaceIndex::closest(const double p[3]) const {
-    if (tris_.empty()) throw Error("closest point on a surface: the mesh has no faces");
-    if (!finite3(p)) throw Error("closest point on a surface: the query point is not finite");
+// The nearest-first walk both closest-point queries share: a box is
+// searched only if it may hold something strictly nearer than `best` (the
+// squared distance so far, which `visit(i)` lowers when triangle i of
+// tris_ is nearer), the nearer child first, so that its result prunes the
+// other.
+template <class Visit>
+void SurfaceIndex::walk_nearest(const double p[3], const double &best, Visit visit) const {
     struct Entry {
         uint32_t node;
         double d2;
     };
     Entry stack[kStackSize];
     int top = 0;
-    stack[top++] = {0, box_dist2(nodes_[0].lo, nodes_[0].hi, p)};
-    const Vec q = geom::load(p);
-    geom::OnTriangle best{{0, 0, 0}, {0, 0, 0}, kInf};
-    uint32_t best_tri = 0;
+    const double root = box_dist2(nodes_[0].lo, nodes_[0].hi, p);
+    if (root < best) stack[top++] = {0, root};
     while (top > 0) {
         const Entry e = stack[--top];
-        if (e.d2 >= best.dist2) continue;  // found something nearer since it was pushed
+        if (e.d2 >= best) continue;  // found something nearer since it was pushed
         const Node &n = nodes_[e.node];
         if (n.count) {
-            for (uint32_t i = n.index; i < n.index + n.count; ++i) {
-                const Triangle &t = tris_[i];
-                const geom::OnTriangle c =
-                    geom::closest_on_triangle(q, geom::load(t.v[0]), geom::load(t.v[1]), geom::load(t.v[2]));
-                if (c.dist2 < best.dist2) {
-                    best = c;
-                    best_tri = i;
-                }
-            }
+            for (uint32_t i = n.index; i < n.index + n.count; ++i) visit(i);
             continue;
         }
         Entry near = {n.index, box_dist2(nodes_[n.index].lo, nodes_[n.index].hi, p)};
         Entry far = {n.index + 1, box_dist2(nodes_[n.index + 1].lo, nodes_[n.index + 1].hi, p)};
         if (far.d2 < near.d2) std::swap(near, far);
-        // The nearer child on top: it is searched first and its result prunes the other.
-        if (far.d2 < best.dist2) stack[top++] = far;
-        if (near.d2 < best.dist2) stack[top++] = near;
+        if (far.d2 < best) stack[top++] = far;
+        if (near.d2 < best) stack[top++] = near;
     }
+}
+
+SurfaceIndex::Hit SurfaceIndex::closest(const double p[3]) const {
+    if (tris_.empty()) throw Error("closest point on a surface: the mesh has no faces");
+    if (!finite3(p)) throw Error("closest point on a surface: the query point is not finite");
+    const Vec q = geom::load(p);
+    geom::OnTriangle best{{0, 0, 0}, {0, 0, 0}, kInf};
+    uint32_t best_tri = 0;
+    walk_nearest(p, best.dist2, [&](uint32_t i) {
+        const Triangle &t = tris_[i];
+        const geom::OnTriangle c = geom::closest_on_triangle(q, geom::load(t.v[0]), geom::load(t.v[1]), geom::load(t.v[2]));
+        if (c.dist2 < best.dist2) {
+            best = c;
+            best_tri = i;
+        }
+    });
     Hit h;
     h.point[0] = best.point.x;
     h.point[1] = best.point.y;
@@ -254,39 +263,17 @@ double SurfaceIndex::closest_dist2(const double p[3], uint32_t *hint) const {
         const Triangle &t = tris_[i];
         return geom::closest_on_triangle(q, geom::load(t.v[0]), geom::load(t.v[1]), geom::load(t.v[2])).dist2;
     };
+    // The guess bounds the walk; the minimum over the triangles is the same,
+    // whichever of equally near ones is found.
     uint32_t best_tri = *hint < tris_.size() ? *hint : 0;
     double best = dist2_to(best_tri);
-    // As closest(), but a box is searched only if it may hold something
-    // strictly nearer than the best so far: the minimum over the triangles
-    // is the same, whichever of equally near ones is found.
-    struct Entry {
-        uint32_t node;
-        double d2;
-    };
-    Entry stack[kStackSize];
-    int top = 0;
-    const double root = box_dist2(nodes_[0].lo, nodes_[0].hi, p);
-    if (root < best) stack[top++] = {0, root};
-    while (top > 0) {
-        const Entry e = stack[--top];
-        if (e.d2 >= best) continue;
-        const Node &n = nodes_[e.node];
-        if (n.count) {
-            for (uint32_t i = n.index; i < n.index + n.count; ++i) {
-                const double d2 = dist2_to(i);
-                if (d2 < best) {
-                    best = d2;
-                    best_tri = i;
-                }
-            }
-            continue;
+    walk_nearest(p, best, [&](uint32_t i) {
+        const double d2 = dist2_to(i);
+        if (d2 < best) {
+            best = d2;
+            best_tri = i;
         }
-        Entry near = {n.index, box_dist2(nodes_[n.index].lo, nodes_[n.index].hi, p)};
-        Entry far = {n.index + 1, box_dist2(nodes_[n.index + 1].lo, nodes_[n.index + 1].hi, p)};
-        if (far.d2 < near.d2) std::swap(near, far);
-        if (far.d2 < best) stack[top++] = far;
-        if (near.d2 < best) stack[top++] = near;
-    }
+    });
     *hint = best_tri;
     return best;
 }

@@ -8,11 +8,13 @@ void srm_grid_to_float(const srm_grid *grid, const int32_t *in, size_t count,
      * a*b+c into one fused multiply-add only inside one expression, and a
      * fused result would differ from libdraco's in the last bit. A vertex
      * at a time, so that no value needs its axis found by a division. */
+    /* Then one multiplication by 2^-shift (a float, exactly), as the spec
+     * says: halving step by step would round differently on a subnormal
+     * step. Each assignment rounds to float. */
     float step = grid->range / (float)((1u << (grid->bits - grid->shift)) - 1u);
     const float o0 = grid->origin[0], o1 = grid->origin[1], o2 = grid->origin[2];
-    uint32_t k;
     size_t i;
-    for (k = 0; k < grid->shift; ++k) step *= 0.5f; /* exact: a power of two */
+    step = step * (1.0f / (float)(1u << grid->shift));
     for (i = 0; i < count; ++i, in += 3, out += 3) {
         const float x = (float)in[0] * step, y = (float)in[1] * step, z = (float)in[2] * step;
         out[0] = x + o0;
