@@ -240,6 +240,10 @@ struct EncodeReport {
     size_t map_clamped = 0;  // input vertices the map clamped into a triangle
     double seconds = 0;
     std::vector<int32_t> grid_positions;           // level-L vertices (keep_mesh only)
+    // Prefixes of the file the encoder decoded and measured for its
+    // choices: (bytes, RMS surface PSNR to the input, 50,000 samples a side
+    // and every vertex), in the order measured.
+    std::vector<std::pair<size_t, double>> measured_prefixes;
     // single_rate_check: the input coded by libdraco at `bits`, its bytes
     // and RMS surface PSNR to the input, and the bytes the container's
     // prefixes need for that PSNR (0: none of them reaches it).

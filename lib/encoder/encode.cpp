@@ -802,6 +802,8 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                      used, used ? (sa - sb) / used : 0.0);
         coded = sa >= sb ? std::move(a) : std::move(b);
         rep.frame = sa >= sb;
+        for (int u = 0; u < used; ++u)
+            rep.measured_prefixes.push_back({jobs[2 * size_t(u)].bytes, psnr[2 * size_t(u) + (rep.frame ? 0 : 1)]});
     } else {
         rep.frame = o.wavelets == EncodeOptions::Wavelets::frame;
         coded = code(rep.frame, progress, threads);
@@ -873,8 +875,8 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
 
 // The mean RMS surface PSNR of two containers' prefixes at 0.5 to 8 bits
 // per input vertex, over the budgets both heads fit in; false if none.
-static bool compare_prefixes(const std::vector<uint8_t> &fa, const EncodeReport &a, const std::vector<uint8_t> &fb,
-                             const EncodeReport &b, const Mesh &input, const EncodeOptions &o, double *mean_a,
+static bool compare_prefixes(const std::vector<uint8_t> &fa, EncodeReport &a, const std::vector<uint8_t> &fb,
+                             EncodeReport &b, const Mesh &input, const EncodeOptions &o, double *mean_a,
                              double *mean_b, int *used) {
     const Mesh mesh = clean(input, nullptr);
     const size_t head = std::max(a.head_bytes, b.head_bytes);
@@ -897,6 +899,8 @@ static bool compare_prefixes(const std::vector<uint8_t> &fa, const EncodeReport 
     for (int u = 0; u < *used; ++u) {
         sa += psnr[2 * size_t(u)];
         sb += psnr[2 * size_t(u) + 1];
+        a.measured_prefixes.push_back({jobs[2 * size_t(u)].bytes, psnr[2 * size_t(u)]});
+        b.measured_prefixes.push_back({jobs[2 * size_t(u)].bytes, psnr[2 * size_t(u) + 1]});
     }
     *mean_a = sa / *used;
     *mean_b = sb / *used;
@@ -926,17 +930,29 @@ static void keep_closer(std::vector<uint8_t> &fa, EncodeReport &a, std::vector<u
 static std::vector<RatePoint> prefix_curve(const std::vector<uint8_t> &f, const EncodeReport &r, const Mesh &mesh,
                                            const SurfaceIndex &index, const EncodeOptions &o,
                                            const Progress &progress) {
-    std::vector<PrefixJob> jobs{{&f, r.head_bytes, uint32_t(r.levels)}};
+    std::vector<size_t> lengths{r.head_bytes};
     for (double bpv = 0.25;; bpv *= 2) {
         const size_t bytes = size_t(bpv * double(mesh.num_vertices()) / 8);
         if (bytes >= f.size()) break;
-        if (bytes > r.head_bytes) jobs.push_back({&f, bytes, uint32_t(r.levels)});
+        if (bytes > r.head_bytes) lengths.push_back(bytes);
     }
-    jobs.push_back({&f, f.size(), uint32_t(r.levels)});
+    lengths.push_back(f.size());
+    // Prefixes the encoder measured already (the same decode and samples,
+    // so the same PSNR) are not measured again.
+    std::vector<RatePoint> c;
+    std::vector<PrefixJob> jobs;
+    for (size_t bytes : lengths) {
+        auto known = std::find_if(r.measured_prefixes.begin(), r.measured_prefixes.end(),
+                                  [&](const std::pair<size_t, double> &m) { return m.first == bytes; });
+        if (known != r.measured_prefixes.end())
+            c.push_back({double(bytes), known->second});
+        else
+            jobs.push_back({&f, bytes, uint32_t(r.levels)});
+    }
     const std::vector<double> psnr =
         prefix_psnrs(jobs, mesh, index, resolve_threads(o.threads), r.faces > kLargeFaces, progress);
-    std::vector<RatePoint> c;
     for (size_t i = 0; i < jobs.size(); ++i) c.push_back({double(jobs[i].bytes), psnr[i]});
+    std::sort(c.begin(), c.end(), [](const RatePoint &x, const RatePoint &y) { return x.bytes < y.bytes; });
     return c;
 }
 
