@@ -529,12 +529,15 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     const uint32_t T = topo.num_edges;
     const bool large = size_t(topo.num_faces) * n * n > kLargeFaces;
     // 4 to 7, for one form of the wavelets: local frames or vectors.
-    struct Coded {
-        std::vector<uint8_t> file;
-        ContainerLayout layout;
-        std::vector<int32_t> pos;  // the full-rate grid positions
+    // The streams cut into segments of G trees, and the container they make.
+    struct Segmented {
         uint32_t G = 0, S = 0;
         size_t stream_bytes = 0;
+        ContainerLayout layout;
+        std::vector<uint8_t> file;
+    };
+    struct Coded : Segmented {
+        std::vector<int32_t> pos;  // the full-rate grid positions
         std::vector<double> energy, tangential;
         std::vector<size_t> nonzero;
     };
@@ -664,12 +667,6 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         const TreeShape *forest_shapes = frame ? fshapes : shapes;
         const size_t scratch_bytes = srm_tree_scratch_size(&shapes[0].shape, L);
         const uint32_t stride = shapes[0].shape.count;
-        struct Segmented {
-            uint32_t G = 0, S = 0;
-            size_t stream_bytes = 0;
-            ContainerLayout layout;
-            std::vector<uint8_t> file;
-        };
         auto segment = [&](uint32_t G) {
             Segmented out;
             out.G = G;
@@ -750,11 +747,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                     }
                 }
         }
-        out.G = kept.G;
-        out.S = kept.S;
-        out.stream_bytes = kept.stream_bytes;
-        out.layout = std::move(kept.layout);
-        out.file = std::move(kept.file);
+        static_cast<Segmented &>(out) = std::move(kept);
         return out;
     };
     const std::vector<double> budgets_bpv = {0.5, 1, 2, 4, 8};
