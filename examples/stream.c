@@ -627,7 +627,7 @@ static int refine(client *c, uint64_t budget, const srm_view *view)
             if (e != SRM_OK) {
                 fail("index part %u (bytes %llu..%llu) does not decode: %s%s", st.parts_held,
                      (unsigned long long)p.part_offset, (unsigned long long)(p.part_offset + p.part_size),
-                     describe(e), e == SRM_E_CRC ? " (its CRC does not match)" : "");
+                     describe(e), e == SRM_E_CRC ? " (its check byte does not match)" : "");
                 return 1;
             }
             if (!c->quiet)

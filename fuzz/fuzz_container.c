@@ -6,8 +6,9 @@
  * The input is a container or a prefix of one. One output level per input,
  * chosen by its last byte (0 or 1, so that a run stays short), and a
  * workspace cap keep it fast. Each input is decoded as it is, then with
- * every CRC made to match (the header's, part 0's and each later part's as
- * the walk reaches it), so that mutations reach the code behind the CRCs.
+ * every check made to match (the header's and part 0's CRCs, and each later
+ * part's check byte as the walk reaches it), so that mutations reach the
+ * code behind them.
  */
 #include <stdint.h>
 #include <stdlib.h>
@@ -51,6 +52,13 @@ static int varint(const uint8_t *p, size_t n, size_t *at, uint32_t *v)
         }
     }
     return 0;
+}
+
+/* Makes a later index part's check byte (its last: the low byte of the
+ * CRC-32 of the bytes before it) match. */
+static void fix_check(uint8_t *part, uint64_t size)
+{
+    if (size >= 1) part[size - 1] = (uint8_t)srm_crc32(0, part, (size_t)size - 1);
 }
 
 /* Makes the header's and part 0's CRCs match their bytes. */
@@ -104,9 +112,7 @@ static void decode(uint8_t *data, size_t size, int fix)
             if (srm_decoder_plan(dec, NULL, budget, pws, need, target, &plan) != SRM_OK) break;
             if (plan.part_size) {
                 if (plan.part_size > budget || plan.part_offset + plan.part_size > size) break;
-                if (fix && plan.part_size >= 4)
-                    put32(data + plan.part_offset + plan.part_size - 4,
-                          srm_crc32(0, data + plan.part_offset, (size_t)plan.part_size - 4));
+                if (fix) fix_check(data + plan.part_offset, plan.part_size);
                 if (srm_decoder_feed(dec, plan.part_offset, data + plan.part_offset, (size_t)plan.part_size) != SRM_OK)
                     break;
                 budget -= plan.part_size;
@@ -130,19 +136,18 @@ static void decode(uint8_t *data, size_t size, int fix)
     if (level == 1 && srm_decoder_reconstruct(dec, &mesh) == SRM_OK) check_mesh(&mesh);
     /* Then everything else the input holds, front to back, as a download
      * feeds it: from where the last call stopped; with fix set, each part's
-     * CRC is made to match as the walk reaches it. */
+     * check byte is made to match as the walk reaches it. */
     {
         uint64_t at = info.head_size;
         for (;;) {
             srm_decoder_status(dec, &st);
-            if (fix && st.next_part_size >= 4 && st.next_part_offset + st.next_part_size <= size)
-                put32(data + st.next_part_offset + st.next_part_size - 4,
-                      srm_crc32(0, data + st.next_part_offset, (size_t)st.next_part_size - 4));
+            if (fix && st.next_part_size >= 1 && st.next_part_offset + st.next_part_size <= size)
+                fix_check(data + st.next_part_offset, st.next_part_size);
             {
                 const srm_error e = srm_decoder_feed_stream(dec, at, data + at, size - (size_t)at, &taken);
                 if (taken > size - at) abort();
                 at += taken;
-                /* A walk stops at a part whose CRC is not fixed yet: fix it
+                /* A walk stops at a part whose check is not fixed yet: fix it
                  * and go on; any other stop ends the input. */
                 if (!(fix && e == SRM_E_CRC && taken > 0) || at >= size) break;
             }

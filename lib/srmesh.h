@@ -63,7 +63,7 @@ typedef enum srm_error {
     /* Container. */
     SRM_E_MAGIC = 40,             /* not an srmesh container */
     SRM_E_VERSION = 41,           /* container or profile version unknown */
-    SRM_E_CRC = 42,               /* a CRC-32 does not match: damaged data */
+    SRM_E_CRC = 42,               /* a CRC-32 (or an index part's check byte) does not match: damaged data */
     SRM_E_CHUNK_ORDER = 43,       /* bytes that are not the next chunks */
     SRM_E_BASE_TOPOLOGY = 44      /* base mesh not an oriented manifold */
 } srm_error;
@@ -186,6 +186,7 @@ srm_error srm_draco_decode(const void *src, size_t size, void *workspace,
 /* It can rebuild the mesh from whatever it holds at any time.                */
 /* ------------------------------------------------------------------------ */
 
+#define SRM_CONTAINER_VERSION 3 /* the container version this decoder reads */
 #define SRM_HEADER_MAX 48   /* no header is longer; fetch this much first */
 #define SRM_MAX_LEVELS 8    /* most subdivision levels a container has */
 #define SRM_MAX_LAYERS 64   /* most layers (and index parts) a container has */
@@ -195,7 +196,7 @@ srm_error srm_draco_decode(const void *src, size_t size, void *workspace,
 #define SRM_FLAG_CREASES 4u /* some base edges are creases (index part 0 starts with their bits) */
 
 typedef struct srm_info {
-    uint32_t version;            /* container version: 2 */
+    uint32_t version;            /* container version: SRM_CONTAINER_VERSION */
     uint32_t profile;            /* base-mesh profile version: 1 or 2 */
     uint32_t flags;              /* SRM_FLAG_* */
     uint32_t levels;             /* subdivision levels L, 1..8 */
@@ -233,7 +234,8 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level);
 
 typedef struct srm_decoder srm_decoder;
 
-/* Checks the head (header, base mesh, index part 0, their CRCs) and sets up
+/* Checks the head (header, base mesh, index part 0, and the CRCs of the
+ * header and of base mesh with part 0) and sets up
  * a decoder inside workspace. head must hold at least info.head_size bytes
  * (more are ignored); the decoder keeps no pointer to it. *out points into
  * workspace. */
@@ -250,7 +252,8 @@ const srm_info *srm_decoder_info(const srm_decoder *dec);
  * next chunk of its segment; units already held are skipped). The walk
  * stops at the first unit that is none of these (SRM_E_CHUNK_ORDER), that
  * runs past the range (SRM_E_CHUNK_ORDER) or that is a damaged index part
- * (SRM_E_CRC or SRM_E_CORRUPT); the units before it stay taken. A range
+ * (SRM_E_CRC, or SRM_E_CORRUPT where it disagrees with the parts before it
+ * or the file's size); the units before it stay taken. A range
  * past the end of the file is refused whole; an empty one takes nothing. */
 srm_error srm_decoder_feed(srm_decoder *dec, uint64_t file_offset, const void *bytes, size_t size);
 

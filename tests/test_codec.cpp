@@ -537,27 +537,28 @@ void test_malformed_heads(void **) {
     };
     auto open = [&](const std::vector<uint8_t> &g) { return Dec(g, std::min<uint32_t>(info.levels, 1)).error; };
     const uint8_t L = uint8_t(info.levels), D = uint8_t(info.dir_bits), G = uint8_t(info.segment_trees),
-                  J = uint8_t(info.layers), P = uint8_t(info.profile),
+                  J = uint8_t(info.layers), P = uint8_t(info.profile), V = uint8_t(SRM_CONTAINER_VERSION),
                   F = uint8_t(info.flags), S = uint8_t(info.base_shift);
-    assert_int_equal(read(header(2, P, F, L, D, G, J, S, var)), SRM_OK);  // the generator itself is right
+    assert_int_equal(read(header(V, P, F, L, D, G, J, S, var)), SRM_OK);  // the generator itself is right
     assert_int_equal(read(header(1, P, F, L, D, G, J, S, var)), SRM_E_VERSION);    // container version 1
-    assert_int_equal(read(header(2, 7, F, L, D, G, J, S, var)), SRM_E_VERSION);    // profile 7
-    assert_int_equal(read(header(2, P, F | 8, L, D, G, J, S, var)), SRM_E_CORRUPT); // unknown flag
-    assert_int_equal(read(header(2, P, F, 9, D, G, J, S, var)), SRM_E_CORRUPT);    // 9 levels
-    assert_int_equal(read(header(2, P, F, 0, D, G, J, S, var)), SRM_E_CORRUPT);    // no level
-    assert_int_equal(read(header(2, P, F & ~2, L, 13, G, J, S, var)), SRM_E_CORRUPT);  // 13 direction bits
-    assert_int_equal(read(header(2, P, F & ~2, L, 0, G, J, S, var)), SRM_E_CORRUPT);   // vectors without direction bits
-    assert_int_equal(read(header(2, P, F | 2, L, 5, G, J, S, var)), SRM_E_CORRUPT);    // local frames with direction bits
-    assert_int_equal(read(header(2, P, F & ~2, L, 5, G, J, S, var)), SRM_OK);          // vectors of 5 bits
-    assert_int_equal(read(header(2, P, F, L, D, 0, J, S, var)), SRM_E_CORRUPT);    // no tree a segment
-    assert_int_equal(read(header(2, P, F, L, D, G, 0, S, var)), SRM_E_CORRUPT);    // no layer
-    assert_int_equal(read(header(2, P, F, L, D, G, 65, S, var)), SRM_E_CORRUPT);   // 65 layers
-    assert_int_equal(read(header(2, P, F, L, D, G, J, 9, var)), SRM_E_CORRUPT);    // a base shift of 9
-    assert_int_equal(read(header(2, P, F, L, D, G, J, 8, var)), SRM_OK);           // of 8
+    assert_int_equal(read(header(2, P, F, L, D, G, J, S, var)), SRM_E_VERSION);    // container version 2
+    assert_int_equal(read(header(V, 7, F, L, D, G, J, S, var)), SRM_E_VERSION);    // profile 7
+    assert_int_equal(read(header(V, P, F | 8, L, D, G, J, S, var)), SRM_E_CORRUPT); // unknown flag
+    assert_int_equal(read(header(V, P, F, 9, D, G, J, S, var)), SRM_E_CORRUPT);    // 9 levels
+    assert_int_equal(read(header(V, P, F, 0, D, G, J, S, var)), SRM_E_CORRUPT);    // no level
+    assert_int_equal(read(header(V, P, F & ~2, L, 13, G, J, S, var)), SRM_E_CORRUPT);  // 13 direction bits
+    assert_int_equal(read(header(V, P, F & ~2, L, 0, G, J, S, var)), SRM_E_CORRUPT);   // vectors without direction bits
+    assert_int_equal(read(header(V, P, F | 2, L, 5, G, J, S, var)), SRM_E_CORRUPT);    // local frames with direction bits
+    assert_int_equal(read(header(V, P, F & ~2, L, 5, G, J, S, var)), SRM_OK);          // vectors of 5 bits
+    assert_int_equal(read(header(V, P, F, L, D, 0, J, S, var)), SRM_E_CORRUPT);    // no tree a segment
+    assert_int_equal(read(header(V, P, F, L, D, G, 0, S, var)), SRM_E_CORRUPT);    // no layer
+    assert_int_equal(read(header(V, P, F, L, D, G, 65, S, var)), SRM_E_CORRUPT);   // 65 layers
+    assert_int_equal(read(header(V, P, F, L, D, G, J, 9, var)), SRM_E_CORRUPT);    // a base shift of 9
+    assert_int_equal(read(header(V, P, F, L, D, G, J, 8, var)), SRM_OK);           // of 8
     auto var_with = [&](size_t i, uint64_t v) {
         std::vector<uint64_t> x = var;
         x[i] = v;
-        return header(2, P, F, L, D, G, J, S, x);
+        return header(V, P, F, L, D, G, J, S, x);
     };
     assert_int_equal(read(var_with(0, 2)), SRM_E_CORRUPT);                            // 2 base vertices
     assert_int_equal(read(var_with(1, 0)), SRM_E_CORRUPT);                            // no face
@@ -569,7 +570,7 @@ void test_malformed_heads(void **) {
        // decoder's vertex numbers, refused before any workspace is looked at.
         std::vector<uint64_t> x = var;
         x[0] = 35002, x[1] = 70000, x[2] = 105000;  // 70,000 base faces, 8 levels: 2.3e9 vertices
-        const std::vector<uint8_t> g = header(2, P, F & ~SRM_FLAG_CREASES, 8, D, G, J, S, x);  // no crease bytes to hold
+        const std::vector<uint8_t> g = header(V, P, F & ~SRM_FLAG_CREASES, 8, D, G, J, S, x);  // no crease bytes to hold
         srm_info big;
         assert_int_equal(srm_read_header(g.data(), g.size(), &big), SRM_OK);
         assert_true(srm_decoder_workspace_size(&big, 8) == 0);
@@ -646,9 +647,11 @@ void test_malformed_heads(void **) {
     }
 }
 
-// Damaged index parts after the head: a changed byte is a CRC error; with
-// the CRC made to match, impossible entries are SRM_E_CORRUPT; either way
-// the decoder is as it was, and takes the right part afterwards.
+// Damaged index parts after the head: a byte changed by one bit fails the
+// part's check byte, the low byte of its CRC-32 (spec 3.1), but where the
+// one-bit pattern's CRC has a zero low byte; with the check made to match,
+// impossible entries are SRM_E_CORRUPT; either way the decoder is as it
+// was, and takes the right part afterwards.
 void test_damaged_index_parts(void **) {
     const Encoded e = encode(srm::make_bumpy_sphere(4, 0.2f), 60, 3, true, 2);
     const std::vector<uint8_t> &f = e.file;
@@ -662,13 +665,16 @@ void test_damaged_index_parts(void **) {
         for (size_t i = 0; i < n; ++i) {
             std::vector<uint8_t> g(f.begin() + long(at), f.begin() + long(at + n));
             g[i] ^= uint8_t(1u << (rng() % 8));
-            assert_int_equal(srm_decoder_feed(d.d, at, g.data(), n), SRM_E_CRC);
-            ++crc_errors;
-            // The payload changed and the CRC recomputed: refused as corrupt,
-            // or taken if it still describes a layer that fits the file,
-            // but never a crash; then the decoder is rebuilt.
-            g = with_crc(g, 0, n - 4);
-            if (i + 4 >= n) continue;
+            const uint32_t flip = srm_crc32(0, g.data(), n - 1) ^ srm_crc32(0, f.data() + at, n - 1);
+            if (i + 1 == n || (flip & 0xFFu)) {
+                assert_int_equal(srm_decoder_feed(d.d, at, g.data(), n), SRM_E_CRC);
+                ++crc_errors;
+            }
+            // The payload changed and the check recomputed: refused as
+            // corrupt, or taken if it still describes a layer that fits the
+            // file, but never a crash; then the decoder is rebuilt.
+            if (i + 1 >= n) continue;
+            g[n - 1] = uint8_t(srm_crc32(0, g.data(), n - 1));
             Dec t(f, e.report.levels);
             t.feed_parts(f, p);
             const srm_error err = srm_decoder_feed(t.d, at, g.data(), n);
@@ -684,8 +690,10 @@ void test_damaged_index_parts(void **) {
         assert_int_equal(d.status().parts_held, p);  // the CRC errors changed nothing
         assert_int_equal(srm_decoder_feed(d.d, at, f.data() + at, n), SRM_OK);
     }
-    std::printf("  %zu CRC errors, %zu corrupt parts refused, %zu changed parts still valid\n", crc_errors, corrupt, accepted);
+    std::printf("  %zu check-byte errors, %zu corrupt parts refused, %zu changed parts still valid\n", crc_errors, corrupt,
+                accepted);
     assert_true(corrupt > 0);
+    assert_true(crc_errors > 0);
     // A part whose entries run past the file: the last part is refused if
     // the file does not end where its layer does.
     assert_int_equal(d.feed_all(f), SRM_OK);

@@ -25,7 +25,7 @@ namespace {
 
 const uint8_t kMagic[4] = {0x89, 'S', 'R', 'M'};
 constexpr double kEntryBytes = 1.25;  // what an index entry costs, about
-constexpr double kPartBytes = 5;      // a part's CRC and link, about
+constexpr double kPartBytes = 4;      // a part's check byte, slope and the part it names, about
 constexpr double kLayerDb = 1.5;      // the most a layer lowers the distortion, in dB, where that ends it first
 
 void put32(std::vector<uint8_t> &b, uint32_t v) {
@@ -295,13 +295,15 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
     const bool creased = in.creases && std::count(in.creases->begin(), in.creases->end(), uint8_t(1)) > 0;
     if (creased && in.creases->size() != in.trees) throw Error("internal: crease bits for another base");
     for (uint32_t j = J; j-- > 0;) {
+        // Each value Rice-coded around the one of its kind before it: the
+        // layer before's bytes, and the part before's size (for part 1, 0).
         const uint32_t first = j == 0 ? 1 : j + SRM_PARTS_AHEAD, last = j == 0 ? SRM_PARTS_AHEAD : first;
         for (uint32_t i = first; i <= last && i < J; ++i) {
             if (i >= 2) {
                 if (layer_bytes[i - 1] > 0xFFFFFFFEu) throw Error("a layer exceeds 4 GiB");
-                enc[j].uint_bypass(uint32_t(layer_bytes[i - 1]));
+                enc[j].rice(uint32_t(layer_bytes[i - 1]), uint32_t(std::min<uint64_t>(layer_bytes[i - 2], 0xFFFFFFFFu)));
             }
-            enc[j].uint_bypass(uint32_t(parts[i].size() - 4));
+            enc[j].rice(uint32_t(parts[i].size() - 1), i >= 2 ? uint32_t(parts[i - 1].size() - 1) : 0u);
         }
         std::vector<uint8_t> payload = enc[j].finish();
         std::vector<uint8_t> &part = parts[j];
@@ -315,7 +317,8 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
             put32(part, u);
         }
         part.insert(part.end(), payload.begin(), payload.end());
-        if (j > 0) put32(part, srm_crc32(0, part.data(), part.size()));
+        // A later part ends with the low byte of its CRC-32 (spec 3.1).
+        if (j > 0) part.push_back(uint8_t(srm_crc32(0, part.data(), part.size())));
     }
     {  // part 0's CRC covers the base mesh too
         uint32_t crc = srm_crc32(0, in.base->data(), in.base->size());
@@ -332,7 +335,7 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
     }
     for (uint32_t s = 0; s < S; ++s) stream_bytes += segs[s].bytes.size();
     std::vector<uint8_t> header(kMagic, kMagic + 4);
-    header.push_back(2);  // version
+    header.push_back(SRM_CONTAINER_VERSION);
     header.push_back(uint8_t(in.profile));
     header.push_back(uint8_t((in.scaled ? SRM_FLAG_SCALED : 0) | (in.frame ? SRM_FLAG_FRAME : 0) |
                              (creased ? SRM_FLAG_CREASES : 0)));

@@ -78,6 +78,12 @@ void RangeEncoder::uint_bypass(uint32_t v) {
     for (int i = k - 1; i >= 0; --i) bypass(uint32_t(x >> i) & 1u);
 }
 
+void RangeEncoder::rice(uint32_t v, uint32_t r) {
+    const uint32_t k = srm_rice_k(r);
+    uint_bypass(v >> k);
+    for (uint32_t i = k; i-- > 0;) bypass((v >> i) & 1u);
+}
+
 void RangeEncoder::sint(srm_uctx &c, int32_t v) {
     uint(c, v >= 0 ? uint32_t(v) << 1 : (uint32_t(-(int64_t(v) + 1)) << 1) | 1u);
 }

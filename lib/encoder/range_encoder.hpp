@@ -20,6 +20,7 @@ public:
     void bypass(uint32_t b);
     void uint(srm_uctx &c, uint32_t v);   // srm_rc_uint's code
     void uint_bypass(uint32_t v);         // srm_rc_uint_bypass's code
+    void rice(uint32_t v, uint32_t r);    // srm_rc_rice's code of v around r
     void sint(srm_uctx &c, int32_t v);    // srm_rc_sint's code
     // Ends the stream: the shortest bytes that decode to every bit coded
     // (the decoder reads zeros past the end).

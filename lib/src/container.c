@@ -389,10 +389,12 @@ static int chunk_fits(const srm_decoder *d, uint32_t s, uint32_t j)
     return 1;
 }
 
+/* A later part ends with one check byte, the low byte of its CRC-32
+ * (3.1): a CRC-32 of its own would be a third of a typical part. */
 static srm_error take_part(srm_decoder *d, uint32_t j, const uint8_t *p, uint64_t size)
 {
-    if (srm_crc32(0, p, (size_t)size - 4) != le32(p + size - 4)) return SRM_E_CRC;
-    return srm_index_part(d, j, p, (size_t)size - 4);
+    if ((srm_crc32(0, p, (size_t)size - 1) & 0xFFu) != p[size - 1]) return SRM_E_CRC;
+    return srm_index_part(d, j, p, (size_t)size - 1);
 }
 
 /* Walks the units of [off, off + size) in order, taking each. With `stream`

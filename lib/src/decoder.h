@@ -121,9 +121,10 @@ uint32_t srm_index_chunk_context(uint32_t state, uint32_t had_chunk, uint32_t ne
  * segment's last rise (0 before its first). */
 uint32_t srm_index_rise_context(uint32_t last_rise);
 
-/* 3: index part j (0: the one in the head) of `size` bytes at `part`,
- * its CRC already checked. Fills the layer's chunk entries and locates the
- * next part. */
+/* 3: index part j (0: the one in the head) of `size` bytes at `part`
+ * (part 0: from g_max, after its crease bits, to its CRC; a later part: up
+ * to its check byte), the check already made. Fills the layer's chunk
+ * entries and locates the next part. */
 srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t size);
 
 /* sqrt by Newton's method (no libm), for lengths of normals. */

@@ -70,7 +70,7 @@ srm_error srm_read_header(const void *src, size_t size, srm_info *info)
         return SRM_E_CRC;
     }
     info->header_size = n;
-    if (info->version != 2 || (info->profile != 1 && info->profile != 2)) return SRM_E_VERSION;
+    if (info->version != SRM_CONTAINER_VERSION || (info->profile != 1 && info->profile != 2)) return SRM_E_VERSION;
     if (info->flags & ~(SRM_FLAG_SCALED | SRM_FLAG_FRAME | SRM_FLAG_CREASES)) return SRM_E_CORRUPT;
     if (info->base_shift > SRM_MAX_BASE_SHIFT) return SRM_E_CORRUPT;
     if (info->levels < 1 || info->levels > SRM_MAX_LEVELS) return SRM_E_CORRUPT;
@@ -125,7 +125,7 @@ size_t srm_decoder_workspace_size(const srm_info *info, uint32_t level)
     uint64_t v, f, chunks;
     size_t w, scratch;
     uint32_t nodes, S, G, C;
-    if (!info || info->version != 2 || level > info->levels || info->num_segments == 0) return 0;
+    if (!info || info->version != SRM_CONTAINER_VERSION || level > info->levels || info->num_segments == 0) return 0;
     v = srm_level_vertices(info, level);
     f = srm_level_faces(info, level);
     chunks = (uint64_t)info->num_segments * info->layers;

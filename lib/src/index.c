@@ -142,19 +142,31 @@ srm_error srm_index_part(srm_decoder *d, uint32_t j, const uint8_t *part, size_t
     }
     /* 3.4: the parts named ahead: part 0 names parts 1 .. K, part j the part
      * j + K, each by the chunk bytes of the layer before it (for part 1:
-     * layer 0's, known already) and its size. */
+     * layer 0's, known already) and its size, Rice-coded around the value
+     * of the same kind before it (layers grow by a steady ratio, and parts
+     * are alike). */
     {
         const uint32_t first = j == 0 ? 1u : j + SRM_PARTS_AHEAD, last = j == 0 ? SRM_PARTS_AHEAD : first;
+        uint32_t ref_bytes = 0, ref_size = 0;
+        if (j == 0) {
+            uint64_t layer0 = 0;
+            for (s = 0; s < S; ++s) layer0 += d->chunk_size[s * J];
+            ref_bytes = layer0 > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)layer0;
+        } else if (first < J) {
+            ref_bytes = (uint32_t)d->layer_bytes[first - 2];
+            ref_size = (uint32_t)(d->part_size[first - 1] - 1);
+        }
         for (i = first; i <= last && i < J; ++i) {
             uint32_t v;
             ahead_bytes[n_ahead] = 0;
             if (i >= 2) {
-                if ((e = srm_rc_uint_bypass(&rc, &v)) != SRM_OK) return e;
-                ahead_bytes[n_ahead] = v;
+                if ((e = srm_rc_rice(&rc, ref_bytes, &v)) != SRM_OK) return e;
+                ahead_bytes[n_ahead] = ref_bytes = v;
             }
-            if ((e = srm_rc_uint_bypass(&rc, &v)) != SRM_OK) return e;
-            if (v > 0xFFFFFFFFu - 4) return SRM_E_CORRUPT;
-            ahead_size[n_ahead++] = (uint64_t)v + 4;
+            if ((e = srm_rc_rice(&rc, ref_size, &v)) != SRM_OK) return e;
+            if (v > 0xFFFFFFFFu - 1) return SRM_E_CORRUPT;
+            ahead_size[n_ahead++] = (uint64_t)v + 1;
+            ref_size = v;
         }
     }
     /* The layer's chunks follow the part, segment by segment; the next part

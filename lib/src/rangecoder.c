@@ -43,6 +43,25 @@ srm_error srm_rc_uint_bypass(srm_rc *rc, uint32_t *v)
     return SRM_OK;
 }
 
+uint32_t srm_rice_k(uint32_t r)
+{
+    uint32_t k = 0;
+    while (k < 31 && (r >> (k + 1))) ++k;
+    return k;
+}
+
+srm_error srm_rc_rice(srm_rc *rc, uint32_t r, uint32_t *v)
+{
+    const uint32_t k = srm_rice_k(r);
+    uint32_t q, i;
+    srm_error e = srm_rc_uint_bypass(rc, &q);
+    if (e != SRM_OK) return e;
+    if (q > 0xFFFFFFFFu >> k) return SRM_E_CORRUPT;
+    for (i = 0; i < k; ++i) q = (q << 1) | srm_rc_bypass(rc);
+    *v = q;
+    return SRM_OK;
+}
+
 srm_error srm_rc_sint(srm_rc *rc, srm_uctx *c, int32_t *v)
 {
     uint32_t u;

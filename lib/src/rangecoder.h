@@ -189,6 +189,13 @@ srm_error srm_rc_uint(srm_rc *rc, srm_uctx *c, uint32_t *v);
 /* The same code with every bit bypass (no context). */
 srm_error srm_rc_uint_bypass(srm_rc *rc, uint32_t *v);
 
+/* A value near a reference r, Rice-coded with parameter k = the bit
+ * length of r less 1 (0 for r < 2): q = v >> k by srm_rc_uint_bypass's
+ * code, then the k bits of v below, bypass, most significant first.
+ * SRM_E_CORRUPT when v would exceed 2^32 - 1. */
+uint32_t srm_rice_k(uint32_t r);
+srm_error srm_rc_rice(srm_rc *rc, uint32_t r, uint32_t *v);
+
 /* A signed value as the unsigned code of its zigzag form (0, -1, 1, -2, 2,
  * ... as 0, 1, 2, 3, 4, ...). */
 srm_error srm_rc_sint(srm_rc *rc, srm_uctx *c, int32_t *v);
