@@ -119,6 +119,9 @@ static void decode(uint8_t *data, size_t size, int fix)
                 continue;
             }
             if (plan.bytes > budget) abort();
+            if (plan.tail_size && (plan.tail_size > budget - plan.bytes || plan.tail_offset < info.head_size ||
+                                   plan.tail_offset + plan.tail_size > info.file_size))
+                abort(); /* the tail lies in the file, within what the choice leaves */
             if (srm_decoder_tables(dec, &t) != SRM_OK) abort();
             for (s = 0; s < t.num_segments; ++s)
                 if (target[s] > t.seg_chunks[s] || target[s] < t.seg_held[s]) abort();

@@ -438,6 +438,12 @@ typedef struct srm_plan {
     uint64_t part_size;    /* the next index part; feed it; plan again with the
                               budget less part_size */
     uint64_t bytes;        /* part_size == 0: chunk bytes chosen into target */
+    uint64_t tail_offset;  /* part_size == 0 and tail_size > 0: the budget's last */
+    uint64_t tail_size;    /* bytes, the start of the chunk that comes next for one
+                              segment after target (at most budget - bytes); once
+                              target's ranges are fed, feed these with
+                              srm_decoder_feed_stream, which keeps them (a stream's
+                              prefix decodes). A client may ignore them. */
 } srm_plan;
 
 /* Workspace bytes for srm_decoder_plan() on this container. */
@@ -448,8 +454,10 @@ size_t srm_plan_workspace_size(const srm_info *info);
  * first; once the budget exceeds all of them, the next index part is worth
  * its bytes, and *out names it (target is then untouched). Otherwise target
  * (num_segments entries) receives srm_select()'s choice, and
- * srm_select_ranges() gives its byte ranges. Reentrant: the decoder is only
- * read. */
+ * srm_select_ranges() gives its byte ranges; the bytes the choice leaves
+ * go to the start of one more chunk (out->tail_*): the next of the segment
+ * whose next chunk lowers the weighted distortion most per byte.
+ * Reentrant: the decoder is only read. */
 srm_error srm_decoder_plan(const srm_decoder *dec, const srm_view *view, uint64_t budget, void *workspace,
                            size_t workspace_size, uint32_t *target, srm_plan *out);
 

@@ -23,6 +23,7 @@ struct Client {
     srm_decoder *d = nullptr;
     std::vector<srm_range> last_ranges;  // the chunk ranges of the last spend()
     size_t last_parts = 0;               // and the index parts it fetched
+    uint64_t last_tail = 0;              // and the bytes of the start of a chunk after them
 
     static constexpr uint32_t kFinest = 0xFFFFFFFFu;
     Client(const std::vector<uint8_t> &f, uint32_t level) : file(&f) {
@@ -47,13 +48,17 @@ struct Client {
         check(srm_decoder_feed(d, offset, file->data() + offset, size_t(size)), "feed");
     }
     // What `budget` more bytes buy under `view` (NULL: view-independent):
-    // index parts as the plan asks for them, then the chunks it chooses.
-    // Returns the bytes fetched.
-    uint64_t spend(uint64_t budget, const srm_view *view, std::vector<uint32_t> *target_out = nullptr) {
+    // index parts as the plan asks for them, then the chunks it chooses;
+    // with `tail`, also the start of the chunk the plan names for the bytes
+    // left (a one-off budget spent to the byte; a client that goes on
+    // refining would fetch those bytes again with their chunk). Returns the
+    // bytes fetched.
+    uint64_t spend(uint64_t budget, const srm_view *view, std::vector<uint32_t> *target_out = nullptr, bool tail = false) {
         std::vector<uint8_t> pws(srm_plan_workspace_size(&info));
         std::vector<uint32_t> target(info.num_segments);
         uint64_t used = 0;
         last_parts = 0;
+        last_tail = 0;
         for (;;) {
             srm_plan p;
             check(srm_decoder_plan(d, view, budget - used, pws.data(), pws.size(), target.data(), &p), "plan");
@@ -70,6 +75,13 @@ struct Client {
             check(srm_select_ranges(&t, nullptr, target.data(), last_ranges.data(), n, &n), "ranges");
             for (const srm_range &r : last_ranges) feed(r.offset, r.size);
             used += p.bytes;
+            if (tail && p.tail_size) {  // the budget's last bytes: the start of one more chunk
+                uint64_t taken = 0;
+                check(srm_decoder_feed_stream(d, p.tail_offset, file->data() + p.tail_offset, size_t(p.tail_size), &taken),
+                      "tail");
+                used += p.tail_size;
+                last_tail = p.tail_size;
+            }
             break;
         }
         if (target_out) *target_out = target;

@@ -29,7 +29,7 @@ using Decoder = srm_test::Client;
 double psnr_at(const std::vector<uint8_t> &f, const std::vector<float> &ref, double diag, uint64_t budget) {
     Decoder dec(f, Decoder::kFinest);
     if (budget < dec.info.head_size) return NAN;
-    dec.spend(budget - dec.info.head_size, nullptr);
+    dec.spend(budget - dec.info.head_size, nullptr, nullptr, true);
     const srm_mesh m = dec.reconstruct();
     double se = 0;
     for (size_t i = 0; i < ref.size(); ++i) se += (double(m.positions[i]) - ref[i]) * (double(m.positions[i]) - ref[i]);

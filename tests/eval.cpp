@@ -734,7 +734,7 @@ Summary evaluate(const std::string &path, const Options &opt) {
             const uint64_t total = std::min<uint64_t>(uint64_t(b * nv_in / 8), enc[0].file.size());
             for (int prefix = 0; prefix < 2; ++prefix) {
                 Decoder d(enc[0].file, enc[0].info.levels);
-                const double bytes = prefix ? double(d.feed_prefix(total)) : head_bytes + double(d.spend(total - enc[0].info.head_size, nullptr));
+                const double bytes = prefix ? double(d.feed_prefix(total)) : head_bytes + double(d.spend(total - enc[0].info.head_size, nullptr, nullptr, true));
                 const srm::Mesh m = to_mesh(d.reconstruct());
                 const srm::SurfaceDistance sd = measure(m);
                 csv.row("%s,%.3f bpv budget,%zu,%.0f,%.3f,%.6g,%.6g,%.3f,%.3f", prefix ? "srmesh-prefix" : "srmesh", b,

@@ -401,6 +401,51 @@ void test_budgets_decode_and_improve(void **) {
 // Index parts one at a time: the tables widen with each, the selection
 // stays within the known chunks, and the next part is where the last one
 // said.
+// A budget spent once, to the byte: the plan's tail (the start of the next
+// chunk of the segment whose next chunk drops the weighted distortion most
+// per byte) takes what whole chunks leave; the decoder keeps it, and the
+// mesh rebuilt comes closer to the full rate than from the chunks alone.
+void test_plan_tail(void **) {
+    const Encoded e = encode(srm::make_bumpy_sphere(5, 0.15f), 0, 0, true);
+    srm_test::Client full(e.file, e.report.levels);
+    full.feed_prefix(e.file.size());
+    const srm_mesh fm = full.reconstruct();
+    const std::vector<float> ref(fm.positions, fm.positions + 3 * size_t(fm.num_vertices));
+    auto error = [&](srm_test::Client &c) {
+        const srm_mesh m = c.reconstruct();
+        double se = 0;
+        for (size_t i = 0; i < ref.size(); ++i) se += (double(m.positions[i]) - ref[i]) * (double(m.positions[i]) - ref[i]);
+        return se;
+    };
+    const uint64_t after_head = e.file.size() - full.info.head_size;
+    size_t tails = 0, exact = 0, closer = 0;
+    double with = 0, without = 0;  // squared error summed over the budgets with a tail
+    for (int k = 1; k <= 20; ++k) {
+        const uint64_t budget = after_head * uint64_t(k) / 41 + 3;
+        srm_test::Client a(e.file, e.report.levels), b(e.file, e.report.levels);
+        const uint64_t ua = a.spend(budget, nullptr), ub = b.spend(budget, nullptr, nullptr, true);
+        assert_true(ub <= budget);
+        assert_int_equal(ub, ua + b.last_tail);
+        assert_int_equal(b.status().bytes_held, a.status().bytes_held);  // the tail is kept, not held
+        if (!b.last_tail) continue;
+        ++tails;
+        exact += ub == budget;
+        const double ea = error(a), eb = error(b);
+        closer += eb < ea;
+        with += eb;
+        without += ea;
+    }
+    // Inside a chunk the distortion may move a little either way (spec 8.2),
+    // so not every tail helps; most do, and by far more than the others lose.
+    std::printf("  %zu of 20 budgets with a tail, %zu of them spent to the byte, %zu closer to the full rate; "
+                "squared error %.4g with the tails, %.4g without\n",
+                tails, exact, closer, with, without);
+    assert_true(tails >= 15);
+    assert_true(exact * 10 >= tails * 9);
+    assert_true(closer * 4 >= tails * 3);
+    assert_true(with < 0.95 * without);
+}
+
 void test_partial_index(void **) {
     const Encoded e = encode(srm::make_bumpy_sphere(4, 0.2f), 60, 3, true, 2);
     Dec d(e.file, e.report.levels);
@@ -1253,6 +1298,7 @@ int main(int argc, char **argv) {
         cmocka_unit_test(test_tables_equal_decoded_distortion),
         cmocka_unit_test(test_every_prefix_decodes_and_never_worsens),
         cmocka_unit_test(test_budgets_decode_and_improve),
+        cmocka_unit_test(test_plan_tail),
         cmocka_unit_test(test_partial_index),
         cmocka_unit_test(test_malformed_heads),
         cmocka_unit_test(test_damaged_index_parts),

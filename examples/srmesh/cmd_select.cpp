@@ -15,7 +15,9 @@ static const char kHelp[] =
     "a light within BYTES more bytes (head excluded), from the index alone,\n"
     "starting from what is already held (--have). The index parts it needs on\n"
     "the way are fetched first and count in the budget. Prints the byte ranges\n"
-    "to fetch, adjacent ranges merged, and the state after.\n"
+    "to fetch, adjacent ranges merged, and the state after; then, for the bytes\n"
+    "left, the start of one more chunk, which a front-to-back feed decodes (a\n"
+    "stream's prefix does) but which is not held, so not in the state saved.\n"
     "\n"
     "options:\n"
     "  --budget BYTES       bytes of chunks to fetch now (required)\n"
@@ -67,7 +69,8 @@ int cmd_select(Args args) {
         for (size_t i = 0; i < c.ranges.size(); ++i)
             std::printf("%s[%llu, %llu]", i ? ", " : "", (unsigned long long)c.ranges[i].offset,
                         (unsigned long long)c.ranges[i].size);
-        std::printf("],\n \"index_parts\": %u, \"held\": [", s.parts_held());
+        std::printf("],\n \"tail\": [%llu, %llu]", (unsigned long long)c.tail.offset, (unsigned long long)c.tail.size);
+        std::printf(",\n \"index_parts\": %u, \"held\": [", s.parts_held());
         for (uint32_t k = 0; k < info.num_segments; ++k) std::printf("%s%u", k ? ", " : "", c.target[k]);
         std::printf("]}\n");
     } else {
@@ -80,6 +83,9 @@ int cmd_select(Args args) {
             std::printf("%llu %llu index part\n", (unsigned long long)r.offset, (unsigned long long)r.size);
         for (const srm_range &r : c.ranges)
             std::printf("%llu %llu\n", (unsigned long long)r.offset, (unsigned long long)r.size);
+        if (c.tail.size)
+            std::printf("%llu %llu start of a chunk, for a front-to-back feed (not in the state saved)\n",
+                        (unsigned long long)c.tail.offset, (unsigned long long)c.tail.size);
         std::printf("# after: %u index parts of %u, %u chunks held\n", s.parts_held(), info.layers, total);
         // The model distortion of the result under every model the options
         // describe (a view-independent choice can be judged for a view too).

@@ -59,6 +59,8 @@ Session::Choice Session::choose(uint64_t budget, const srm_view &view) {
             std::vector<uint8_t> sws(srm_select_workspace_size(t.num_segments, t.num_chunks));
             check(srm_select(&t, w.data(), nullptr, budget, sws.data(), sws.size(), c.target.data(), &p.bytes), "select");
         }
+        if (!p.part_size && p.tail_size && p.tail_offset + p.tail_size <= file_.size())
+            c.tail = srm_range{p.tail_offset, p.tail_size};
         srm_tables t;
         check(srm_decoder_tables(dec_, &t), "tables");
         uint32_t n = 0;

@@ -29,6 +29,7 @@ public:
         std::vector<uint32_t> target;  // chunks per segment after it
         std::vector<srm_range> ranges;
         uint64_t bytes = 0;            // parts and chunks
+        srm_range tail{0, 0};          // the start of one more chunk (srm_plan's tail), not fed
     };
     Choice choose(uint64_t budget, const srm_view &view);
     void feed(const std::vector<srm_range> &ranges);

@@ -24,6 +24,33 @@ size_t srm_plan_workspace_size(const srm_info *info)
                       SRM_ALIGN);
 }
 
+/* The bytes a choice leaves, `left`, as the start of one more chunk: for
+ * each segment of weight, the first non-empty chunk after its target whose
+ * entry is held (those between are empty), judged by its weighted drop per
+ * byte; the steepest, the first segment on ties. A stream's prefix decodes
+ * (spec 8.2), and a drop per byte is what the chunk's start buys, about. */
+static void tail(const srm_tables *t, const float *w, const uint32_t *target, uint64_t left, srm_plan *out)
+{
+    float best = 0.0f;
+    uint32_t s;
+    if (left == 0) return;
+    for (s = 0; s < t->num_segments; ++s) {
+        const uint32_t first = t->seg_first[s];
+        uint32_t r = target[s];
+        float before, slope;
+        if (!(w[s] > 0.0f)) continue;
+        while (r < t->seg_chunks[s] && t->chunk_size[first + r] == 0) ++r;
+        if (r >= t->seg_chunks[s]) continue;
+        before = target[s] ? t->chunk_g[first + target[s] - 1] : t->seg_g0[s];
+        slope = w[s] * (before - t->chunk_g[first + r]) / (float)t->chunk_size[first + r];
+        if (slope > best) {
+            best = slope;
+            out->tail_offset = t->chunk_offset[first + r];
+            out->tail_size = left < t->chunk_size[first + r] ? left : t->chunk_size[first + r];
+        }
+    }
+}
+
 srm_error srm_decoder_plan(const srm_decoder *dec, const srm_view *view, uint64_t budget, void *workspace,
                            size_t workspace_size, uint32_t *target, srm_plan *out)
 {
@@ -36,7 +63,7 @@ srm_error srm_decoder_plan(const srm_decoder *dec, const srm_view *view, uint64_
     int more = 0;
     srm_error e;
     if (!dec || !target || !out) return SRM_E_INVALID_ARGUMENT;
-    out->part_offset = out->part_size = out->bytes = 0;
+    out->part_offset = out->part_size = out->bytes = out->tail_offset = out->tail_size = 0;
     if (workspace_size < srm_plan_workspace_size(&dec->info)) return SRM_E_WORKSPACE_TOO_SMALL;
     if ((e = srm_arena_init(&ws, workspace, workspace_size)) != SRM_OK) return e;
     if ((e = srm_decoder_tables(dec, &t)) != SRM_OK) return e;
@@ -63,6 +90,8 @@ srm_error srm_decoder_plan(const srm_decoder *dec, const srm_view *view, uint64_
         const size_t need = srm_select_workspace_size(t.num_segments, t.num_chunks);
         void *sws = srm_arena_alloc(&ws, need);
         if (!sws) return SRM_E_WORKSPACE_TOO_SMALL;
-        return srm_select(&t, w, 0, budget, sws, need, target, &out->bytes);
+        if ((e = srm_select(&t, w, 0, budget, sws, need, target, &out->bytes)) != SRM_OK) return e;
     }
+    tail(&t, w, target, budget - out->bytes, out);
+    return SRM_OK;
 }
