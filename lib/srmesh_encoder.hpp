@@ -188,6 +188,10 @@ struct EncodeOptions {
     // as close for as few bytes as any of them, a single-rate file serves
     // better, and the container written is only the closest progressive one.
     bool single_rate_check = false;
+    // Measure the fit of the file written (EncodeReport::fit_*: its
+    // full-rate mesh against the input, 200,000 samples each way; NaN
+    // when false). Only the file kept is measured, not every alternative.
+    bool measure_fit = true;
     // Crease lines (chains of 8 or more input edges whose faces turn by 30
     // degrees or more, where they hold three quarters of all such edges):
     // kept as base edges that the decoder's prediction does not smooth

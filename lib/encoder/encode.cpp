@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdarg>
 #include <cstring>
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -232,6 +233,16 @@ std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh 
 }
 
 }  // namespace
+
+// The report's fit: the full-rate mesh `sr` against the input (`index`:
+// SurfaceIndex(input)).
+static void measure_fit(const Mesh &input, const Mesh &sr, const SurfaceIndex &index, int threads, EncodeReport *rep) {
+    const SurfaceDistance fit = surface_distance(input, sr, 200000, 1, threads, &index);
+    rep->fit_rms = fit.rms;
+    rep->fit_hausdorff = fit.hausdorff;
+    rep->fit_psnr = fit.psnr_rms;
+    rep->fit_psnr_hausdorff = fit.psnr_hausdorff;
+}
 
 static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -832,12 +843,8 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         rep.flipped_faces = fid.flipped;
         rep.flipped_base = fid.flipped_base;
         rep.degenerate_faces = fid.degenerate;
-        const SurfaceDistance fit = surface_distance(mesh, sr, 200000, 1, threads, &surface);
-        rep.fit_rms = fit.rms;
-        rep.fit_hausdorff = fit.hausdorff;
-        rep.fit_psnr = fit.psnr_rms;
-        rep.fit_psnr_hausdorff = fit.psnr_hausdorff;
-        rep.bbox_diagonal = fit.diag;
+        rep.bbox_diagonal = bbox_diagonal(mesh);
+        if (o.measure_fit) measure_fit(mesh, sr, surface, threads, &rep);
         rep.faces = out.num_faces;
     }
 
@@ -860,8 +867,8 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     rep.stream_bytes = stream_bytes;
     if (o.keep_mesh) rep.grid_positions = pos;
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    progress.say("done: %zu bytes (head %zu, index %zu, streams %zu), fit %.1f dB", rep.file_bytes, rep.head_bytes,
-                 rep.index_bytes, rep.stream_bytes, rep.fit_psnr);
+    progress.say("done: %zu bytes (head %zu, index %zu, streams %zu)", rep.file_bytes, rep.head_bytes, rep.index_bytes,
+                 rep.stream_bytes);
     if (report) *report = rep;
     return file;
 }
@@ -1079,18 +1086,35 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
 // from a quarter, and the whole file). A larger head costs its bytes at
 // every quality below the one it gives alone, so the low rates it gives up
 // count against it.
-std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
+std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o_in, EncodeReport *report) {
     const auto t0 = std::chrono::steady_clock::now();
-    const Progress progress{o};
+    const Progress progress{o_in};
+    // The alternatives are coded without the fit's measure: only the file
+    // kept is measured, at the end.
+    EncodeOptions o = o_in;
+    o.measure_fit = false;
     EncodeReport a;
     std::vector<uint8_t> fa = encode_creases(input, o, &a);
-    if (!(o.base_choice && o.base_faces == 0) && !o.single_rate_check) {
+    const bool alternatives = (o.base_choice && o.base_faces == 0) || o.single_rate_check;
+    const Mesh mesh = alternatives || o_in.measure_fit ? clean(input, nullptr) : Mesh();
+    const std::unique_ptr<SurfaceIndex> index_kept =
+        alternatives || o_in.measure_fit ? std::make_unique<SurfaceIndex>(mesh) : nullptr;
+    auto finish = [&]() {
+        if (o_in.measure_fit) {
+            progress.say("measuring the fit to the input");
+            measure_fit(mesh, decode_full(fa, uint32_t(a.levels)), *index_kept, resolve_threads(o.threads), &a);
+            progress.say("fit to the input: %.1f dB RMS, %.1f dB Hausdorff", a.fit_psnr, a.fit_psnr_hausdorff);
+        } else {
+            a.fit_rms = a.fit_hausdorff = a.fit_psnr = a.fit_psnr_hausdorff = std::nan("");
+        }
         a.seconds = seconds_since(t0);
         if (report) *report = std::move(a);
+    };
+    if (!alternatives) {
+        finish();
         return fa;
     }
-    const Mesh mesh = clean(input, nullptr);
-    const SurfaceIndex index(mesh);
+    const SurfaceIndex &index = *index_kept;
     std::vector<RatePoint> ca;
     if (o.base_choice && o.base_faces == 0) {
         const size_t cap = std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
@@ -1153,8 +1177,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             a.single_rate.push_back(p);
         }
     }
-    a.seconds = seconds_since(t0);
-    if (report) *report = std::move(a);
+    finish();
     return fa;
 }
 
