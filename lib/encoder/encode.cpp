@@ -234,16 +234,6 @@ std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh 
 
 }  // namespace
 
-// The report's fit: the full-rate mesh `sr` against the input (`index`:
-// SurfaceIndex(input)).
-static void measure_fit(const Mesh &input, const Mesh &sr, const SurfaceIndex &index, int threads, EncodeReport *rep) {
-    const SurfaceDistance fit = surface_distance(input, sr, 200000, 1, threads, &index);
-    rep->fit_rms = fit.rms;
-    rep->fit_hausdorff = fit.hausdorff;
-    rep->fit_psnr = fit.psnr_rms;
-    rep->fit_psnr_hausdorff = fit.psnr_hausdorff;
-}
-
 static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     const auto t0 = std::chrono::steady_clock::now();
     Progress progress{o};
@@ -843,8 +833,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         rep.flipped_faces = fid.flipped;
         rep.flipped_base = fid.flipped_base;
         rep.degenerate_faces = fid.degenerate;
-        rep.bbox_diagonal = bbox_diagonal(mesh);
-        if (o.measure_fit) measure_fit(mesh, sr, surface, threads, &rep);
+        rep.bbox_diagonal = bbox_diagonal(mesh);  // the fit is measured on the file kept only (encode)
         rep.faces = out.num_faces;
     }
 
@@ -1086,23 +1075,26 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
 // from a quarter, and the whole file). A larger head costs its bytes at
 // every quality below the one it gives alone, so the low rates it gives up
 // count against it.
-std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o_in, EncodeReport *report) {
+std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     const auto t0 = std::chrono::steady_clock::now();
-    const Progress progress{o_in};
-    // The alternatives are coded without the fit's measure: only the file
-    // kept is measured, at the end.
-    EncodeOptions o = o_in;
-    o.measure_fit = false;
+    const Progress progress{o};
     EncodeReport a;
     std::vector<uint8_t> fa = encode_creases(input, o, &a);
     const bool alternatives = (o.base_choice && o.base_faces == 0) || o.single_rate_check;
-    const Mesh mesh = alternatives || o_in.measure_fit ? clean(input, nullptr) : Mesh();
+    const Mesh mesh = alternatives || o.measure_fit ? clean(input, nullptr) : Mesh();
     const std::unique_ptr<SurfaceIndex> index_kept =
-        alternatives || o_in.measure_fit ? std::make_unique<SurfaceIndex>(mesh) : nullptr;
+        alternatives || o.measure_fit ? std::make_unique<SurfaceIndex>(mesh) : nullptr;
+    // The report's fit, of the file kept alone: its full-rate mesh against
+    // the input (encode_once measures none of the alternatives).
     auto finish = [&]() {
-        if (o_in.measure_fit) {
+        if (o.measure_fit) {
             progress.say("measuring the fit to the input");
-            measure_fit(mesh, decode_full(fa, uint32_t(a.levels)), *index_kept, resolve_threads(o.threads), &a);
+            const SurfaceDistance fit =
+                surface_distance(mesh, decode_full(fa, uint32_t(a.levels)), 200000, 1, resolve_threads(o.threads), index_kept.get());
+            a.fit_rms = fit.rms;
+            a.fit_hausdorff = fit.hausdorff;
+            a.fit_psnr = fit.psnr_rms;
+            a.fit_psnr_hausdorff = fit.psnr_hausdorff;
             progress.say("fit to the input: %.1f dB RMS, %.1f dB Hausdorff", a.fit_psnr, a.fit_psnr_hausdorff);
         } else {
             a.fit_rms = a.fit_hausdorff = a.fit_psnr = a.fit_psnr_hausdorff = std::nan("");
