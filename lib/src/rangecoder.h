@@ -58,8 +58,10 @@ static inline void srm_ctx_update(srm_ctx *c, uint32_t bit)
      * look-up, cheaper in the decoder's hot loops than the comparison). */
     static const uint8_t shift_of[SRM_CTX_SEEN_MAX + 1] = {1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5};
     static const uint8_t next_seen[SRM_CTX_SEEN_MAX + 1] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 15};
-    const uint32_t n = c->seen, shift = shift_of[n], p = c->p;
-    c->p = (uint16_t)(bit ? p - (p >> shift) : p + ((SRM_CTX_ONE - p) >> shift));
+    const uint32_t n = c->seen, shift = shift_of[n], p = c->p, mask = 0u - bit;
+    /* bit ? p - (p >> shift) : p + ((SRM_CTX_ONE - p) >> shift), without a
+     * branch the predictor would miss on every unlikely bit. */
+    c->p = (uint16_t)(p + (((SRM_CTX_ONE - p) >> shift) & ~mask) - ((p >> shift) & mask));
     c->seen = next_seen[n];
 }
 

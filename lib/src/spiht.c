@@ -27,7 +27,8 @@ int32_t srm_coef_value(const srm_coef *c, uint32_t scale_q16)
     a = magnitude(c);
     v = (a * 65536u + scale_q16 / 2) / scale_q16; /* a <= 2^31 - 1 + 2^29 */
     m = (int32_t)(v > 0x7FFFFFFFu ? 0x7FFFFFFFu : v);
-    return c->neg ? -m : m;
+    /* c->neg ? -m : m, without a branch on a sign as likely as not */
+    return (int32_t)(((uint32_t)m ^ (0u - c->neg)) + c->neg);
 }
 
 void srm_coef_wavelet(const srm_coef *c, uint32_t scale_q16, int32_t out[3])
@@ -119,16 +120,15 @@ SRM_HOT int32_t read_fast(void *ctx, int kind, uint32_t node, uint32_t plane, ui
     if (kind == SRM_SYM_PASS_END) return 0;
     if (c) {
         const uint32_t bound = (r->range >> SRM_CTX_BITS) * c->p;
-        uint32_t bit;
+        uint32_t bit, mask;
         if (r->rest->past && !fast_decided(r, bound)) return -1;
-        if (r->code < bound) {
-            r->range = bound;
-            bit = 0;
-        } else {
-            r->code -= bound;
-            r->range -= bound;
-            bit = 1;
-        }
+        /* Without a branch: a refinement bit is a coin toss the branch
+         * predictor would miss half the time. 1: code and range lose
+         * bound; 0: range becomes bound. */
+        bit = r->code >= bound;
+        mask = 0u - bit;
+        r->code -= bound & mask;
+        r->range = bound + ((r->range - 2u * bound) & mask);
         fast_normalize(r);
         srm_ctx_update(c, bit);
         return (int32_t)bit;
