@@ -122,13 +122,24 @@ SRM_HOT int32_t read_fast(void *ctx, int kind, uint32_t node, uint32_t plane, ui
         const uint32_t bound = (r->range >> SRM_CTX_BITS) * c->p;
         uint32_t bit, mask;
         if (r->rest->past && !fast_decided(r, bound)) return -1;
-        /* Without a branch: a refinement bit is a coin toss the branch
-         * predictor would miss half the time. 1: code and range lose
-         * bound; 0: range becomes bound. */
-        bit = r->code >= bound;
-        mask = 0u - bit;
-        r->code -= bound & mask;
-        r->range = bound + ((r->range - 2u * bound) & mask);
+        if (kind == SRM_SYM_REFINE || kind == SRM_SYM_SIGN) {
+            /* About a coin toss, which a branch would miss half the time:
+             * masks instead (1: code and range lose bound; 0: range
+             * becomes bound). */
+            bit = r->code >= bound;
+            mask = 0u - bit;
+            r->code -= bound & mask;
+            r->range = bound + ((r->range - 2u * bound) & mask);
+        } else if (r->code < bound) {
+            /* Mostly one way: a branch, whose predicted path leaves the
+             * next decision less to wait for than masks would. */
+            r->range = bound;
+            bit = 0;
+        } else {
+            r->code -= bound;
+            r->range -= bound;
+            bit = 1;
+        }
         fast_normalize(r);
         srm_ctx_update(c, bit);
         return (int32_t)bit;
