@@ -392,6 +392,9 @@ struct Summary {
     // of that length minus the choice.
     double margin[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN}, srm_at[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN};
     double peer_at[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN}, prefix_gap = NAN;
+    // The least of those margins over every budget measured from 1 to 8 bpv
+    // (sqrt 2 apart: the rates between kBpv's too), and its budget in bpv.
+    double worst_margin = NAN, worst_at = NAN;
     // The peers one by one at kBpv: the best Draco file within the budget,
     // the meshoptimizer chain's deepest level within it (deflated), the best
     // single meshoptimizer LOD within it (with or without deflate).
@@ -817,6 +820,17 @@ Summary evaluate(const std::string &path, const Options &opt) {
                 if (p.first <= budget) S.peer_at[k] = std::isnan(S.peer_at[k]) ? p.second : std::max(S.peer_at[k], p.second);
             S.margin[k] = S.srm_at[k] - S.peer_at[k];
         }
+        for (const auto &c : choice_at) {
+            if (c.first < 1 - 1e-9 || c.first > 8 + 1e-9) continue;
+            double peer = NAN;
+            for (const auto &p : single)
+                if (p.first <= c.first * nv_in / 8) peer = std::isnan(peer) ? p.second : std::max(peer, p.second);
+            if (std::isnan(peer) || !std::isfinite(c.second)) continue;
+            if (std::isnan(S.worst_margin) || c.second - peer < S.worst_margin) {
+                S.worst_margin = c.second - peer;
+                S.worst_at = c.first;
+            }
+        }
         // What a view + light refinement asks for: chunk ranges (adjacent
         // ones merged) and index parts, at 10 and 30 % of the file.
         for (int k = 0; k < 2; ++k) {
@@ -1021,7 +1035,7 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
         "model_err_ref9_scaled_db,model_err_ref9_unscaled_db,draco_best_db,draco_best_bytes,srmesh_best_db,"
         "draco_bytes_at_srmesh_best,srmesh_reaches_draco_best_bytes,srmesh_above_draco_from_bytes,srmesh_above_draco_to_bytes,"
         "meshopt_best_db,srmesh_above_meshopt_from_bytes,srmesh_above_meshopt_to_bytes,vertices,index_bytes,layers,segments,"
-        "prefix_gap_db,ranges_10,parts_10,ranges_30,parts_30";
+        "prefix_gap_db,ranges_10,parts_10,ranges_30,parts_30,worst_margin_1_8bpv_db,worst_margin_at_bpv";
     for (double b : kBpv) head += ",srmesh_db_" + num(b, 2) + "bpv,peer_db_" + num(b, 2) + "bpv";
     for (int v = 0; v < 2; ++v)
         for (int b = 0; b < 3; ++b)
@@ -1035,8 +1049,9 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
         "|---|---:|---:|---:|---|---|---|---|---|---|---|\n";
     std::string md3 =
         "| mesh | vertices | head B (bpv) | index B (% of file) | layers, segments | prefix below choice, dB | "
-        "ranges + parts @ 10 / 30 % | srmesh - best peer, dB @ 0.25 / 0.5 / 1 / 2 / 4 / 8 / 16 bpv |\n"
-        "|---|---:|---|---|---|---:|---|---|\n";
+        "ranges + parts @ 10 / 30 % | srmesh - best peer, dB @ 0.25 / 0.5 / 1 / 2 / 4 / 8 / 16 bpv | least from 1 "
+        "to 8 bpv, dB (at bpv) |\n"
+        "|---|---:|---|---|---|---:|---|---|---|\n";
     std::string md4 =
         "| mesh | RMS surface PSNR dB @ 0.25 / 0.5 / 1 / 2 bpv: srmesh | Draco | meshopt chain | single meshopt LOD |\n"
         "|---|---|---|---|---|\n";
@@ -1052,7 +1067,8 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
                          s.srm_match_bytes, s.beats_from, s.beats_to, s.meshopt_best, s.beats_mo_from, s.beats_mo_to})
             row += "," + num(v, std::abs(v) >= 1000 ? 0 : 2);
         for (double v : {double(s.vertices), double(s.index_bytes), double(s.layers), double(s.segments), s.prefix_gap,
-                         double(s.ranges[0]), double(s.range_parts[0]), double(s.ranges[1]), double(s.range_parts[1])})
+                         double(s.ranges[0]), double(s.range_parts[0]), double(s.ranges[1]), double(s.range_parts[1]),
+                         s.worst_margin, s.worst_at})
             row += "," + num(v, std::abs(v) >= 1000 ? 0 : 2);
         for (int k = 0; k < 7; ++k) row += "," + num(s.srm_at[k], 2) + "," + num(s.peer_at[k], 2);
         for (auto &v : s.image_psnr)
@@ -1084,11 +1100,14 @@ void write_summary(const Options &opt, const std::vector<Summary> &all) {
                 else std::snprintf(x, sizeof x, "%+.1f", s.margin[k]);
                 m += std::string(k ? " / " : "") + x;
             }
-            std::snprintf(line, sizeof line, "| %s | %zu | %zu (%.2f) | %zu (%.1f %%) | %zu, %zu | %s | %zu + %zu / %zu + %zu | %s |\n",
+            const std::string worst = std::isnan(s.worst_margin)
+                                          ? std::string("-")
+                                          : (s.worst_margin >= 0 ? "+" : "") + num(s.worst_margin, 1) + " (" + num(s.worst_at, 2) + ")";
+            std::snprintf(line, sizeof line, "| %s | %zu | %zu (%.2f) | %zu (%.1f %%) | %zu, %zu | %s | %zu + %zu / %zu + %zu | %s | %s |\n",
                           s.name.c_str(), s.vertices, s.head_bytes, 8.0 * double(s.head_bytes) / double(s.vertices),
                           s.index_bytes, 100.0 * double(s.index_bytes) / double(s.file_bytes), s.layers, s.segments,
                           num(s.prefix_gap, 2).c_str(), s.ranges[0], s.range_parts[0], s.ranges[1], s.range_parts[1],
-                          m.c_str());
+                          m.c_str(), worst.c_str());
             md3 += line;
             auto four = [](const double *v) {
                 std::string x;
