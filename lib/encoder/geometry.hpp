@@ -60,18 +60,31 @@ public:
 
 private:
     // Inner nodes have count 0 and their children at index and index + 1;
-    // leaves hold triangles [index, index + count).
+    // leaves hold triangles [index, index + count). A node's first child
+    // has an odd number, so the pair of children of an inner node is pair
+    // index / 2 of children_.
     struct Node {
         double lo[3], hi[3];
         uint32_t index, count;
     };
+    // The boxes of both children of an inner node side by side, by axis
+    // and then by child, as the nearest-first walk reads them: one visit
+    // loads both and computes both distances in one go.
+    struct Children {
+        double lo[3][2], hi[3][2];
+        uint32_t index[2], count[2];
+    };
+    // Corners as the mesh's floats (each converts to the same double), and
+    // whether closest_on_triangle takes the plain regions (proper_triangle).
     struct Triangle {
-        double v[3][3];
+        float v[3][3];
+        uint32_t proper;
     };
     template <class Visit>
     void walk_nearest(const double p[3], const double &best, Visit visit) const;
 
     std::vector<Node> nodes_;
+    std::vector<Children> children_;  // of each inner node, by pair
     std::vector<Triangle> tris_;      // in leaf order
     std::vector<uint32_t> face_ids_;  // mesh face of each entry of tris_
 };

@@ -7,13 +7,16 @@
 // centroid is the same, splits are at the object median instead, which
 // halves the count; so the depth stays bounded whatever the input and a
 // fixed traversal stack is enough. Each leaf's triangles are stored
-// contiguously, in doubles, so a query reads memory in order and converts
-// nothing.
+// contiguously, as the mesh's floats (half the bytes of doubles, and the
+// same values once converted), so a query reads memory in order.
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <string>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "geometry_internal.hpp"
 #include "geometry_triangle.hpp"
@@ -41,6 +44,31 @@ inline double box_dist2(const double lo[3], const double hi[3], const double p[3
         d2 += d * d;
     }
     return d2;
+}
+
+// box_dist2 of both children at once, the same values bit for bit (each
+// lane does the scalar's operations in its order): the walk spends most of
+// its time here, and the scalar form's branches on max(d, 0) mispredict.
+template <class Children>
+inline void children_dist2(const Children &c, const double p[3], double d2[2]) {
+#if defined(__SSE2__)
+    __m128d sum = _mm_setzero_pd();
+    for (int k = 0; k < 3; ++k) {
+        const __m128d q = _mm_set1_pd(p[k]);
+        const __m128d d = _mm_max_pd(_mm_max_pd(_mm_sub_pd(_mm_loadu_pd(c.lo[k]), q), _mm_sub_pd(q, _mm_loadu_pd(c.hi[k]))),
+                                     _mm_setzero_pd());
+        sum = _mm_add_pd(sum, _mm_mul_pd(d, d));
+    }
+    _mm_storeu_pd(d2, sum);
+#else
+    for (int j = 0; j < 2; ++j) {
+        d2[j] = 0;
+        for (int k = 0; k < 3; ++k) {
+            const double d = std::max(std::max(c.lo[k][j] - p[k], p[k] - c.hi[k][j]), 0.0);
+            d2[j] += d * d;
+        }
+    }
+#endif
 }
 
 double half_area(const double lo[3], const double hi[3]) {
@@ -197,7 +225,25 @@ SurfaceIndex::SurfaceIndex(const Mesh &m) {
         work.push_back({n.index, w.begin, mid, w.depth + 1});
     }
     tris_.resize(nf);
-    for (uint32_t i = 0; i < nf; ++i) tris_[i] = tri[face_ids_[i]];
+    for (uint32_t i = 0; i < nf; ++i) {
+        Triangle &t = tris_[i];
+        t = tri[face_ids_[i]];
+        t.proper = geom::proper_triangle(geom::load(t.v[0]), geom::load(t.v[1]), geom::load(t.v[2]));
+    }
+    children_.resize(nodes_.size() / 2);
+    for (const Node &n : nodes_) {
+        if (n.count) continue;
+        Children &c = children_[n.index / 2];
+        for (int j = 0; j < 2; ++j) {
+            const Node &child = nodes_[n.index + j];
+            for (int k = 0; k < 3; ++k) {
+                c.lo[k][j] = child.lo[k];
+                c.hi[k][j] = child.hi[k];
+            }
+            c.index[j] = child.index;
+            c.count[j] = child.count;
+        }
+    }
 }
 
 // The nearest-first walk both closest-point queries share: a box is
@@ -207,27 +253,30 @@ SurfaceIndex::SurfaceIndex(const Mesh &m) {
 // other.
 template <class Visit>
 void SurfaceIndex::walk_nearest(const double p[3], const double &best, Visit visit) const {
+    // A node as its parent describes it: its first triangle or child, its
+    // count (0 for an inner node) and the distance to its box.
     struct Entry {
-        uint32_t node;
+        uint32_t index, count;
         double d2;
     };
     Entry stack[kStackSize];
     int top = 0;
-    const double root = box_dist2(nodes_[0].lo, nodes_[0].hi, p);
-    if (root < best) stack[top++] = {0, root};
+    const Node &root = nodes_[0];
+    const double root_d2 = box_dist2(root.lo, root.hi, p);
+    if (root_d2 < best) stack[top++] = {root.index, root.count, root_d2};
     while (top > 0) {
         const Entry e = stack[--top];
         if (e.d2 >= best) continue;  // found something nearer since it was pushed
-        const Node &n = nodes_[e.node];
-        if (n.count) {
-            for (uint32_t i = n.index; i < n.index + n.count; ++i) visit(i);
+        if (e.count) {
+            for (uint32_t i = e.index; i < e.index + e.count; ++i) visit(i);
             continue;
         }
-        Entry near = {n.index, box_dist2(nodes_[n.index].lo, nodes_[n.index].hi, p)};
-        Entry far = {n.index + 1, box_dist2(nodes_[n.index + 1].lo, nodes_[n.index + 1].hi, p)};
-        if (far.d2 < near.d2) std::swap(near, far);
-        if (far.d2 < best) stack[top++] = far;
-        if (near.d2 < best) stack[top++] = near;
+        const Children &c = children_[e.index / 2];
+        double d2[2];
+        children_dist2(c, p, d2);
+        const int near = d2[1] < d2[0] ? 1 : 0, far = 1 - near;
+        if (d2[far] < best) stack[top++] = {c.index[far], c.count[far], d2[far]};
+        if (d2[near] < best) stack[top++] = {c.index[near], c.count[near], d2[near]};
     }
 }
 
@@ -239,7 +288,8 @@ SurfaceIndex::Hit SurfaceIndex::closest(const double p[3]) const {
     uint32_t best_tri = 0;
     walk_nearest(p, best.dist2, [&](uint32_t i) {
         const Triangle &t = tris_[i];
-        const geom::OnTriangle c = geom::closest_on_triangle(q, geom::load(t.v[0]), geom::load(t.v[1]), geom::load(t.v[2]));
+        const Vec a = geom::load(t.v[0]), b = geom::load(t.v[1]), cc = geom::load(t.v[2]);
+        const geom::OnTriangle c = t.proper ? geom::ericson(q, a, b, cc) : geom::closest_on_thin(q, a, b, cc);
         if (c.dist2 < best.dist2) {
             best = c;
             best_tri = i;
@@ -261,7 +311,8 @@ double SurfaceIndex::closest_dist2(const double p[3], uint32_t *hint) const {
     const Vec q = geom::load(p);
     auto dist2_to = [&](uint32_t i) {
         const Triangle &t = tris_[i];
-        return geom::closest_on_triangle(q, geom::load(t.v[0]), geom::load(t.v[1]), geom::load(t.v[2])).dist2;
+        const Vec a = geom::load(t.v[0]), b = geom::load(t.v[1]), c = geom::load(t.v[2]);
+        return t.proper ? geom::ericson(q, a, b, c).dist2 : geom::closest_on_thin(q, a, b, c).dist2;
     };
     // The guess bounds the walk; the minimum over the triangles is the same,
     // whichever of equally near ones is found.

@@ -136,12 +136,18 @@ OneSided one_sided(const std::vector<double> &points, const SurfaceIndex &to, do
     r.n = points.size() / 3;
     std::vector<double> d2(r.n);
     const std::vector<uint32_t> order = spatial_order(points);
+    // The points copied in that order too, so that the queries read them in
+    // sequence rather than all over the sample array.
+    std::vector<double> sorted(points.size());
+    for (size_t j = 0; j < r.n; ++j) std::copy_n(&points[3 * size_t(order[j])], 3, &sorted[3 * j]);
+    std::vector<double> sorted_d2(r.n);
     constexpr size_t kBlock = 4096;
     parallel_for(threads, (r.n + kBlock - 1) / kBlock, [&](size_t b) {
         uint32_t hint = 0;
         for (size_t j = b * kBlock; j < std::min(r.n, (b + 1) * kBlock); ++j)
-            d2[order[j]] = to.closest_dist2(&points[3 * size_t(order[j])], &hint);
+            sorted_d2[j] = to.closest_dist2(&sorted[3 * j], &hint);
     });
+    for (size_t j = 0; j < r.n; ++j) d2[order[j]] = sorted_d2[j];
     for (size_t i = 0; i < r.n; ++i) {
         const double e = d2[i] < rounding * rounding ? 0 : d2[i];
         r.sum2 += e;

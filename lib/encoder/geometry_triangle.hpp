@@ -5,6 +5,14 @@
 
 #include <algorithm>
 
+// The tree's inner loops want ericson inlined, which the compiler does not
+// do by itself for a function this long.
+#if defined(__GNUC__)
+#define SRM_TRIANGLE_INLINE inline __attribute__((always_inline))
+#else
+#define SRM_TRIANGLE_INLINE inline
+#endif
+
 namespace srm {
 namespace geom {
 
@@ -12,6 +20,7 @@ struct Vec {
     double x, y, z;
 };
 inline Vec load(const double *p) { return {p[0], p[1], p[2]}; }
+inline Vec load(const float *p) { return {double(p[0]), double(p[1]), double(p[2])}; }
 inline Vec operator-(Vec a, Vec b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 inline Vec operator+(Vec a, Vec b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline Vec operator*(double s, Vec a) { return {s * a.x, s * a.y, s * a.z}; }
@@ -48,7 +57,7 @@ inline double edge_ratio(double n, double d) { return d > 0 ? std::min(std::max(
 // decides between a corner, an edge and the interior. The regions assume a
 // proper triangle; weights are clamped so the point is on the triangle
 // whatever rounding does.
-inline OnTriangle ericson(Vec p, Vec a, Vec b, Vec c) {
+SRM_TRIANGLE_INLINE OnTriangle ericson(Vec p, Vec a, Vec b, Vec c) {
     const Vec ab = b - a, ac = c - a, ap = p - a;
     const double d1 = dot(ab, ap), d2 = dot(ac, ap);
     if (d1 <= 0 && d2 <= 0) return on_triangle(p, a, b, c, 1, 0, 0);
@@ -86,19 +95,28 @@ inline OnTriangle ericson(Vec p, Vec a, Vec b, Vec c) {
 // regions' weights lose precision in proportion; there the edges are within
 // the triangle's tiny width of every point of it. So such triangles take the
 // nearest of the edge points and the regions' answer, all on the triangle.
-inline OnTriangle closest_on_triangle(Vec p, Vec a, Vec b, Vec c) {
+// Which case a triangle is depends on it alone, so an index decides it once
+// (proper_triangle) and calls ericson or closest_on_thin itself.
+inline bool proper_triangle(Vec a, Vec b, Vec c) {
     const Vec ab = b - a, ac = c - a, bc = c - b;
     const Vec n = cross(ab, ac);
-    const double area2 = dot(n, n);
     const double longest2 = std::max({dot(ab, ab), dot(ac, ac), dot(bc, bc)});
-    if (area2 > 1e-10 * longest2 * longest2) return ericson(p, a, b, c);
+    return dot(n, n) > 1e-10 * longest2 * longest2;
+}
+
+inline OnTriangle closest_on_thin(Vec p, Vec a, Vec b, Vec c) {
+    const Vec n = cross(b - a, c - a);
     const double tab = on_segment(p, a, b), tbc = on_segment(p, b, c), tca = on_segment(p, c, a);
     OnTriangle best = on_triangle(p, a, b, c, 1 - tab, tab, 0);
     const OnTriangle others[3] = {on_triangle(p, a, b, c, 0, 1 - tbc, tbc), on_triangle(p, a, b, c, tca, 0, 1 - tca),
-                                  area2 > 0 ? ericson(p, a, b, c) : best};
+                                  dot(n, n) > 0 ? ericson(p, a, b, c) : best};
     for (const OnTriangle &o : others)
         if (o.dist2 < best.dist2) best = o;
     return best;
+}
+
+inline OnTriangle closest_on_triangle(Vec p, Vec a, Vec b, Vec c) {
+    return proper_triangle(a, b, c) ? ericson(p, a, b, c) : closest_on_thin(p, a, b, c);
 }
 
 // Moeller-Trumbore for the whole line o + t d. Barycentric tests allow a
