@@ -83,6 +83,7 @@ private:
     template <class Visit>
     void walk_nearest(const double p[3], const double &best, Visit visit) const;
 
+    double pad_ = 0;  // how much the boxes are grown (the constructor says why)
     std::vector<Node> nodes_;
     std::vector<Children> children_;  // of each inner node, by pair
     std::vector<Triangle> tris_;      // in leaf order

@@ -34,6 +34,7 @@ const int kBins = 16;
 const uint32_t kSahDepth = 40;
 const int kStackSize = kSahDepth + 40;
 const double kInf = std::numeric_limits<double>::infinity();
+const float kInfF = std::numeric_limits<float>::infinity();
 
 bool finite3(const double p[3]) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
 
@@ -76,52 +77,100 @@ double half_area(const double lo[3], const double hi[3]) {
     return dx * dy + dy * dz + dz * dx;
 }
 
-// Faces by number: centroid[3f..], box[6f..] (lo then hi).
-struct BuildFaces {
-    std::vector<double> centroid, box;
+// A face as the build reads it: its box, exact in float since its corners
+// are the mesh's floats (the fourth lane is padding), and its centroid, in
+// double as the bins need it. One record a face, so that a node's pass
+// reads each face's data from one place.
+struct BuildFace {
+    float lo[4], hi[4];
+    double c[3];
+};
+
+// The union of boxes of BuildFace; min and max are exact, so the union is
+// the same whatever the order and however it is computed.
+struct Box4 {
+#if defined(__SSE2__)
+    __m128 lo = _mm_set1_ps(std::numeric_limits<float>::infinity()), hi = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+    void add(const BuildFace &f) {
+        lo = _mm_min_ps(lo, _mm_loadu_ps(f.lo));
+        hi = _mm_max_ps(hi, _mm_loadu_ps(f.hi));
+    }
+    void add(const Box4 &b) {
+        lo = _mm_min_ps(lo, b.lo);
+        hi = _mm_max_ps(hi, b.hi);
+    }
+    void get(double l[3], double h[3]) const {
+        float a[4], b[4];
+        _mm_storeu_ps(a, lo);
+        _mm_storeu_ps(b, hi);
+        for (int k = 0; k < 3; ++k) l[k] = a[k], h[k] = b[k];
+    }
+#else
+    float lo[4] = {kInfF, kInfF, kInfF, kInfF}, hi[4] = {-kInfF, -kInfF, -kInfF, -kInfF};
+    void add(const BuildFace &f) {
+        for (int k = 0; k < 4; ++k) lo[k] = std::min(lo[k], f.lo[k]), hi[k] = std::max(hi[k], f.hi[k]);
+    }
+    void add(const Box4 &b) {
+        for (int k = 0; k < 4; ++k) lo[k] = std::min(lo[k], b.lo[k]), hi[k] = std::max(hi[k], b.hi[k]);
+    }
+    void get(double l[3], double h[3]) const {
+        for (int k = 0; k < 3; ++k) l[k] = lo[k], h[k] = hi[k];
+    }
+#endif
 };
 
 // Reorders ids[begin, end) into two sides of the cheapest bin boundary and
 // returns where the second starts; begin if no boundary separates anything.
-uint32_t sah_split(std::vector<uint32_t> &ids, uint32_t begin, uint32_t end, const BuildFaces &faces,
+uint32_t sah_split(std::vector<uint32_t> &ids, uint32_t begin, uint32_t end, const std::vector<BuildFace> &faces,
                    const double clo[3], const double chi[3]) {
+    // Every axis's bins in one pass over the faces.
+    bool active[3];
+    double scale[3];
+    uint32_t count[3][kBins] = {{0}};
+    Box4 bin[3][kBins];
+    for (int axis = 0; axis < 3; ++axis) {
+        const double extent = chi[axis] - clo[axis];
+        active[axis] = extent > 0;
+        scale[axis] = active[axis] ? kBins / extent : 0;
+    }
+    auto bin_of = [&](const BuildFace &f, int axis) {
+        return std::min(kBins - 1, static_cast<int>((f.c[axis] - clo[axis]) * scale[axis]));
+    };
+    for (uint32_t i = begin; i < end; ++i) {
+        const BuildFace &f = faces[ids[i]];
+        for (int axis = 0; axis < 3; ++axis) {
+            if (!active[axis]) continue;
+            const int b = bin_of(f, axis);
+            ++count[axis][b];
+            bin[axis][b].add(f);
+        }
+    }
     double best_cost = kInf;
     int best_axis = -1, best_bin = 0;
     for (int axis = 0; axis < 3; ++axis) {
-        const double extent = chi[axis] - clo[axis];
-        if (!(extent > 0)) continue;
-        const double scale = kBins / extent;
-        uint32_t count[kBins] = {0};
-        double lo[kBins][3], hi[kBins][3];
-        for (int b = 0; b < kBins; ++b)
-            for (int k = 0; k < 3; ++k) lo[b][k] = kInf, hi[b][k] = -kInf;
-        for (uint32_t i = begin; i < end; ++i) {
-            const uint32_t f = ids[i];
-            const int b = std::min(kBins - 1, static_cast<int>((faces.centroid[3 * f + axis] - clo[axis]) * scale));
-            ++count[b];
-            for (int k = 0; k < 3; ++k) {
-                lo[b][k] = std::min(lo[b][k], faces.box[6 * f + k]);
-                hi[b][k] = std::max(hi[b][k], faces.box[6 * f + 3 + k]);
-            }
-        }
+        if (!active[axis]) continue;
         // Sweep from the right for the cost of every right side, then from
         // the left; a boundary after bin b puts bins 0..b on the left.
         double right_area[kBins];
         uint32_t right_count[kBins];
-        double l[3] = {kInf, kInf, kInf}, h[3] = {-kInf, -kInf, -kInf};
+        Box4 side;
         uint32_t n = 0;
         for (int b = kBins - 1; b > 0; --b) {
-            for (int k = 0; k < 3; ++k) l[k] = std::min(l[k], lo[b][k]), h[k] = std::max(h[k], hi[b][k]);
-            n += count[b];
+            side.add(bin[axis][b]);
+            n += count[axis][b];
             right_count[b] = n;
+            double l[3], h[3];
+            side.get(l, h);
             right_area[b] = n ? half_area(l, h) : 0;
         }
-        for (int k = 0; k < 3; ++k) l[k] = kInf, h[k] = -kInf;
+        side = Box4();
         n = 0;
         for (int b = 0; b + 1 < kBins; ++b) {
-            for (int k = 0; k < 3; ++k) l[k] = std::min(l[k], lo[b][k]), h[k] = std::max(h[k], hi[b][k]);
-            n += count[b];
+            side.add(bin[axis][b]);
+            n += count[axis][b];
             if (n == 0 || right_count[b + 1] == 0) continue;
+            double l[3], h[3];
+            side.get(l, h);
             const double cost = n * half_area(l, h) + right_count[b + 1] * right_area[b + 1];
             if (cost < best_cost) {
                 best_cost = cost;
@@ -131,11 +180,7 @@ uint32_t sah_split(std::vector<uint32_t> &ids, uint32_t begin, uint32_t end, con
         }
     }
     if (best_axis < 0) return begin;
-    const double scale = kBins / (chi[best_axis] - clo[best_axis]);
-    auto left = [&](uint32_t f) {
-        return std::min(kBins - 1, static_cast<int>((faces.centroid[3 * f + best_axis] - clo[best_axis]) * scale)) <=
-               best_bin;
-    };
+    auto left = [&](uint32_t f) { return bin_of(faces[f], best_axis) <= best_bin; };
     return static_cast<uint32_t>(std::partition(ids.begin() + begin, ids.begin() + end, left) - ids.begin());
 }
 
@@ -155,19 +200,20 @@ SurfaceIndex::SurfaceIndex(const Mesh &m) {
     // Boxes are grown a little so that rounding in the slab test cannot cull
     // a triangle lying in a box's face (an axis-aligned face does).
     const double pad = 1e-10 * scale + std::numeric_limits<double>::min();
+    pad_ = pad;
 
     std::vector<Triangle> tri(nf);
-    BuildFaces faces;
-    faces.centroid.resize(3 * static_cast<size_t>(nf));
-    faces.box.resize(6 * static_cast<size_t>(nf));
-    for (uint32_t f = 0; f < nf; ++f)
+    std::vector<BuildFace> faces(nf);
+    for (uint32_t f = 0; f < nf; ++f) {
         for (int k = 0; k < 3; ++k) {
             for (int j = 0; j < 3; ++j) tri[f].v[j][k] = m.positions[3 * m.indices[3 * f + j] + k];
-            const double a = tri[f].v[0][k], b = tri[f].v[1][k], c = tri[f].v[2][k];
-            faces.centroid[3 * f + k] = (a + b + c) / 3;
-            faces.box[6 * f + k] = std::min({a, b, c});
-            faces.box[6 * f + 3 + k] = std::max({a, b, c});
+            const float a = tri[f].v[0][k], b = tri[f].v[1][k], c = tri[f].v[2][k];
+            faces[f].c[k] = (double(a) + double(b) + double(c)) / 3;
+            faces[f].lo[k] = std::min({a, b, c});
+            faces[f].hi[k] = std::max({a, b, c});
         }
+        faces[f].lo[3] = faces[f].hi[3] = 0;
+    }
     face_ids_.resize(nf);
     std::iota(face_ids_.begin(), face_ids_.end(), 0u);
     if (nf == 0) return;
@@ -181,17 +227,18 @@ SurfaceIndex::SurfaceIndex(const Mesh &m) {
     while (!work.empty()) {
         const Work w = work.back();
         work.pop_back();
-        double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+        Box4 box;
         double clo[3] = {kInf, kInf, kInf}, chi[3] = {-kInf, -kInf, -kInf};
         for (uint32_t i = w.begin; i < w.end; ++i) {
-            const uint32_t f = face_ids_[i];
+            const BuildFace &f = faces[face_ids_[i]];
+            box.add(f);
             for (int k = 0; k < 3; ++k) {
-                lo[k] = std::min(lo[k], faces.box[6 * f + k]);
-                hi[k] = std::max(hi[k], faces.box[6 * f + 3 + k]);
-                clo[k] = std::min(clo[k], faces.centroid[3 * f + k]);
-                chi[k] = std::max(chi[k], faces.centroid[3 * f + k]);
+                clo[k] = std::min(clo[k], f.c[k]);
+                chi[k] = std::max(chi[k], f.c[k]);
             }
         }
+        double lo[3], hi[3];
+        box.get(lo, hi);
         Node n;
         for (int k = 0; k < 3; ++k) {
             n.lo[k] = lo[k] - pad;
@@ -212,7 +259,7 @@ SurfaceIndex::SurfaceIndex(const Mesh &m) {
             // Ties broken by face number: the same mesh always gives the same tree.
             std::nth_element(face_ids_.begin() + w.begin, face_ids_.begin() + mid, face_ids_.begin() + w.end,
                              [&](uint32_t a, uint32_t b) {
-                                 const double ca = faces.centroid[3 * a + axis], cb = faces.centroid[3 * b + axis];
+                                 const double ca = faces[a].c[axis], cb = faces[b].c[axis];
                                  return ca != cb ? ca < cb : a < b;
                              });
         }
@@ -319,6 +366,15 @@ double SurfaceIndex::closest_dist2(const double p[3], uint32_t *hint) const {
     uint32_t best_tri = *hint < tris_.size() ? *hint : 0;
     double best = dist2_to(best_tri);
     walk_nearest(p, best, [&](uint32_t i) {
+        // The triangle's own box, grown as the nodes' are, bounds its
+        // distance from below just as they do, at a third of the work.
+        const Triangle &t = tris_[i];
+        double lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = double(std::min({t.v[0][k], t.v[1][k], t.v[2][k]})) - pad_;
+            hi[k] = double(std::max({t.v[0][k], t.v[1][k], t.v[2][k]})) + pad_;
+        }
+        if (box_dist2(lo, hi, p) >= best) return;
         const double d2 = dist2_to(i);
         if (d2 < best) {
             best = d2;
