@@ -232,9 +232,43 @@ std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh 
     return psnr;
 }
 
+// What encode_once works out for one input and one set of options, the
+// levels and the base's faces aside, and another encode_once with the same
+// finds the same: encode_levels codes a level fewer over the base of its
+// first file, which would simplify the input and fit that level again.
+struct FitMemo {
+    uint32_t L;
+    FitResult fit;
+    FaceChecks fid;
+    SurfaceDistance d;
+};
+struct BaseMemo {
+    size_t target;  // MapOptions::target_faces
+    SurfaceMap map;
+    std::vector<FitMemo> fits;  // levels fitted on the way to more
+    // Whether a simplification to `faces` gives this map. The collapses come
+    // in an order the target has no part in; it only stops them at the
+    // first count at or below it. So a run that stopped there, at F faces,
+    // is also the run for any target from F up to its own, and one that ran
+    // out of collapses above its target, the run for any target below F.
+    bool serves(size_t faces) const {
+        const size_t F = map.base.num_faces();
+        return F <= target ? F <= faces && faces <= target : faces < F;
+    }
+    const FitMemo *fit_at(uint32_t L) const {
+        for (const FitMemo &f : fits)
+            if (f.L == L) return &f;
+        return nullptr;
+    }
+};
+struct EncodeMemo {
+    std::vector<BaseMemo> bases;
+};
+
 }  // namespace
 
-static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
+static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &o, EncodeReport *report,
+                                        EncodeMemo *memo = nullptr) {
     const auto t0 = std::chrono::steady_clock::now();
     Progress progress{o};
     EncodeReport rep;
@@ -332,7 +366,19 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         } mp{&progress, double(mesh.num_faces())};
         mo.progress = MapProgress::say;
         mo.progress_ctx = &mp;
-        A->map = simplify_with_map(mesh, mo);
+        size_t memo_base = memo ? memo->bases.size() : 0;
+        for (size_t i = 0; memo && i < memo->bases.size(); ++i)
+            if (memo->bases[i].serves(want_base)) {
+                memo_base = i;
+                break;
+            }
+        if (memo && memo_base < memo->bases.size()) {
+            A->map = memo->bases[memo_base].map;
+            progress.say("simplifying: as for the file before (target %zu)", memo->bases[memo_base].target);
+        } else {
+            A->map = simplify_with_map(mesh, mo);
+            if (memo) memo->bases.push_back({want_base, A->map, {}});
+        }
         const SurfaceMap &map = A->map;
         const Mesh &base = map.base;
         const Topology tbase = topology(base);
@@ -420,14 +466,24 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             const uint32_t tn = 1u << tryL;
             if (srm_lattice_vertex_count(&topo, tn) == 0)
                 throw Error("the semi-regular mesh would have more than 2^31 vertices; use fewer levels");
-            FitResult f = fit_semiregular(topo, tryL, dm.positions, grid, mesh, surface, map, fo);
-            Mesh fm;
-            fm.indices.resize(3 * size_t(topo.num_faces) * tn * tn);
-            srm_lattice_triangles(&topo, tn, fm.indices.data());
-            fm.positions.assign(f.targets.begin(), f.targets.end());
-            const Mesh basef = basef_of(grid, dm);
-            const FaceChecks fid = check_faces(fm, f.surface_normal, surface, mesh, size_t(tn) * tn, &basef);
-            const SurfaceDistance d = surface_distance(mesh, fm, 200000, 1, threads, &surface);
+            const FitMemo *known = memo ? memo->bases[memo_base].fit_at(tryL) : nullptr;
+            FitResult f;
+            FaceChecks fid;
+            SurfaceDistance d;
+            if (known) {
+                f = known->fit;
+                fid = known->fid;
+                d = known->d;
+            } else {
+                f = fit_semiregular(topo, tryL, dm.positions, grid, mesh, surface, map, fo);
+                Mesh fm;
+                fm.indices.resize(3 * size_t(topo.num_faces) * tn * tn);
+                srm_lattice_triangles(&topo, tn, fm.indices.data());
+                fm.positions.assign(f.targets.begin(), f.targets.end());
+                const Mesh basef = basef_of(grid, dm);
+                fid = check_faces(fm, f.surface_normal, surface, mesh, size_t(tn) * tn, &basef);
+                d = surface_distance(mesh, fm, 200000, 1, threads, &surface);
+            }
             progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
                          "%zu vertices through the map, %zu outside it, %zu relaxation moves, %zu repair moves, "
                          "%zu moved off the surface, %zu normal moves, %zu base faces at midpoints, %zu moves across towards the input",
@@ -448,6 +504,10 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             if (o.levels > 0 || d.psnr_rms >= o.fit_target_db || tryL >= 6 || next_faces > (size_t(1) << 21) ||
                 next_faces > 16 * mesh.num_faces())
                 break;
+            // A level more is fitted; a file with this many levels over the
+            // same base (encode_levels) starts from here. The last fit is
+            // not kept: it is the largest, and no file asks for it again.
+            if (memo && !known) memo->bases[memo_base].fits.push_back({tryL, fit, fid, d});
         }
         A->L = L;
         return A;
@@ -956,7 +1016,8 @@ static std::vector<RatePoint> prefix_curve(const std::vector<uint8_t> &f, const 
 static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     const auto t0 = std::chrono::steady_clock::now();
     EncodeReport a;
-    std::vector<uint8_t> fa = encode_once(input, o, &a);
+    EncodeMemo memo;
+    std::vector<uint8_t> fa = encode_once(input, o, &a, &memo);
     if (o.level_choice && o.levels == 0 && a.levels >= 2 && a.faces >= 4 * a.input_faces) {
         Progress progress{o};
         progress.say("%zu faces at %zu levels, %.1f times the input's: again with %zu levels", a.faces, a.levels,
@@ -965,7 +1026,7 @@ static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions
         o2.levels = int(a.levels) - 1;
         o2.base_faces = int(a.base_faces);
         EncodeReport b;
-        std::vector<uint8_t> fb = encode_once(input, o2, &b);
+        std::vector<uint8_t> fb = encode_once(input, o2, &b, &memo);
         if (b.base_faces == a.base_faces)
             keep_closer(fa, a, fb, b, input, o, progress, std::to_string(b.levels) + " levels", std::to_string(a.levels));
     }
