@@ -174,11 +174,11 @@ std::vector<size_t> slid_on_turned(const std::vector<uint32_t> &tris, const std:
     return out;
 }
 
-// RMS surface PSNR against the input (`index`: SurfaceIndex(input)) of
-// what the first `bytes` of a container rebuild at level L, read front to
-// back.
-double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, const Mesh &input,
-                   const SurfaceIndex &index, int threads) {
+// RMS surface PSNR against the input (`from`: DistanceFrom(input, 50000,
+// 1)) of what the first `bytes` of a container rebuild at level L, read
+// front to back.
+double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, const DistanceFrom &from,
+                   int threads) {
     srm_info info;
     if (srm_read_header(file.data(), file.size(), &info) != SRM_OK) throw Error("internal: bad header written");
     bytes = std::min(bytes, file.size());
@@ -195,7 +195,7 @@ double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, c
     Mesh m;
     m.positions.assign(out.positions, out.positions + 3 * size_t(out.num_vertices));
     m.indices.assign(out.indices, out.indices + 3 * size_t(out.num_faces));
-    return surface_distance(input, m, 50000, 1, threads, &index).psnr_rms;
+    return from.to(m, threads).psnr_rms;
 }
 
 // One prefix to measure: the first `bytes` of `file`, at level L.
@@ -217,12 +217,14 @@ constexpr size_t kLargeFaces = size_t(1) << 19;
 std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh &input, const SurfaceIndex &index,
                                  int threads, bool large, const Progress &progress) {
     std::vector<double> psnr(jobs.size());
+    if (jobs.empty()) return psnr;
+    const DistanceFrom from(input, 50000, 1, &index);
     std::mutex m;
     size_t done = 0;
     const auto start = std::chrono::steady_clock::now();
     const int each = large ? threads : std::max<int>(1, threads / int(std::max<size_t>(1, jobs.size())));
     parallel_for(large ? 1 : threads, jobs.size(), [&](size_t i) {
-        psnr[i] = prefix_psnr(*jobs[i].file, jobs[i].bytes, jobs[i].L, input, index, each);
+        psnr[i] = prefix_psnr(*jobs[i].file, jobs[i].bytes, jobs[i].L, from, each);
         std::lock_guard<std::mutex> lock(m);
         ++done;
         if (done < jobs.size())
@@ -1207,6 +1209,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     if (o.single_rate_check) {
         if (ca.empty()) ca = prefix_curve(fa, a, mesh, index, o, progress);
         a.single_rate_better = true;
+        const DistanceFrom from(mesh, 50000, 1, &index);
         for (int bits = 8; bits <= 16; bits += 2) {
             DracoOptions d;  // about as the draco_encoder command codes a mesh by default
             d.quantization_bits = bits;
@@ -1221,7 +1224,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             EncodeReport::SingleRate p;
             p.bits = bits;
             p.bytes = stream.size();
-            p.psnr = surface_distance(mesh, m, 50000, 1, resolve_threads(o.threads), &index).psnr_rms;
+            p.psnr = from.to(m, resolve_threads(o.threads)).psnr_rms;
             p.container_bytes = bytes_for(ca, p.psnr);
             if (p.container_bytes > 0 && p.container_bytes <= double(p.bytes)) a.single_rate_better = false;
             progress.say("libdraco single-rate at %d bits: %zu bytes, %.1f dB; the container's prefixes need %.0f bytes "

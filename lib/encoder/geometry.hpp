@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "../srmesh_encoder.hpp"
@@ -80,6 +81,7 @@ private:
         float v[3][3];
         uint32_t proper;
     };
+    double triangle_box_dist2(const Triangle &t, const double p[3]) const;
     template <class Visit>
     void walk_nearest(const double p[3], const double &best, Visit visit) const;
 
@@ -144,6 +146,30 @@ struct SurfaceDistance {
 // any count. index_a, if given, must be SurfaceIndex(a) (saves building it).
 SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed,
                                  int threads = 1, const SurfaceIndex *index_a = nullptr);
+
+// surface_distance from one mesh `a` to many others (the encoder measures
+// every prefix it weighs against the input): a's samples, put in query
+// order, are drawn once. `a`, and index_a if given (SurfaceIndex(a); built
+// here otherwise), must outlive it. to() is const and safe from many
+// threads.
+class DistanceFrom {
+public:
+    // Throws srm::Error on an out-of-range index in a.
+    DistanceFrom(const Mesh &a, size_t samples_per_mesh, uint32_t seed, const SurfaceIndex *index_a = nullptr);
+    ~DistanceFrom();
+    // surface_distance(a, b, samples_per_mesh, seed, threads), the same
+    // value bit for bit; throws as it does.
+    SurfaceDistance to(const Mesh &b, int threads = 1) const;
+
+private:
+    struct Samples;
+    const Mesh &a_;
+    size_t count_;
+    std::unique_ptr<Samples> samples_;
+    std::unique_ptr<SurfaceIndex> own_index_;
+    const SurfaceIndex *index_ = nullptr;
+    double scale_ = 0, diag_ = 0;  // a's largest coordinate magnitude, its bbox_diagonal
+};
 
 // Length of the diagonal of the bounding box of every vertex; 0 when empty.
 double bbox_diagonal(const Mesh &m);

@@ -298,6 +298,17 @@ SurfaceIndex::SurfaceIndex(const Mesh &m) {
 // squared distance so far, which `visit(i)` lowers when triangle i of
 // tris_ is nearer), the nearer child first, so that its result prunes the
 // other.
+// The triangle's own box, grown as the nodes' are, bounds its distance from
+// below just as theirs do, at a third of the work of the distance.
+inline double SurfaceIndex::triangle_box_dist2(const Triangle &t, const double p[3]) const {
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+        lo[k] = double(std::min({t.v[0][k], t.v[1][k], t.v[2][k]})) - pad_;
+        hi[k] = double(std::max({t.v[0][k], t.v[1][k], t.v[2][k]})) + pad_;
+    }
+    return box_dist2(lo, hi, p);
+}
+
 template <class Visit>
 void SurfaceIndex::walk_nearest(const double p[3], const double &best, Visit visit) const {
     // A node as its parent describes it: its first triangle or child, its
@@ -335,6 +346,7 @@ SurfaceIndex::Hit SurfaceIndex::closest(const double p[3]) const {
     uint32_t best_tri = 0;
     walk_nearest(p, best.dist2, [&](uint32_t i) {
         const Triangle &t = tris_[i];
+        if (triangle_box_dist2(t, p) >= best.dist2) return;  // could not be strictly nearer
         const Vec a = geom::load(t.v[0]), b = geom::load(t.v[1]), cc = geom::load(t.v[2]);
         const geom::OnTriangle c = t.proper ? geom::ericson(q, a, b, cc) : geom::closest_on_thin(q, a, b, cc);
         if (c.dist2 < best.dist2) {
@@ -366,15 +378,7 @@ double SurfaceIndex::closest_dist2(const double p[3], uint32_t *hint) const {
     uint32_t best_tri = *hint < tris_.size() ? *hint : 0;
     double best = dist2_to(best_tri);
     walk_nearest(p, best, [&](uint32_t i) {
-        // The triangle's own box, grown as the nodes' are, bounds its
-        // distance from below just as they do, at a third of the work.
-        const Triangle &t = tris_[i];
-        double lo[3], hi[3];
-        for (int k = 0; k < 3; ++k) {
-            lo[k] = double(std::min({t.v[0][k], t.v[1][k], t.v[2][k]})) - pad_;
-            hi[k] = double(std::max({t.v[0][k], t.v[1][k], t.v[2][k]})) + pad_;
-        }
-        if (box_dist2(lo, hi, p) >= best) return;
+        if (triangle_box_dist2(tris_[i], p) >= best) return;
         const double d2 = dist2_to(i);
         if (d2 < best) {
             best = d2;

@@ -80,18 +80,6 @@ struct OneSided {
     size_t n = 0;
 };
 
-// Samples are built in double from float corners and the closest point is
-// found in double again, so a sample on the other surface is typically some
-// 1e-16 of the coordinates off it. Distances that small are that rounding
-// (the inputs themselves only hold 6e-8), and they count as zero: a mesh is
-// at distance 0 from itself.
-double rounding_floor(const Mesh &a, const Mesh &b) {
-    double scale = 0;
-    for (float x : a.positions) scale = std::max(scale, std::abs(static_cast<double>(x)));
-    for (float x : b.positions) scale = std::max(scale, std::abs(static_cast<double>(x)));
-    return 1e-12 * scale;
-}
-
 // Samples drawn by area come in no spatial order, so the queries go in the
 // order of the points' Morton codes (on a 2^21 grid over their box), each
 // searched from the triangle the one before found: neighbours' closest
@@ -129,25 +117,35 @@ std::vector<uint32_t> spatial_order(const std::vector<double> &points) {
     return order;
 }
 
+// Points in the order of spatial_order, with that order: the queries read
+// them in sequence rather than all over the sample array.
+struct SortedPoints {
+    std::vector<double> xyz;
+    std::vector<uint32_t> order;
+};
+
+SortedPoints sorted_points(const std::vector<double> &points) {
+    SortedPoints s;
+    s.order = spatial_order(points);
+    s.xyz.resize(points.size());
+    for (size_t j = 0; j < s.order.size(); ++j) std::copy_n(&points[3 * size_t(s.order[j])], 3, &s.xyz[3 * j]);
+    return s;
+}
+
 // The closest-point queries run in blocks of that order on up to `threads`
 // threads; the sum is taken afterwards, in sample order, as on one thread.
-OneSided one_sided(const std::vector<double> &points, const SurfaceIndex &to, double rounding, int threads) {
+OneSided one_sided(const SortedPoints &points, const SurfaceIndex &to, double rounding, int threads) {
     OneSided r;
-    r.n = points.size() / 3;
-    std::vector<double> d2(r.n);
-    const std::vector<uint32_t> order = spatial_order(points);
-    // The points copied in that order too, so that the queries read them in
-    // sequence rather than all over the sample array.
-    std::vector<double> sorted(points.size());
-    for (size_t j = 0; j < r.n; ++j) std::copy_n(&points[3 * size_t(order[j])], 3, &sorted[3 * j]);
+    r.n = points.order.size();
     std::vector<double> sorted_d2(r.n);
     constexpr size_t kBlock = 4096;
     parallel_for(threads, (r.n + kBlock - 1) / kBlock, [&](size_t b) {
         uint32_t hint = 0;
         for (size_t j = b * kBlock; j < std::min(r.n, (b + 1) * kBlock); ++j)
-            sorted_d2[j] = to.closest_dist2(&sorted[3 * j], &hint);
+            sorted_d2[j] = to.closest_dist2(&points.xyz[3 * j], &hint);
     });
-    for (size_t j = 0; j < r.n; ++j) d2[order[j]] = sorted_d2[j];
+    std::vector<double> d2(r.n);
+    for (size_t j = 0; j < r.n; ++j) d2[points.order[j]] = sorted_d2[j];
     for (size_t i = 0; i < r.n; ++i) {
         const double e = d2[i] < rounding * rounding ? 0 : d2[i];
         r.sum2 += e;
@@ -161,31 +159,73 @@ double psnr(double diag, double x) {
     return x == 0 ? std::numeric_limits<double>::infinity() : 20 * std::log10(diag / x);
 }
 
+double largest_magnitude(const Mesh &m) {
+    double scale = 0;
+    for (float x : m.positions) scale = std::max(scale, std::abs(static_cast<double>(x)));
+    return scale;
+}
+
 }  // namespace
 
-SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed, int threads,
-                                 const SurfaceIndex *index_a) {
+struct DistanceFrom::Samples {
+    SortedPoints points;
+    std::mt19937 rng;  // as it is after drawing them
+};
+
+DistanceFrom::DistanceFrom(const Mesh &a, size_t samples_per_mesh, uint32_t seed, const SurfaceIndex *index_a)
+    : a_(a), count_(samples_per_mesh) {
     geom::check_mesh(a, "surface distance, first mesh");
+    samples_ = std::make_unique<Samples>();
+    samples_->rng.seed(seed);
+    samples_->points = sorted_points(samples(a, samples_per_mesh, samples_->rng));
+    if (!index_a) {
+        own_index_ = std::make_unique<SurfaceIndex>(a);
+        index_a = own_index_.get();
+    }
+    index_ = index_a;
+    scale_ = largest_magnitude(a);
+    diag_ = bbox_diagonal(a);
+}
+
+DistanceFrom::~DistanceFrom() = default;
+
+SurfaceDistance DistanceFrom::to(const Mesh &b, int threads) const {
     geom::check_mesh(b, "surface distance, second mesh");
-    if (a.num_faces() == 0 || b.num_faces() == 0)
-        throw Error(std::string("surface distance: the ") + (a.num_faces() == 0 ? "first" : "second") +
+    if (a_.num_faces() == 0 || b.num_faces() == 0)
+        throw Error(std::string("surface distance: the ") + (a_.num_faces() == 0 ? "first" : "second") +
                     " mesh has no faces");
-    std::mt19937 rng(seed);
-    const std::vector<double> on_a = samples(a, samples_per_mesh, rng), on_b = samples(b, samples_per_mesh, rng);
-    const double rounding = rounding_floor(a, b);
-    const OneSided ab = one_sided(on_a, SurfaceIndex(b), rounding, threads);
-    const OneSided ba = index_a ? one_sided(on_b, *index_a, rounding, threads)
-                                : one_sided(on_b, SurfaceIndex(a), rounding, threads);
+    std::mt19937 rng = samples_->rng;
+    const SortedPoints on_b = sorted_points(samples(b, count_, rng));
+    // Samples are built in double from float corners and the closest point
+    // is found in double again, so a sample on the other surface is
+    // typically some 1e-16 of the coordinates off it. Distances that small
+    // are that rounding (the inputs themselves only hold 6e-8), and they
+    // count as zero: a mesh is at distance 0 from itself.
+    const double rounding = 1e-12 * std::max(scale_, largest_magnitude(b));
+    const OneSided ab = one_sided(samples_->points, SurfaceIndex(b), rounding, threads);
+    const OneSided ba = one_sided(on_b, *index_, rounding, threads);
     SurfaceDistance d;
     d.samples = ab.n + ba.n;
     d.rms_ab = std::sqrt(ab.sum2 / static_cast<double>(ab.n));
     d.rms_ba = std::sqrt(ba.sum2 / static_cast<double>(ba.n));
     d.rms = std::sqrt((ab.sum2 + ba.sum2) / static_cast<double>(d.samples));
     d.hausdorff = std::max(ab.max, ba.max);
-    d.diag = bbox_diagonal(a);
+    d.diag = diag_;
     d.psnr_rms = psnr(d.diag, d.rms);
     d.psnr_hausdorff = psnr(d.diag, d.hausdorff);
     return d;
+}
+
+SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed, int threads,
+                                 const SurfaceIndex *index_a) {
+    // Checked first, as the measurement itself would: a's indices, then b's,
+    // then that both have faces.
+    geom::check_mesh(a, "surface distance, first mesh");
+    geom::check_mesh(b, "surface distance, second mesh");
+    if (a.num_faces() == 0 || b.num_faces() == 0)
+        throw Error(std::string("surface distance: the ") + (a.num_faces() == 0 ? "first" : "second") +
+                    " mesh has no faces");
+    return DistanceFrom(a, samples_per_mesh, seed, index_a).to(b, threads);
 }
 
 }  // namespace srm
