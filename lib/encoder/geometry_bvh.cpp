@@ -56,8 +56,8 @@ inline void children_dist2(const Children &c, const double p[3], double d2[2]) {
     __m128d sum = _mm_setzero_pd();
     for (int k = 0; k < 3; ++k) {
         const __m128d q = _mm_set1_pd(p[k]);
-        const __m128d d = _mm_max_pd(_mm_max_pd(_mm_sub_pd(_mm_loadu_pd(c.lo[k]), q), _mm_sub_pd(q, _mm_loadu_pd(c.hi[k]))),
-                                     _mm_setzero_pd());
+        const __m128d below = _mm_sub_pd(_mm_loadu_pd(c.lo[k]), q), above = _mm_sub_pd(q, _mm_loadu_pd(c.hi[k]));
+        const __m128d d = _mm_max_pd(_mm_max_pd(below, above), _mm_setzero_pd());
         sum = _mm_add_pd(sum, _mm_mul_pd(d, d));
     }
     _mm_storeu_pd(d2, sum);
@@ -90,7 +90,7 @@ struct BuildFace {
 // the same whatever the order and however it is computed.
 struct Box4 {
 #if defined(__SSE2__)
-    __m128 lo = _mm_set1_ps(std::numeric_limits<float>::infinity()), hi = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+    __m128 lo = _mm_set1_ps(kInfF), hi = _mm_set1_ps(-kInfF);
     void add(const BuildFace &f) {
         lo = _mm_min_ps(lo, _mm_loadu_ps(f.lo));
         hi = _mm_max_ps(hi, _mm_loadu_ps(f.hi));
@@ -293,11 +293,6 @@ SurfaceIndex::SurfaceIndex(const Mesh &m) {
     }
 }
 
-// The nearest-first walk both closest-point queries share: a box is
-// searched only if it may hold something strictly nearer than `best` (the
-// squared distance so far, which `visit(i)` lowers when triangle i of
-// tris_ is nearer), the nearer child first, so that its result prunes the
-// other.
 // The triangle's own box, grown as the nodes' are, bounds its distance from
 // below just as theirs do, at a third of the work of the distance.
 inline double SurfaceIndex::triangle_box_dist2(const Triangle &t, const double p[3]) const {
@@ -309,6 +304,11 @@ inline double SurfaceIndex::triangle_box_dist2(const Triangle &t, const double p
     return box_dist2(lo, hi, p);
 }
 
+// The nearest-first walk both closest-point queries share: a box is
+// searched only if it may hold something strictly nearer than `best` (the
+// squared distance so far, which `visit(i)` lowers when triangle i of
+// tris_ is nearer), the nearer child first, so that its result prunes the
+// other.
 template <class Visit>
 void SurfaceIndex::walk_nearest(const double p[3], const double &best, Visit visit) const {
     // A node as its parent describes it: its first triangle or child, its
