@@ -931,27 +931,50 @@ static bool compare_prefixes(const std::vector<uint8_t> &fa, EncodeReport &a, co
                              double *mean_b, int *used) {
     const Mesh mesh = clean(input, nullptr);
     const size_t head = std::max(a.head_bytes, b.head_bytes);
-    std::vector<PrefixJob> jobs;
+    // Each file's PSNR at each budget: one measured already (the choice of
+    // the wavelets' form, or an earlier comparison: the same decode and
+    // samples, so the same value) is taken as it is, the others measured.
+    std::vector<size_t> budgets;
     for (double bpv : {0.5, 1.0, 2.0, 4.0, 8.0}) {
         const size_t bytes = size_t(bpv * double(mesh.num_vertices()) / 8);
-        if (bytes < head) continue;
-        jobs.push_back({&fa, bytes, uint32_t(a.levels)});
-        jobs.push_back({&fb, bytes, uint32_t(b.levels)});
+        if (bytes >= head) budgets.push_back(bytes);
     }
-    *used = int(jobs.size() / 2);
+    *used = int(budgets.size());
     if (*used == 0) {
         *mean_a = *mean_b = 0;
         return false;
     }
-    const SurfaceIndex index(mesh);
-    const std::vector<double> psnr = prefix_psnrs(jobs, mesh, index, resolve_threads(o.threads),
-                                                  std::max(a.faces, b.faces) > kLargeFaces, Progress{o});
+    EncodeReport *const r[2] = {&a, &b};
+    const std::vector<uint8_t> *const f[2] = {&fa, &fb};
+    std::vector<double> psnr(2 * budgets.size(), 0.0);
+    std::vector<PrefixJob> jobs;
+    std::vector<size_t> job_of;  // index into psnr of each job
+    for (size_t u = 0; u < budgets.size(); ++u)
+        for (int k = 0; k < 2; ++k) {
+            const auto &m = r[k]->measured_prefixes;
+            const auto known = std::find_if(m.begin(), m.end(), [&](const std::pair<size_t, double> &x) {
+                return x.first == budgets[u];
+            });
+            if (known != m.end()) {
+                psnr[2 * u + size_t(k)] = known->second;
+            } else {
+                jobs.push_back({f[k], budgets[u], uint32_t(r[k]->levels)});
+                job_of.push_back(2 * u + size_t(k));
+            }
+        }
+    if (!jobs.empty()) {
+        const SurfaceIndex index(mesh);
+        const std::vector<double> measured = prefix_psnrs(jobs, mesh, index, resolve_threads(o.threads),
+                                                          std::max(a.faces, b.faces) > kLargeFaces, Progress{o});
+        for (size_t j = 0; j < jobs.size(); ++j) {
+            psnr[job_of[j]] = measured[j];
+            r[job_of[j] % 2]->measured_prefixes.push_back({jobs[j].bytes, measured[j]});
+        }
+    }
     double sa = 0, sb = 0;
-    for (int u = 0; u < *used; ++u) {
-        sa += psnr[2 * size_t(u)];
-        sb += psnr[2 * size_t(u) + 1];
-        a.measured_prefixes.push_back({jobs[2 * size_t(u)].bytes, psnr[2 * size_t(u)]});
-        b.measured_prefixes.push_back({jobs[2 * size_t(u)].bytes, psnr[2 * size_t(u) + 1]});
+    for (size_t u = 0; u < budgets.size(); ++u) {
+        sa += psnr[2 * u];
+        sb += psnr[2 * u + 1];
     }
     *mean_a = sa / *used;
     *mean_b = sb / *used;
