@@ -22,13 +22,15 @@ uint32_t srm_coef_magnitude(const srm_coef *c) { return c->sig ? magnitude(c) : 
 int32_t srm_coef_value(const srm_coef *c, uint32_t scale_q16)
 {
     uint64_t a, v;
-    int32_t m;
+    int32_t m, s;
     if (!c->sig) return 0; /* most along-surface values: no division */
     a = magnitude(c);
     v = (a * 65536u + scale_q16 / 2) / scale_q16; /* a <= 2^31 - 1 + 2^29 */
     m = (int32_t)(v > 0x7FFFFFFFu ? 0x7FFFFFFFu : v);
-    /* c->neg ? -m : m, without a branch on a sign as likely as not */
-    return (int32_t)(((uint32_t)m ^ (0u - c->neg)) + c->neg);
+    /* c->neg ? -m : m, without a branch on a sign as likely as not: s is 0
+     * or -1, and int32_t is two's complement (C99 7.18.1.1). */
+    s = -(int32_t)c->neg;
+    return (m ^ s) - s;
 }
 
 void srm_coef_wavelet(const srm_coef *c, uint32_t scale_q16, int32_t out[3])
