@@ -398,9 +398,6 @@ void test_budgets_decode_and_improve(void **) {
     }
 }
 
-// Index parts one at a time: the tables widen with each, the selection
-// stays within the known chunks, and the next part is where the last one
-// said.
 // A budget spent once, to the byte: the plan's tail (the start of the next
 // chunk of the segment whose next chunk drops the weighted distortion most
 // per byte) takes what whole chunks leave; the decoder keeps it, and the
@@ -446,6 +443,9 @@ void test_plan_tail(void **) {
     assert_true(with < 0.95 * without);
 }
 
+// Index parts one at a time: the tables widen with each, the selection
+// stays within the known chunks, and the next part is where the last one
+// said.
 void test_partial_index(void **) {
     const Encoded e = encode(srm::make_bumpy_sphere(4, 0.2f), 60, 3, true, 2);
     Dec d(e.file, e.report.levels);

@@ -926,6 +926,14 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
 
 // The mean RMS surface PSNR of two containers' prefixes at 0.5 to 8 bits
 // per input vertex, over the budgets both heads fit in; false if none.
+// The PSNR of the first `bytes` of r's file if it was measured already
+// (the same decode and samples give the same value), else null.
+static const double *measured_at(const EncodeReport &r, size_t bytes) {
+    for (const std::pair<size_t, double> &m : r.measured_prefixes)
+        if (m.first == bytes) return &m.second;
+    return nullptr;
+}
+
 static bool compare_prefixes(const std::vector<uint8_t> &fa, EncodeReport &a, const std::vector<uint8_t> &fb,
                              EncodeReport &b, const Mesh &input, const EncodeOptions &o, double *mean_a,
                              double *mean_b, int *used) {
@@ -951,12 +959,8 @@ static bool compare_prefixes(const std::vector<uint8_t> &fa, EncodeReport &a, co
     std::vector<size_t> job_of;  // index into psnr of each job
     for (size_t u = 0; u < budgets.size(); ++u)
         for (int k = 0; k < 2; ++k) {
-            const auto &m = r[k]->measured_prefixes;
-            const auto known = std::find_if(m.begin(), m.end(), [&](const std::pair<size_t, double> &x) {
-                return x.first == budgets[u];
-            });
-            if (known != m.end()) {
-                psnr[2 * u + size_t(k)] = known->second;
+            if (const double *known = measured_at(*r[k], budgets[u])) {
+                psnr[2 * u + size_t(k)] = *known;
             } else {
                 jobs.push_back({f[k], budgets[u], uint32_t(r[k]->levels)});
                 job_of.push_back(2 * u + size_t(k));
@@ -1016,10 +1020,8 @@ static std::vector<RatePoint> prefix_curve(const std::vector<uint8_t> &f, const 
     std::vector<RatePoint> c;
     std::vector<PrefixJob> jobs;
     for (size_t bytes : lengths) {
-        auto known = std::find_if(r.measured_prefixes.begin(), r.measured_prefixes.end(),
-                                  [&](const std::pair<size_t, double> &m) { return m.first == bytes; });
-        if (known != r.measured_prefixes.end())
-            c.push_back({double(bytes), known->second});
+        if (const double *known = measured_at(r, bytes))
+            c.push_back({double(bytes), *known});
         else
             jobs.push_back({&f, bytes, uint32_t(r.levels)});
     }
