@@ -191,6 +191,7 @@ srm_error srm_draco_decode(const void *src, size_t size, void *workspace,
 #define SRM_MAX_LEVELS 8    /* most subdivision levels a container has */
 #define SRM_MAX_LAYERS 64   /* most layers (and index parts) a container has */
 #define SRM_MAX_BASE_SHIFT 8 /* most grid bits past the base mesh's */
+#define SRM_MAX_TANGENT_SHIFT 3 /* most bits the along-surface values of a frame are coarser by */
 #define SRM_FLAG_SCALED 1u  /* wavelets scaled by sqrt(W_l) (paper Eq. 6) */
 #define SRM_FLAG_FRAME 2u   /* wavelets as three scalars in a local frame, not vectors */
 #define SRM_FLAG_CREASES 4u /* some base edges are creases (index part 0 starts with their bits) */
@@ -201,6 +202,9 @@ typedef struct srm_info {
     uint32_t flags;              /* SRM_FLAG_* */
     uint32_t levels;             /* subdivision levels L, 1..8 */
     uint32_t dir_bits;           /* direction bits per axis, at most (0 with SRM_FLAG_FRAME) */
+    uint32_t tangent_shift;      /* with SRM_FLAG_FRAME: the along and across values are
+                                    2^tangent_shift times coarser than the normal one,
+                                    0..SRM_MAX_TANGENT_SHIFT; else 0 */
     uint32_t segment_trees;      /* trees (base edges) per segment */
     uint32_t layers;             /* layers, and index parts: 1..64 */
     uint32_t base_shift;         /* grid bits past the base mesh's: 0..SRM_MAX_BASE_SHIFT */

@@ -155,6 +155,11 @@ struct EncodeOptions {
     enum class Wavelets { best, frame, vector };
     Wavelets wavelets = Wavelets::best;
     int dir_bits = 12;
+    // Local frames: the along and across values are coded 2^tangent_shift
+    // times coarser than the normal one, 0..3 (SPIHT then sends them
+    // tangent_shift bit planes later: a vertex moved along the surface
+    // moves the surface little).
+    int tangent_shift = 2;
     bool scaled = true;          // scale wavelets by sqrt(W_l) (paper Eq. 6)
     int segment_trees = 0;       // trees (base edges) per segment, 1..255 (0: automatic)
     double layer_ratio = 0;      // what each layer adds, against the one before (0: 2^(1/3))
@@ -231,6 +236,7 @@ struct EncodeReport {
     std::vector<size_t> wavelets_nonzero;          // per level 1..L
     std::vector<double> wavelet_tangential;        // per level 1..L: the part of wavelet_energy off the normal of its local frame
     bool frame = false;                            // wavelets in local frames (else vectors)
+    size_t tangent_shift = 0;                      // frames: along-surface values this many bits coarser
     double fit_rms = 0, fit_hausdorff = 0;         // surface distance to the input
     double fit_psnr = 0, fit_psnr_hausdorff = 0;   // as PSNR over the bbox diagonal (dB)
     double bbox_diagonal = 0;

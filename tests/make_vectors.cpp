@@ -689,7 +689,7 @@ Crafted craft(const Base &b, const Lattice &lat, bool scaled, uint32_t D, uint32
             for (uint32_t i = 0; i < sh.count; ++i) nodes[size_t(t) * stride + i] = &out.coef[vids[i]];
         }
         const srm::Forest forest(shapes, bnd);
-        segments[s] = srm::write_segment(forest.f, L, scaled, D, nodes);
+        segments[s] = srm::write_segment(forest.f, L, scaled, D, 0, nodes);
     }
     srm::ContainerInput ci;
     ci.base = &b.draco;
@@ -878,6 +878,7 @@ void write_containers(const std::string &dir) {
         bool frame = false;  // wavelets in local frames (dir_bits unused)
         bool creases = false;  // the input's creases kept as base edges
         int base_shift = 0;    // the base mesh coded at the grid's bits less this
+        int tangent_shift = 0; // frames: the along-surface values this many bits coarser
     };
     const Case cases[] = {
         {"sphere-l3.srm", srm::make_bumpy_sphere(3, 0.2f), 40, 3, 12, 1, true,
@@ -903,6 +904,10 @@ void write_containers(const std::string &dir) {
          "encoder; a base of 12 bits on a grid of 14 (base_shift 2): base vertices times 4, the step a quarter of "
          "the base's; local frames, closed, 3 levels, scaled, 2 trees per segment",
          true, false, 2},
+        {"sphere-frame-t3-l3.srm", srm::make_bumpy_sphere(3, 0.2f), 40, 3, 0, 2, true,
+         "encoder; local frames whose along and across values below the last level are 8 times coarser "
+         "than the normal one (tangent shift 3, the most); closed, 3 levels, scaled, 2 trees per segment",
+         true, false, 0, 3},
     };
     for (const Case &c : cases) {
         srm::EncodeOptions o;
@@ -914,6 +919,7 @@ void write_containers(const std::string &dir) {
         o.scaled = c.scaled;
         o.creases = c.creases ? srm::EncodeOptions::Creases::keep : srm::EncodeOptions::Creases::ignore;
         o.base_bits = o.grid_bits - c.base_shift;
+        o.tangent_shift = c.tangent_shift;
         srm::EncodeReport r;
         const std::vector<uint8_t> file = srm::encode(c.mesh, o, &r);
         if (c.creases != (r.crease_edges > 0)) fail(std::string(c.file) + ": creases other than asked for");

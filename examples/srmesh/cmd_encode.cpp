@@ -32,6 +32,8 @@ static const char kHelp[] =
     "                     direction in the grid's axes) or best (default: both coded, and\n"
     "                     the one kept whose prefixes come closer to the input)\n"
     "  --dir-bits B       vector wavelets: direction bits per axis at most, 1..12 (default 12)\n"
+    "  --tangent-shift T  frame wavelets: code the values along the surface 2^T times\n"
+    "                     coarser than the normal one, T bit planes later, 0..3 (default 2)\n"
     "  --no-scaling       do not scale wavelets by sqrt(W_l) (the paper's ref. [9] baseline)\n"
     "  --no-single-rate   do not code the input single-rate with libdraco (8 to 16 bits) to say\n"
     "                     what the container needs for as close, and whether one such file\n"
@@ -70,6 +72,7 @@ int cmd_encode(Args args) {
     o.grid_bits = static_cast<int>(args.integer("--grid-bits", 14, 8, 20));
     o.base_bits = static_cast<int>(args.integer("--base-bits", 0, 8, 20));
     o.dir_bits = static_cast<int>(args.integer("--dir-bits", 12, 1, 12));
+    o.tangent_shift = static_cast<int>(args.integer("--tangent-shift", 2, 0, 3));
     const std::string wavelets = args.value("--wavelets", "best");
     if (wavelets != "best" && wavelets != "frame" && wavelets != "vector")
         throw UsageError("--wavelets is best, frame or vector, not '" + wavelets + "'");

@@ -34,8 +34,9 @@ int cmd_info(Args args) {
     srm_status st;
     srm_decoder_status(s.decoder(), &st);
     if (i.flags & SRM_FLAG_FRAME)
-        std::printf("container  version %u, base-mesh profile %u, %s wavelets in local frames\n", i.version,
-                    i.profile, (i.flags & SRM_FLAG_SCALED) ? "scaled (Eq. 6)" : "unscaled");
+        std::printf("container  version %u, base-mesh profile %u, %s wavelets in local frames, along the surface "
+                    "%u bits coarser\n",
+                    i.version, i.profile, (i.flags & SRM_FLAG_SCALED) ? "scaled (Eq. 6)" : "unscaled", i.tangent_shift);
     else
         std::printf("container  version %u, base-mesh profile %u, %s vector wavelets, direction bits <= %u\n",
                     i.version, i.profile, (i.flags & SRM_FLAG_SCALED) ? "scaled (Eq. 6)" : "unscaled", i.dir_bits);

@@ -54,7 +54,7 @@ Coef quantize_wavelet(const int32_t w[3], uint32_t scale_q16, uint32_t max_dir_b
 
 // The best code for one value of a wavelet in its local frame (grid units)
 // under scale s: w[0] is the value it decodes to (srm_coef_value).
-Coef quantize_scalar(double value, uint32_t scale_q16);
+Coef quantize_scalar(double value, uint32_t scale_q16, uint32_t shift);
 
 // A segment's forest (spec section 7) over the two tree shapes, and its
 // trees' coefficients: nodes[t * stride + i] is node i of tree t.
@@ -69,9 +69,10 @@ struct Forest {
 
 // 6 * sum over the segment's nodes of W_l * |full - decoded|^2 (vectors, or
 // with dir_bits 0 the scalars of a local frame, where the frame's axes are
-// orthonormal so that the sum is the same), decoding the
-// first `bytes` bytes of `stream` (the distortion G of the segment, times 6).
-double segment_distortion6(const srm_forest &f, uint32_t levels, bool scaled, uint32_t dir_bits,
+// orthonormal so that the sum is the same; the along and across ones
+// tangent_shift bits coarser), decoding the first `bytes` bytes of `stream`
+// (the distortion G of the segment, times 6).
+double segment_distortion6(const srm_forest &f, uint32_t levels, bool scaled, uint32_t dir_bits, uint32_t tangent_shift,
                            const std::vector<const Coef *> &nodes, const uint8_t *stream, size_t bytes);
 
 // The distortion code of the index (section 3.3): round(8 log2(g_max / g))

@@ -340,7 +340,7 @@ std::vector<uint8_t> write_container(const ContainerInput &in, ContainerLayout *
     header.push_back(uint8_t((in.scaled ? SRM_FLAG_SCALED : 0) | (in.frame ? SRM_FLAG_FRAME : 0) |
                              (creased ? SRM_FLAG_CREASES : 0)));
     header.push_back(uint8_t(in.levels));
-    header.push_back(uint8_t(in.frame ? 0 : in.dir_bits));
+    header.push_back(uint8_t(in.frame ? in.tangent_shift : in.dir_bits));
     header.push_back(uint8_t(in.segment_trees));
     header.push_back(uint8_t(J));
     header.push_back(uint8_t(in.base_shift));

@@ -12,6 +12,7 @@ struct ContainerInput {
     uint32_t profile = 2;                        // base-mesh profile it needs
     bool scaled = true, frame = false;
     uint32_t levels = 0, dir_bits = 0, segment_trees = 1;
+    uint32_t tangent_shift = 0;                  // frames: along-surface values this many bits coarser
     uint32_t base_shift = 0;                     // grid bits past the base mesh's
     uint32_t base_vertices = 0, base_faces = 0, trees = 0;
     const std::vector<SegmentStream> *segments = nullptr;

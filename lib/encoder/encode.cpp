@@ -609,7 +609,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     // One level's vertices depend only on coarser ones (their predictions
     // and frames), so they are coded in blocks on up to `threads` threads;
     // the sums over a level are taken afterwards, in vertex order.
-    auto code = [&](bool frame, const Progress &progress, int threads) {
+    auto code = [&](bool frame, uint32_t tshift, const Progress &progress, int threads) {
         Coded out;
         std::vector<int32_t> &pos = out.pos;
         pos.assign(3 * size_t(V), 0);
@@ -665,7 +665,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 if (frame) {
                     int32_t v[3];
                     for (int k = 0; k < 3; ++k) {
-                        const Coef q = quantize_scalar(along[k], scale);
+                        const Coef q = quantize_scalar(along[k], scale, srm_value_shift(uint32_t(k), l, L, tshift));
                         coef[3 * size_t(it.vid) + size_t(k)] = q;
                         v[k] = q.w[0];
                         nonzero = nonzero || q.mag != 0;
@@ -757,7 +757,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                                           : &coef[vids[j]];
                 }
                 const Forest forest(forest_shapes, bnd);
-                segments[sg] = write_segment(forest.f, L, o.scaled, frame ? 0 : uint32_t(o.dir_bits), nodes);
+                segments[sg] = write_segment(forest.f, L, o.scaled, frame ? 0 : uint32_t(o.dir_bits), frame ? tshift : 0u, nodes);
             };
             const auto coding = std::chrono::steady_clock::now();
             for (uint32_t first = 0; first < S; first += 250) {
@@ -774,6 +774,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             ci.scaled = o.scaled;
             ci.levels = L;
             ci.dir_bits = uint32_t(o.dir_bits);
+            ci.tangent_shift = frame ? tshift : 0u;
             ci.frame = frame;
             ci.segment_trees = G;
             ci.base_vertices = V0;
@@ -815,6 +816,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     };
     const std::vector<double> budgets_bpv = {0.5, 1, 2, 4, 8};
     Coded coded;
+    const uint32_t tshift = uint32_t(o.tangent_shift);
     if (o.wavelets == EncodeOptions::Wavelets::best) {
         // Both forms, and the one whose prefixes come closer to the input
         // at 0.5 to 8 bits per input vertex (mean RMS surface PSNR): local
@@ -831,12 +833,12 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             pa.tag = "frames: ";
             pb.tag = "vectors: ";
             const int half = std::max(1, threads / 2);
-            parallel_pair(threads, [&] { a = code(true, pa, half); }, [&] { b = code(false, pb, threads - half); });
+            parallel_pair(threads, [&] { a = code(true, tshift, pa, half); }, [&] { b = code(false, 0, pb, threads - half); });
         } else {
             progress.say("wavelets in local frames");
-            a = code(true, progress, threads);
+            a = code(true, tshift, progress, threads);
             progress.say("wavelets as vectors");
-            b = code(false, progress, threads);
+            b = code(false, 0, progress, threads);
         }
         const size_t head = std::max(a.layout.head, b.layout.head);
         std::vector<PrefixJob> jobs;
@@ -862,7 +864,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             rep.measured_prefixes.push_back({jobs[2 * size_t(u)].bytes, psnr[2 * size_t(u) + (rep.frame ? 0 : 1)]});
     } else {
         rep.frame = o.wavelets == EncodeOptions::Wavelets::frame;
-        coded = code(rep.frame, progress, threads);
+        coded = code(rep.frame, rep.frame ? tshift : 0u, progress, threads);
     }
     const std::vector<uint8_t> &file = coded.file;
     const ContainerLayout &layout = coded.layout;
@@ -871,6 +873,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     const size_t stream_bytes = coded.stream_bytes;
     rep.wavelet_energy = coded.energy;
     rep.wavelet_tangential = coded.tangential;
+    rep.tangent_shift = rep.frame ? tshift : 0;
     rep.wavelets_nonzero = coded.nonzero;
 
     // 8. The C99 decoder must rebuild exactly the mesh fitted here.

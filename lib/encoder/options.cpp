@@ -40,6 +40,7 @@ void check_options(const EncodeOptions &o) {
                         std::to_string(SRM_MAX_BASE_SHIFT) + " fewer (got " + std::to_string(o.base_bits) + ")",
                     ErrorCode::bad_option);
     in_range("direction bits", o.dir_bits, 1, 12, false);
+    in_range("tangent shift", o.tangent_shift, 0, SRM_MAX_TANGENT_SHIFT, false);
     in_range("trees per segment", o.segment_trees, 1, 255, true);
     in_range("repair passes", o.repair_passes, 0, 100000, false);
     in_range("relax passes", o.relax_passes, 0, 100000, false);

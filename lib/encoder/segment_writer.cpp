@@ -77,7 +77,7 @@ struct Writer {
 
 }  // namespace
 
-SegmentStream write_segment(const srm_forest &f, uint32_t levels, bool scaled, uint32_t dir_bits,
+SegmentStream write_segment(const srm_forest &f, uint32_t levels, bool scaled, uint32_t dir_bits, uint32_t tangent_shift,
                             const std::vector<const Coef *> &nodes) {
     SegmentStream out;
     Writer w;
@@ -100,7 +100,7 @@ SegmentStream write_segment(const srm_forest &f, uint32_t levels, bool scaled, u
             }
         }
     }
-    out.g0 = segment_distortion6(f, levels, scaled, dir_bits, nodes, nullptr, 0) / 6.0;
+    out.g0 = segment_distortion6(f, levels, scaled, dir_bits, tangent_shift, nodes, nullptr, 0) / 6.0;
     if (most == 0) return out;  // all wavelets zero: no stream, no chunk
     while ((most >> w.top) > 1) ++w.top;
     std::vector<srm_coef> coef(nodes.size());
@@ -114,7 +114,7 @@ SegmentStream write_segment(const srm_forest &f, uint32_t levels, bool scaled, u
     out.bytes = w.enc.finish();
     if (out.bytes.size() < w.decided) out.bytes.resize(w.decided, 0);
     const auto g_at = [&](size_t b) {
-        return segment_distortion6(f, levels, scaled, dir_bits, nodes, out.bytes.data(), b) / 6.0;
+        return segment_distortion6(f, levels, scaled, dir_bits, tangent_shift, nodes, out.bytes.data(), b) / 6.0;
     };
     // Those bytes are a bound: the decoder decides a bit as soon as the
     // bytes it holds leave one answer (3.2), often a byte or two earlier.

@@ -18,8 +18,9 @@ struct SegmentStream {
 
 // SPIHT over the segment's forest, whose nodes carry quantized wavelets
 // (nodes[t * stride + i]). G counts W_l |w - w'|^2 over its nodes, w' as the
-// C99 decoder rebuilds it from each prefix.
-SegmentStream write_segment(const srm_forest &f, uint32_t levels, bool scaled, uint32_t dir_bits,
+// C99 decoder rebuilds it from each prefix (scalars of a local frame with
+// dir_bits 0, their along and across values tangent_shift bits coarser).
+SegmentStream write_segment(const srm_forest &f, uint32_t levels, bool scaled, uint32_t dir_bits, uint32_t tangent_shift,
                             const std::vector<const Coef *> &nodes);
 
 }  // namespace srm

@@ -81,9 +81,9 @@ Coef quantize_wavelet(const int32_t w[3], uint32_t scale_q16, uint32_t max_dir_b
     return best;
 }
 
-Coef quantize_scalar(double value, uint32_t scale_q16) {
+Coef quantize_scalar(double value, uint32_t scale_q16, uint32_t shift) {
     Coef best;
-    const double a0 = std::abs(value) * scale_q16 / 65536.0;
+    const double a0 = std::ldexp(std::abs(value) * scale_q16 / 65536.0, -int(shift));
     double best_err = value * value;  // zero
     srm_coef c{};
     c.sig = 1;
@@ -93,7 +93,7 @@ Coef quantize_scalar(double value, uint32_t scale_q16) {
         if (ar < 1 || ar > 2147483647.0) continue;
         c.mag = uint32_t(ar);
         c.plane = 0;
-        const int32_t v = srm_coef_value(&c, scale_q16);
+        const int32_t v = srm_coef_value(&c, scale_q16, shift);
         const double err = (value - v) * (value - v);
         if (err < best_err) {
             best_err = err;
@@ -114,7 +114,7 @@ Forest::Forest(const TreeShape shapes[2], const std::vector<uint8_t> &tree_bound
     f.stride = shapes[0].shape.count;
 }
 
-double segment_distortion6(const srm_forest &f, uint32_t levels, bool scaled, uint32_t dir_bits,
+double segment_distortion6(const srm_forest &f, uint32_t levels, bool scaled, uint32_t dir_bits, uint32_t tangent_shift,
                            const std::vector<const Coef *> &nodes, const uint8_t *stream, size_t bytes) {
     std::vector<srm_coef> coef(size_t(f.num_trees) * f.stride);
     std::vector<uint8_t> scratch(srm_spiht_scratch_size(f.num_trees, f.stride));
@@ -129,7 +129,8 @@ double segment_distortion6(const srm_forest &f, uint32_t levels, bool scaled, ui
             const Coef &want = *nodes[size_t(t) * f.stride + i];
             int32_t got[3] = {0, 0, 0};
             if (dir_bits == 0)
-                got[0] = srm_coef_value(&c, srm_scale_q16(s.level[i], levels, scaled));
+                got[0] = srm_coef_value(&c, srm_scale_q16(s.level[i], levels, scaled),
+                                        srm_value_shift(s.vnode[i] & 3u, s.level[i], levels, tangent_shift));
             else
                 srm_coef_wavelet(&c, srm_scale_q16(s.level[i], levels, scaled), got);
             double e = 0;

@@ -36,7 +36,8 @@ uint32_t srm_header_parse(const uint8_t *p, size_t size, srm_info *info, srm_err
     info->profile = p[5];
     info->flags = p[6];
     info->levels = p[7];
-    info->dir_bits = p[8];
+    info->dir_bits = p[6] & SRM_FLAG_FRAME ? 0u : p[8]; /* byte 8 is the form's parameter */
+    info->tangent_shift = p[6] & SRM_FLAG_FRAME ? p[8] : 0u;
     info->segment_trees = p[9];
     info->layers = p[10];
     info->base_shift = p[11];
@@ -74,7 +75,7 @@ srm_error srm_read_header(const void *src, size_t size, srm_info *info)
     if (info->flags & ~(SRM_FLAG_SCALED | SRM_FLAG_FRAME | SRM_FLAG_CREASES)) return SRM_E_CORRUPT;
     if (info->base_shift > SRM_MAX_BASE_SHIFT) return SRM_E_CORRUPT;
     if (info->levels < 1 || info->levels > SRM_MAX_LEVELS) return SRM_E_CORRUPT;
-    if (info->flags & SRM_FLAG_FRAME ? info->dir_bits != 0
+    if (info->flags & SRM_FLAG_FRAME ? info->tangent_shift > SRM_MAX_TANGENT_SHIFT
                                      : info->dir_bits < 1 || info->dir_bits > SRM_MAX_DIR_BITS)
         return SRM_E_CORRUPT;
     if (info->segment_trees < 1 || info->layers < 1 || info->layers > SRM_MAX_LAYERS) return SRM_E_CORRUPT;

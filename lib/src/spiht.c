@@ -19,13 +19,13 @@ static uint32_t magnitude(const srm_coef *c) { return c->mag + (c->plane > 0 ? 1
 
 uint32_t srm_coef_magnitude(const srm_coef *c) { return c->sig ? magnitude(c) : 0u; }
 
-int32_t srm_coef_value(const srm_coef *c, uint32_t scale_q16)
+int32_t srm_coef_value(const srm_coef *c, uint32_t scale_q16, uint32_t shift)
 {
     uint64_t a, v;
     int32_t m, s;
     if (!c->sig) return 0; /* most along-surface values: no division */
     a = magnitude(c);
-    v = (a * 65536u + scale_q16 / 2) / scale_q16; /* a <= 2^31 - 1 + 2^29 */
+    v = ((a << (16 + shift)) + scale_q16 / 2) / scale_q16; /* a < 2^32, shift <= 3: < 2^51 */
     m = (int32_t)(v > 0x7FFFFFFFu ? 0x7FFFFFFFu : v);
     /* c->neg ? -m : m, without a branch on a sign as likely as not: s is 0
      * or -1, and int32_t is two's complement (C99 7.18.1.1). */

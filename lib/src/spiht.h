@@ -110,9 +110,10 @@ int32_t srm_spiht_rc_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, 
 uint32_t srm_coef_magnitude(const srm_coef *c);
 
 /* The value a scalar coefficient stands for (section 6.2): its
- * reconstruction magnitude under scale s (Q16), signed; 0 if not
- * significant. */
-int32_t srm_coef_value(const srm_coef *c, uint32_t scale_q16);
+ * reconstruction magnitude times 2^shift under scale s (Q16), signed; 0 if
+ * not significant. shift: 0 for a normal value, the header's tangent shift
+ * (at most SRM_MAX_TANGENT_SHIFT) for an along or across one. */
+int32_t srm_coef_value(const srm_coef *c, uint32_t scale_q16, uint32_t shift);
 
 /* The wavelet a coefficient stands for (0 when not significant): its
  * reconstruction magnitude and its direction codes, the missing low bits

@@ -23,6 +23,13 @@ uint32_t srm_scale_q16(uint32_t level, uint32_t levels, int scaled)
     return scaled && d < 8 ? kScale[d] : 65536u;
 }
 
+uint32_t srm_value_shift(uint32_t c, uint32_t level, uint32_t levels, uint32_t tangent_shift)
+{
+    /* The last level's vertices lie on their frame's normal but where that
+     * would turn a face: their along-surface values keep the grid's step. */
+    return c != 0 && level < levels ? tangent_shift : 0u;
+}
+
 uint64_t srm_weight6(uint32_t level, uint32_t levels)
 {
     return 5u * ((uint64_t)1 << (2 * (levels - level))) + 1u;

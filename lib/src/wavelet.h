@@ -15,6 +15,12 @@
  * 65536 (no scaling) otherwise. */
 uint32_t srm_scale_q16(uint32_t level, uint32_t levels, int scaled);
 
+/* The bits by which a local frame's value c (0 normal, 1 along, 2 across)
+ * of a node at `level` is coarser (section 6.2): the header's
+ * tangent_shift for an along or across value below the last level, else
+ * 0. */
+uint32_t srm_value_shift(uint32_t c, uint32_t level, uint32_t levels, uint32_t tangent_shift);
+
 /* 6 * W_l = 5 * 4^(levels - level) + 1: the integer distortion weight. */
 uint64_t srm_weight6(uint32_t level, uint32_t levels);
 
