@@ -275,7 +275,7 @@ void test_shared_meshes_fidelity(void **) {
             // against the surface, its vertices keep their fitted places.
             // Where faces come out smaller than the grid's step, rounding
             // turns some too, about as many as it makes degenerate
-            // (camelhead: 1,183 degenerate, 1,280 turned of 72,704).
+            // (camelhead: 935 degenerate, 1,451 turned of 84,992).
             EXPECT(r.flipped_faces <= r.remesh_flipped + 2 * r.degenerate_faces + r.faces / 1000);
         }
     });
