@@ -176,9 +176,10 @@ struct EncodeOptions {
     int reach_passes = 2;
     double fit_target_db = 70;   // automatic levels: add levels until the fitted mesh reaches this PSNR
     // Automatic levels: where the finest level has four times the input's
-    // faces or more, also code a level fewer over the same base and keep
-    // the file whose prefixes come closer to the input at 0.5 to 8 bits per
-    // input vertex (false: the fit target's levels).
+    // faces or more, also code a level fewer over the same base (in the
+    // first file's form of the wavelets) and keep the file whose prefixes
+    // come closer to the input at 0.5 to 8 bits per input vertex (false:
+    // the fit target's levels).
     bool level_choice = true;
     // Automatic base: also code bases of twice the faces, up to input faces
     // / 32 (within 64..512), while each needs fewer bytes than the one

@@ -1042,7 +1042,9 @@ static std::vector<RatePoint> prefix_curve(const std::vector<uint8_t> &f, const 
 // more per byte at every rate but the highest: both are coded over the
 // same base, and the one whose prefixes come closer to the input at 0.5 to
 // 8 bits per input vertex is kept (mean RMS surface PSNR, as for the form
-// of the wavelets).
+// of the wavelets). The file of a level fewer takes the first one's form of
+// the wavelets, as the larger bases do (below): the form follows from the
+// input's shape, and its choice would measure both forms' prefixes again.
 static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     const auto t0 = std::chrono::steady_clock::now();
     EncodeReport a;
@@ -1055,6 +1057,8 @@ static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions
         EncodeOptions o2 = o;
         o2.levels = int(a.levels) - 1;
         o2.base_faces = int(a.base_faces);
+        if (o.wavelets == EncodeOptions::Wavelets::best)
+            o2.wavelets = a.frame ? EncodeOptions::Wavelets::frame : EncodeOptions::Wavelets::vector;
         EncodeReport b;
         std::vector<uint8_t> fb = encode_once(input, o2, &b, &memo);
         if (b.base_faces == a.base_faces)
