@@ -87,7 +87,7 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
         } else {
             /* Node j of the frame shape is component vnode & 3 of node vnode >> 2. */
             const srm_shape *fs = f.shapes[f.boundary[t]];
-            const uint32_t *vnode = fs->vnode, *vids = d->vids, t = d->info.tangent_shift, L = d->info.levels;
+            const uint32_t *vnode = fs->vnode, *vids = d->vids, ts = d->info.tangent_shift, L = d->info.levels;
             for (i = 0; i < fs->count; ++i) {
                 const uint32_t v = vnode[i] >> 2;
                 int32_t *x;
@@ -97,7 +97,7 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
                     *x = 0;
                     continue;
                 }
-                *x = srm_coef_value(&coef[i], scale[fs->level[i]], srm_value_shift(vnode[i] & 3u, fs->level[i], L, t));
+                *x = srm_coef_value(&coef[i], scale[fs->level[i]], srm_value_shift(vnode[i] & 3u, fs->level[i], L, ts));
                 sum[fs->level[i] - 1] += (double)*x * *x;
             }
         }
