@@ -1015,10 +1015,6 @@ void test_prefix_decides_what_the_stream_says(void **) {
     }
 }
 
-// srm_isqrt64 (section 6's isqrt) is the floor of the square root for
-// every 64-bit value: against a bit-at-a-time reference on random values of
-// every size, on squares and their neighbours (small ones, and those up to
-// (2^32 - 1)^2, where a double rounds), and on 2^64 - 1.
 // The level choice: where the fit target's levels make the finest level
 // four times the input's faces or more, the encoder also codes a level
 // fewer over the same base and keeps the file whose prefixes come closer
@@ -1085,6 +1081,48 @@ void test_level_choice(void **) {
         assert_true(used > 0);
         assert_true(pb >= pa - 0.05 * used);  // the two measures differ in their sampling only
         if (chosen.levels == fixed.levels) assert_true(a == b);
+    }
+}
+
+// The tangent shift (spec 6.2): local frames whose along-surface values
+// are coded two bit planes later give prefixes closer to the input than
+// the same frames with every value alike, on a generated torus and, where
+// the shared meshes are, on spot; the full-rate mesh stays as close.
+void test_tangent_shift(void **) {
+    std::vector<NamedMesh> cases;
+    cases.push_back({"torus", srm::make_torus(48, 24, 1.0f, 0.35f)});
+    if (!kUnderSanitizers && have_shared()) cases.push_back({"spot", srm::load_mesh(std::string(kShared) + "/spot.obj")});
+    for (const NamedMesh &c : cases) {
+        srm::EncodeOptions o;
+        o.wavelets = Wavelets::frame;
+        o.base_choice = false;
+        o.level_choice = false;
+        srm::EncodeReport r0, r2;
+        o.tangent_shift = 0;
+        const std::vector<uint8_t> a = srm::encode(c.m, o, &r0);
+        o.tangent_shift = 2;
+        const std::vector<uint8_t> b = srm::encode(c.m, o, &r2);
+        assert_int_equal(r0.tangent_shift, 0u);
+        assert_int_equal(r2.tangent_shift, 2u);
+        assert_int_equal(r0.base_faces, r2.base_faces);
+        assert_int_equal(r0.levels, r2.levels);
+        double pa = 0, pb = 0;
+        int used = 0;
+        for (double bpv : {1.0, 2.0, 4.0, 8.0}) {
+            const size_t bytes = size_t(bpv * double(r0.input_vertices) / 8);
+            if (bytes < std::max(r0.head_bytes, r2.head_bytes)) continue;
+            pa += prefix_distance_psnr(a, bytes, c.m);
+            pb += prefix_distance_psnr(b, bytes, c.m);
+            ++used;
+        }
+        std::printf("  %-6s prefixes at %d budgets from 1 to 8 bpv: %.2f dB with t = 0, %.2f with t = 2; full rate "
+                    "%.2f and %.2f dB in %zu and %zu bytes\n",
+                    c.name, used, used ? pa / used : 0.0, used ? pb / used : 0.0, r0.fit_psnr, r2.fit_psnr, a.size(),
+                    b.size());
+        assert_true(used >= 2);
+        assert_true(pb > pa + 0.3 * used);
+        assert_true(r2.fit_psnr > r0.fit_psnr - 0.5);
+        assert_true(b.size() < a.size());
     }
 }
 
@@ -1279,6 +1317,10 @@ void test_creases(void **) {
     assert_true(refused);
 }
 
+// srm_isqrt64 (section 6's isqrt) is the floor of the square root for
+// every 64-bit value: against a bit-at-a-time reference on random values of
+// every size, on squares and their neighbours (small ones, and those up to
+// (2^32 - 1)^2, where a double rounds), and on 2^64 - 1.
 void test_isqrt_is_the_floor(void **) {
     const auto reference = [](uint64_t v) {
         uint64_t r = 0, b = uint64_t(1) << 62;
@@ -1329,6 +1371,7 @@ int main(int argc, char **argv) {
         cmocka_unit_test(test_levels_below_the_finest),
         cmocka_unit_test(test_segment_normals_and_spreads),
         cmocka_unit_test(test_level_choice),
+        cmocka_unit_test(test_tangent_shift),
         cmocka_unit_test(test_rate_curve),
         cmocka_unit_test(test_base_choice),
         cmocka_unit_test(test_single_rate_check),
