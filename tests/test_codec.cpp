@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <random>
@@ -1039,6 +1040,27 @@ double prefix_distance_psnr(const std::vector<uint8_t> &f, size_t bytes, const s
     return srm::compare_surfaces(out, input).psnr_rms;
 }
 
+// Two codings of one input: their prefixes' mean RMS surface PSNR to it at
+// the budgets (bits per input vertex) past both heads, and how many those
+// are.
+struct PrefixMeans {
+    double a = 0, b = 0;
+    int used = 0;
+};
+PrefixMeans prefix_means(const std::vector<uint8_t> &a, const srm::EncodeReport &ra, const std::vector<uint8_t> &b,
+                         const srm::EncodeReport &rb, const srm::Mesh &input, std::initializer_list<double> bpvs) {
+    PrefixMeans m;
+    for (double bpv : bpvs) {
+        const size_t bytes = size_t(bpv * double(ra.input_vertices) / 8);
+        if (bytes < std::max(ra.head_bytes, rb.head_bytes)) continue;
+        m.a += prefix_distance_psnr(a, bytes, input);
+        m.b += prefix_distance_psnr(b, bytes, input);
+        ++m.used;
+    }
+    if (m.used) m.a /= m.used, m.b /= m.used;
+    return m;
+}
+
 // The meshes the encoder's choices are tried on: a generated bumpy sphere
 // and, where the shared meshes are, spot (not under the sanitizers, which
 // are ten times slower: the release run covers it).
@@ -1062,24 +1084,15 @@ void test_level_choice(void **) {
         const std::vector<uint8_t> a = srm::encode(c.m, o, &fixed);
         o.level_choice = true;
         const std::vector<uint8_t> b = srm::encode(c.m, o, &chosen);
-        double pa = 0, pb = 0;
-        int used = 0;
-        for (double bpv : {0.5, 1.0, 2.0, 4.0, 8.0}) {
-            const size_t bytes = size_t(bpv * double(fixed.input_vertices) / 8);
-            if (bytes < std::max(fixed.head_bytes, chosen.head_bytes)) continue;
-            pa += prefix_distance_psnr(a, bytes, c.m);
-            pb += prefix_distance_psnr(b, bytes, c.m);
-            ++used;
-        }
+        const PrefixMeans p = prefix_means(a, fixed, b, chosen, c.m, {0.5, 1.0, 2.0, 4.0, 8.0});
         std::printf("  %-12s %6zu faces: %zu levels (%zu faces) -> %zu levels kept; prefixes %.2f -> %.2f dB on "
                     "average at %d budgets\n",
-                    c.name, fixed.input_faces, fixed.levels, fixed.faces, chosen.levels, used ? pa / used : 0.0,
-                    used ? pb / used : 0.0, used);
+                    c.name, fixed.input_faces, fixed.levels, fixed.faces, chosen.levels, p.a, p.b, p.used);
         assert_true(fixed.faces >= 4 * fixed.input_faces);  // the choice applies to these meshes
         assert_true(chosen.levels == fixed.levels || chosen.levels + 1 == fixed.levels);
         assert_int_equal(chosen.base_faces, fixed.base_faces);
-        assert_true(used > 0);
-        assert_true(pb >= pa - 0.05 * used);  // the two measures differ in their sampling only
+        assert_true(p.used > 0);
+        assert_true(p.b >= p.a - 0.05);  // the two measures differ in their sampling only
         if (chosen.levels == fixed.levels) assert_true(a == b);
     }
 }
@@ -1106,21 +1119,12 @@ void test_tangent_shift(void **) {
         assert_int_equal(r2.tangent_shift, 2u);
         assert_int_equal(r0.base_faces, r2.base_faces);
         assert_int_equal(r0.levels, r2.levels);
-        double pa = 0, pb = 0;
-        int used = 0;
-        for (double bpv : {1.0, 2.0, 4.0, 8.0}) {
-            const size_t bytes = size_t(bpv * double(r0.input_vertices) / 8);
-            if (bytes < std::max(r0.head_bytes, r2.head_bytes)) continue;
-            pa += prefix_distance_psnr(a, bytes, c.m);
-            pb += prefix_distance_psnr(b, bytes, c.m);
-            ++used;
-        }
+        const PrefixMeans p = prefix_means(a, r0, b, r2, c.m, {1.0, 2.0, 4.0, 8.0});
         std::printf("  %-6s prefixes at %d budgets from 1 to 8 bpv: %.2f dB with t = 0, %.2f with t = 2; full rate "
                     "%.2f and %.2f dB in %zu and %zu bytes\n",
-                    c.name, used, used ? pa / used : 0.0, used ? pb / used : 0.0, r0.fit_psnr, r2.fit_psnr, a.size(),
-                    b.size());
-        assert_true(used >= 2);
-        assert_true(pb > pa + 0.3 * used);
+                    c.name, p.used, p.a, p.b, r0.fit_psnr, r2.fit_psnr, a.size(), b.size());
+        assert_true(p.used >= 2);
+        assert_true(p.b > p.a + 0.3);
         assert_true(r2.fit_psnr > r0.fit_psnr - 0.5);
         assert_true(b.size() < a.size());
     }
