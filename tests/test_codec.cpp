@@ -1016,12 +1016,8 @@ void test_prefix_decides_what_the_stream_says(void **) {
     }
 }
 
-// The level choice: where the fit target's levels make the finest level
-// four times the input's faces or more, the encoder also codes a level
-// fewer over the same base and keeps the file whose prefixes come closer
-// to the input at 0.5 to 8 bits per input vertex. Measured here on its
-// own: the file kept is never further from the input, on average over
-// those budgets, than the other.
+// RMS surface PSNR to the input of what the first `bytes` of f rebuild,
+// read front to back.
 double prefix_distance_psnr(const std::vector<uint8_t> &f, size_t bytes, const srm::Mesh &input) {
     srm_info info;
     assert_int_equal(srm_read_header(f.data(), f.size(), &info), SRM_OK);
@@ -1075,6 +1071,12 @@ std::vector<NamedMesh> choice_meshes(int sphere_levels) {
     return cases;
 }
 
+// The level choice: where the fit target's levels make the finest level
+// four times the input's faces or more, the encoder also codes a level
+// fewer over the same base and keeps the file whose prefixes come closer
+// to the input at 0.5 to 8 bits per input vertex. Measured here on its
+// own: the file kept is never further from the input, on average over
+// those budgets, than the other.
 void test_level_choice(void **) {
     for (const NamedMesh &c : choice_meshes(3)) {
         srm::EncodeOptions o;

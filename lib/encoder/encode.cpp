@@ -174,9 +174,15 @@ std::vector<size_t> slid_on_turned(const std::vector<uint32_t> &tris, const std:
     return out;
 }
 
-// RMS surface PSNR against the input (`from`: DistanceFrom(input, 50000,
-// 1)) of what the first `bytes` of a container rebuild at level L, read
-// front to back.
+// The samples a side, and the seed, of every prefix and single-rate file
+// measured against the input: measured alike, their PSNRs compare (and a
+// prefix measured once, for one choice, serves the next).
+constexpr size_t kPrefixSamples = 50000;
+constexpr uint32_t kPrefixSeed = 1;
+
+// RMS surface PSNR against the input (`from`: DistanceFrom(input,
+// kPrefixSamples, kPrefixSeed)) of what the first `bytes` of a container
+// rebuild at level L, read front to back.
 double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, const DistanceFrom &from,
                    int threads) {
     srm_info info;
@@ -218,7 +224,7 @@ std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh 
                                  int threads, bool large, const Progress &progress) {
     std::vector<double> psnr(jobs.size());
     if (jobs.empty()) return psnr;
-    const DistanceFrom from(input, 50000, 1, &index);
+    const DistanceFrom from(input, kPrefixSamples, kPrefixSeed, &index);
     std::mutex m;
     size_t done = 0;
     const auto start = std::chrono::steady_clock::now();
@@ -609,8 +615,9 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     // One level's vertices depend only on coarser ones (their predictions
     // and frames), so they are coded in blocks on up to `threads` threads;
     // the sums over a level are taken afterwards, in vertex order.
-    auto code = [&](bool frame, uint32_t tshift, const Progress &progress, int threads) {
+    auto code = [&](bool frame, const Progress &progress, int threads) {
         Coded out;
+        const uint32_t tshift = frame ? uint32_t(o.tangent_shift) : 0u;  // vectors have none
         std::vector<int32_t> &pos = out.pos;
         pos.assign(3 * size_t(V), 0);
         std::copy(dm.positions, dm.positions + 3 * size_t(V0), pos.begin());
@@ -757,7 +764,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                                           : &coef[vids[j]];
                 }
                 const Forest forest(forest_shapes, bnd);
-                segments[sg] = write_segment(forest.f, L, o.scaled, frame ? 0 : uint32_t(o.dir_bits), frame ? tshift : 0u, nodes);
+                segments[sg] = write_segment(forest.f, L, o.scaled, frame ? 0 : uint32_t(o.dir_bits), tshift, nodes);
             };
             const auto coding = std::chrono::steady_clock::now();
             for (uint32_t first = 0; first < S; first += 250) {
@@ -774,7 +781,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             ci.scaled = o.scaled;
             ci.levels = L;
             ci.dir_bits = uint32_t(o.dir_bits);
-            ci.tangent_shift = frame ? tshift : 0u;
+            ci.tangent_shift = tshift;
             ci.frame = frame;
             ci.segment_trees = G;
             ci.base_vertices = V0;
@@ -816,7 +823,6 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     };
     const std::vector<double> budgets_bpv = {0.5, 1, 2, 4, 8};
     Coded coded;
-    const uint32_t tshift = uint32_t(o.tangent_shift);
     if (o.wavelets == EncodeOptions::Wavelets::best) {
         // Both forms, and the one whose prefixes come closer to the input
         // at 0.5 to 8 bits per input vertex (mean RMS surface PSNR): local
@@ -833,12 +839,12 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             pa.tag = "frames: ";
             pb.tag = "vectors: ";
             const int half = std::max(1, threads / 2);
-            parallel_pair(threads, [&] { a = code(true, tshift, pa, half); }, [&] { b = code(false, 0, pb, threads - half); });
+            parallel_pair(threads, [&] { a = code(true, pa, half); }, [&] { b = code(false, pb, threads - half); });
         } else {
             progress.say("wavelets in local frames");
-            a = code(true, tshift, progress, threads);
+            a = code(true, progress, threads);
             progress.say("wavelets as vectors");
-            b = code(false, 0, progress, threads);
+            b = code(false, progress, threads);
         }
         const size_t head = std::max(a.layout.head, b.layout.head);
         std::vector<PrefixJob> jobs;
@@ -864,7 +870,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             rep.measured_prefixes.push_back({jobs[2 * size_t(u)].bytes, psnr[2 * size_t(u) + (rep.frame ? 0 : 1)]});
     } else {
         rep.frame = o.wavelets == EncodeOptions::Wavelets::frame;
-        coded = code(rep.frame, rep.frame ? tshift : 0u, progress, threads);
+        coded = code(rep.frame, progress, threads);
     }
     const std::vector<uint8_t> &file = coded.file;
     const ContainerLayout &layout = coded.layout;
@@ -873,7 +879,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     const size_t stream_bytes = coded.stream_bytes;
     rep.wavelet_energy = coded.energy;
     rep.wavelet_tangential = coded.tangential;
-    rep.tangent_shift = rep.frame ? tshift : 0;
+    rep.tangent_shift = rep.frame ? size_t(o.tangent_shift) : 0;
     rep.wavelets_nonzero = coded.nonzero;
 
     // 8. The C99 decoder must rebuild exactly the mesh fitted here.
@@ -927,8 +933,6 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     return file;
 }
 
-// The mean RMS surface PSNR of two containers' prefixes at 0.5 to 8 bits
-// per input vertex, over the budgets both heads fit in; false if none.
 // The PSNR of the first `bytes` of r's file if it was measured already
 // (the same decode and samples give the same value), else null.
 static const double *measured_at(const EncodeReport &r, size_t bytes) {
@@ -937,6 +941,8 @@ static const double *measured_at(const EncodeReport &r, size_t bytes) {
     return nullptr;
 }
 
+// The mean RMS surface PSNR of two containers' prefixes at 0.5 to 8 bits
+// per input vertex, over the budgets both heads fit in; false if none.
 static bool compare_prefixes(const std::vector<uint8_t> &fa, EncodeReport &a, const std::vector<uint8_t> &fb,
                              EncodeReport &b, const Mesh &input, const EncodeOptions &o, double *mean_a,
                              double *mean_b, int *used) {
@@ -1241,7 +1247,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     if (o.single_rate_check) {
         if (ca.empty()) ca = prefix_curve(fa, a, mesh, index, o, progress);
         a.single_rate_better = true;
-        const DistanceFrom from(mesh, 50000, 1, &index);
+        const DistanceFrom from(mesh, kPrefixSamples, kPrefixSeed, &index);
         for (int bits = 8; bits <= 16; bits += 2) {
             DracoOptions d;  // about as the draco_encoder command codes a mesh by default
             d.quantization_bits = bits;

@@ -159,6 +159,15 @@ double psnr(double diag, double x) {
     return x == 0 ? std::numeric_limits<double>::infinity() : 20 * std::log10(diag / x);
 }
 
+// The checks of the second mesh, once the first's indices are checked: its
+// indices, then that both have faces.
+void check_second(const Mesh &a, const Mesh &b) {
+    geom::check_mesh(b, "surface distance, second mesh");
+    if (a.num_faces() == 0 || b.num_faces() == 0)
+        throw Error(std::string("surface distance: the ") + (a.num_faces() == 0 ? "first" : "second") +
+                    " mesh has no faces");
+}
+
 double largest_magnitude(const Mesh &m) {
     double scale = 0;
     for (float x : m.positions) scale = std::max(scale, std::abs(static_cast<double>(x)));
@@ -190,10 +199,7 @@ DistanceFrom::DistanceFrom(const Mesh &a, size_t samples_per_mesh, uint32_t seed
 DistanceFrom::~DistanceFrom() = default;
 
 SurfaceDistance DistanceFrom::to(const Mesh &b, int threads) const {
-    geom::check_mesh(b, "surface distance, second mesh");
-    if (a_.num_faces() == 0 || b.num_faces() == 0)
-        throw Error(std::string("surface distance: the ") + (a_.num_faces() == 0 ? "first" : "second") +
-                    " mesh has no faces");
+    check_second(a_, b);
     std::mt19937 rng = samples_->rng;
     const SortedPoints on_b = sorted_points(samples(b, count_, rng));
     // Samples are built in double from float corners and the closest point
@@ -218,13 +224,10 @@ SurfaceDistance DistanceFrom::to(const Mesh &b, int threads) const {
 
 SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed, int threads,
                                  const SurfaceIndex *index_a) {
-    // Checked first, as the measurement itself would: a's indices, then b's,
-    // then that both have faces.
+    // Checked before a's samples are drawn, in the order the measurement
+    // itself checks: a's indices, then b's, then that both have faces.
     geom::check_mesh(a, "surface distance, first mesh");
-    geom::check_mesh(b, "surface distance, second mesh");
-    if (a.num_faces() == 0 || b.num_faces() == 0)
-        throw Error(std::string("surface distance: the ") + (a.num_faces() == 0 ? "first" : "second") +
-                    " mesh has no faces");
+    check_second(a, b);
     return DistanceFrom(a, samples_per_mesh, seed, index_a).to(b, threads);
 }
 
