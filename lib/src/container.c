@@ -124,7 +124,7 @@ static void init_segments(srm_decoder *d, face_info *fi)
     for (s = 0; s < d->S; ++s) {
         const uint32_t k0 = s * G, k1 = k0 + G < t->num_edges ? k0 + G : t->num_edges;
         float *N = d->seg_normal + 3 * (size_t)s, *C = d->seg_center + 3 * (size_t)s;
-        float sum[3] = {0, 0, 0}, cen[3] = {0, 0, 0}, len, radius = 0, most = 0, cs = 0;
+        float sum[3] = {0, 0, 0}, cen[3] = {0, 0, 0}, len, radius2 = 0, most = 0, cs = 0;
         int away = 0;
         uint32_t k, i, c;
         for (k = k0; k < k1; ++k) {
@@ -165,13 +165,13 @@ static void init_segments(srm_decoder *d, face_info *fi)
                 const float *n = fi[faces[i]].n;
                 float x[3], dot;
                 for (c = 0; c < 3; ++c) {
-                    float p[3], dx, dy, dz, r;
+                    float p[3], dx, dy, dz, r2;
                     base_point(d, t->faces[3 * (size_t)faces[i] + c], p);
                     dx = p[0] - C[0];
                     dy = p[1] - C[1];
                     dz = p[2] - C[2];
-                    r = srm_sqrt_f(dx * dx + dy * dy + dz * dz);
-                    if (i < 2 && r > radius) radius = r;
+                    r2 = dx * dx + dy * dy + dz * dz;
+                    if (i < 2 && r2 > radius2) radius2 = r2;
                 }
                 if (!(fi[faces[i]].area > 0.0f)) continue; /* a degenerate face has no normal to hold */
                 dot = N[0] * n[0] + N[1] * n[1] + N[2] * n[2];
@@ -183,7 +183,9 @@ static void init_segments(srm_decoder *d, face_info *fi)
                 if (dot > most) most = dot;
             }
         }
-        d->seg_radius[s] = radius;
+        /* The largest distance as the root of the largest square: one
+         * root a segment rather than one a corner. */
+        d->seg_radius[s] = srm_sqrt_f(radius2);
         most = srm_sqrt_f(most);
         d->seg_spread[s] = away || !(len > 0.0f) ? 1.0f : most < 1.0f ? most : 1.0f;
     }

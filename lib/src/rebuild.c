@@ -64,10 +64,11 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
     const srm_forest f = srm_segment_forest(d, s);
     const uint32_t nt = f.num_trees, np = srm_segment_pieces(d, s, d->pieces);
     const srm_error e = srm_spiht_decode(&f, d->info.dir_bits, d->pieces, np, d->coef, d->spiht_scratch);
-    double sum[SRM_MAX_LEVELS];
+    double sum[SRM_MAX_LEVELS], inv[SRM_MAX_LEVELS + 1];
     uint32_t t, l;
     if (e != SRM_OK) return e;
     for (l = 0; l < SRM_MAX_LEVELS; ++l) sum[l] = 0;
+    for (l = 0; l <= SRM_MAX_LEVELS; ++l) inv[l] = 1.0 / (double)scale[l];
     for (t = 0; t < nt; ++t) {
         const srm_shape *sh = &d->shape[f.boundary[t]];
         const srm_coef *coef = d->coef + (size_t)t * d->forest_stride;
@@ -93,11 +94,8 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
                 int32_t *x;
                 if (v >= count || (only && !BIT(only, vids[v]))) continue;
                 x = &w[3 * (size_t)vids[v] + (vnode[i] & 3u)];
-                if (!coef[i].sig) { /* most values: 0, which adds nothing to the sum */
-                    *x = 0;
-                    continue;
-                }
-                *x = srm_coef_value(&coef[i], scale[fs->level[i]], srm_value_shift(vnode[i] & 3u, fs->level[i], L, ts));
+                *x = srm_coef_value_by(&coef[i], scale[fs->level[i]], inv[fs->level[i]],
+                                       srm_value_shift(vnode[i] & 3u, fs->level[i], L, ts));
                 sum[fs->level[i] - 1] += (double)*x * *x;
             }
         }

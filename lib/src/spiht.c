@@ -13,24 +13,11 @@ size_t srm_spiht_scratch_size(uint32_t num_trees, uint32_t stride)
                       srm_ws_array(SRM_SPIHT_CONTEXTS, sizeof(srm_ctx)));
 }
 
-/* srm_coef_magnitude() of a significant coefficient; inlined into the
- * callers below. */
-static uint32_t magnitude(const srm_coef *c) { return c->mag + (c->plane > 0 ? 1u << (c->plane - 1) : 0u); }
-
-uint32_t srm_coef_magnitude(const srm_coef *c) { return c->sig ? magnitude(c) : 0u; }
+uint32_t srm_coef_magnitude(const srm_coef *c) { return c->sig ? srm_coef_recon(c) : 0u; }
 
 int32_t srm_coef_value(const srm_coef *c, uint32_t scale_q16, uint32_t shift)
 {
-    uint64_t a, v;
-    int32_t m, s;
-    if (!c->sig) return 0; /* most along-surface values: no division */
-    a = magnitude(c);
-    v = ((a << (16 + shift)) + scale_q16 / 2) / scale_q16; /* a < 2^32, shift <= 3: < 2^51 */
-    m = (int32_t)(v > 0x7FFFFFFFu ? 0x7FFFFFFFu : v);
-    /* c->neg ? -m : m, without a branch on a sign as likely as not: s is 0
-     * or -1, and int32_t is two's complement (C99 7.18.1.1). */
-    s = -(int32_t)c->neg;
-    return (m ^ s) - s;
+    return srm_coef_value_by(c, scale_q16, 1.0 / (double)scale_q16, shift);
 }
 
 void srm_coef_wavelet(const srm_coef *c, uint32_t scale_q16, int32_t out[3])
@@ -45,7 +32,7 @@ void srm_coef_wavelet(const srm_coef *c, uint32_t scale_q16, int32_t out[3])
         cx = cx << shift | mid;
         cy = cy << shift | mid;
     }
-    srm_wavelet_vector(magnitude(c), c->neg, c->full, cx, cy, scale_q16, out);
+    srm_wavelet_vector(srm_coef_recon(c), c->neg, c->full, cx, cy, scale_q16, out);
 }
 
 /* Always inlined where the compiler allows it: the decoder's SPIHT below

@@ -109,11 +109,40 @@ int32_t srm_spiht_rc_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, 
  * its known bits plus half the step below the lowest known plane. */
 uint32_t srm_coef_magnitude(const srm_coef *c);
 
+/* The same of a significant coefficient, inline for the callers in loops. */
+static inline uint32_t srm_coef_recon(const srm_coef *c)
+{
+    return c->mag + (c->plane > 0 ? 1u << (c->plane - 1) : 0u);
+}
+
 /* The value a scalar coefficient stands for (section 6.2): its
  * reconstruction magnitude times 2^shift under scale s (Q16), signed; 0 if
  * not significant. shift: 0 for a normal value, the header's tangent shift
  * (at most SRM_MAX_TANGENT_SHIFT) for an along or across one. */
 int32_t srm_coef_value(const srm_coef *c, uint32_t scale_q16, uint32_t shift);
+
+/* The same with inv_scale = 1.0 / scale_q16, which a caller converting
+ * many values of one level computes once: the quotient is taken by that
+ * product and then made exact in integers, without a division (and
+ * without a branch on whether the value is significant: a coefficient
+ * that is not has magnitude 0, whose quotient is 0). */
+static inline int32_t srm_coef_value_by(const srm_coef *c, uint32_t scale_q16, double inv_scale, uint32_t shift)
+{
+    /* The reconstruction magnitude a < 2^31 (planes up to SRM_MAX_PLANE),
+     * so x < 2^51 is exact in a double and x / s < 2^35: the product is
+     * within 2^-17 of it, and the floor one off at most. */
+    const uint64_t a = c->sig ? srm_coef_recon(c) : 0u;
+    const uint64_t x = (a << (16 + shift)) + scale_q16 / 2, s = scale_q16;
+    uint64_t q = (uint64_t)(int64_t)((double)(int64_t)x * inv_scale);
+    int32_t m, neg;
+    q -= (uint64_t)(q * s > x);
+    q += (uint64_t)((q + 1) * s <= x);
+    m = (int32_t)(q > 0x7FFFFFFFu ? 0x7FFFFFFFu : q);
+    /* c->neg ? -m : m, without a branch on a sign as likely as not: neg is
+     * 0 or -1, and int32_t is two's complement (C99 7.18.1.1). */
+    neg = -(int32_t)c->neg;
+    return (m ^ neg) - neg;
+}
 
 /* The wavelet a coefficient stands for (0 when not significant): its
  * reconstruction magnitude and its direction codes, the missing low bits

@@ -27,7 +27,7 @@ uint32_t srm_value_shift(uint32_t c, uint32_t level, uint32_t levels, uint32_t t
 {
     /* The last level's vertices lie on their frame's normal but where that
      * would turn a face: their along-surface values keep the grid's step. */
-    return c != 0 && level < levels ? tangent_shift : 0u;
+    return tangent_shift & (0u - ((uint32_t)(c != 0) & (uint32_t)(level < levels)));
 }
 
 uint64_t srm_weight6(uint32_t level, uint32_t levels)
