@@ -161,7 +161,7 @@ struct EncodeOptions {
     // moves the surface little).
     int tangent_shift = 2;
     bool scaled = true;          // scale wavelets by sqrt(W_l) (paper Eq. 6)
-    int segment_trees = 0;       // trees (base edges) per segment, 1..255 (0: automatic)
+    int segment_trees = 0;       // trees (base edges) per segment, 1..255 (0: 16, or every tree of a smaller base)
     double layer_ratio = 0;      // what each layer adds, against the one before (0: 2^(1/3))
     bool keep_mesh = false;      // return the fitted mesh in EncodeReport::grid_positions
     int repair_passes = 20;      // most passes that move vertices of flipped faces (0: none)

@@ -38,7 +38,7 @@ static const char kHelp[] =
     "  --no-single-rate   do not code the input single-rate with libdraco (8 to 16 bits) to say\n"
     "                     what the container needs for as close, and whether one such file\n"
     "                     would serve better\n"
-    "  --segment-trees N  trees (base edges) per segment, 1..255 (default: automatic)\n"
+    "  --segment-trees N  trees (base edges) per segment, 1..255 (default 16)\n"
     "  --layer-ratio R    each layer adds R times the bytes of the one before, the first\n"
     "                     a tenth of the head or so (default 2^(1/3), about 1.26)\n"
     "  --repair N         at most N passes moving vertices of flipped faces (default 20)\n"

@@ -528,20 +528,17 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     // and part 0 about 30. The base is the
     // largest that fits, within the old bounds (input faces / 32 within
     // 64..512) and at least 16 faces: small inputs get a coarse base with
-    // more levels above it. Segments start at one tree each (step 5 may
-    // group them).
+    // more levels above it.
     const double head_budget = double(mesh.num_vertices()) / 32.0;
     auto head_estimate = [&](double faces) { return 30 + 30 + 95 + 2.8 * faces * base_bits / 14.0; };
     const size_t base_cap = std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
     size_t want_base = o.base_faces > 0 ? size_t(o.base_faces) : base_cap;
-    const int trees_per_segment = o.segment_trees > 0 ? o.segment_trees : 1;
     if (o.base_faces == 0) {
         const double fit = (head_budget - head_estimate(0)) / (head_estimate(1) - head_estimate(0));
         want_base = size_t(std::max(16.0, std::min(double(base_cap), std::floor(fit))));
         want_base = std::min(want_base, mesh.num_faces());
     }
-    progress.say("head budget %.0f bytes (0.25 bits per input vertex): a base of %zu faces, %d trees per segment",
-                 head_budget, want_base, trees_per_segment);
+    progress.say("head budget %.0f bytes (0.25 bits per input vertex): a base of %zu faces", head_budget, want_base);
     std::unique_ptr<Attempt> best = attempt(want_base);
     for (int grow = 0; grow < 2 && o.base_faces == 0 && o.levels == 0 && best->psnr < o.fit_target_db &&
                        want_base < mesh.num_faces() &&
@@ -721,12 +718,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
 
         // 5. Segments: groups of consecutive trees (base edges), each coded as
         // one SPIHT stream over its trees; 6. layers, index parts and header
-        // (container_writer.cpp). Where the index comes to more than 2.5 % of
-        // the file (many segments, each with many small chunks), segments take
-        // more trees, up to 16: the fewest that bring the index within 2.5 %,
-        // found by bisection (the index's share falls as segments grow), or 16
-        // where none does. Each try codes every stream again, so the search
-        // takes at most six codings where a step of one tree took up to 16.
+        // (container_writer.cpp).
         TreeShape shapes[2], fshapes[2];
         shapes[0].build(L, false);
         shapes[1].build(L, true);
@@ -797,28 +789,17 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                          100.0 * double(layout.index) / double(out.file.size()));
             return out;
         };
-        auto small_index = [](const Segmented &s) { return double(s.layout.index) <= 0.025 * double(s.file.size()); };
-        const uint32_t first = std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(trees_per_segment), T));
-        const uint32_t last = std::max(first, std::min<uint32_t>(16, T));
-        Segmented kept = segment(first);
-        if (o.segment_trees == 0 && !small_index(kept) && last > first) {
-            // Invariant: `lo` fails, and `kept` is `hi`'s coding, which
-            // passes or is the last size.
-            uint32_t lo = first, hi = last;
-            kept = segment(hi);
-            if (small_index(kept))
-                while (hi - lo > 1) {
-                    const uint32_t mid = lo + (hi - lo) / 2;
-                    Segmented s = segment(mid);
-                    if (small_index(s)) {
-                        hi = mid;
-                        kept = std::move(s);
-                    } else {
-                        lo = mid;
-                    }
-                }
-        }
-        static_cast<Segmented &>(out) = std::move(kept);
+        // Every segment costs bytes of its own: its stream's contexts start
+        // from even odds and learn again, and its chunks take index entries
+        // and end their range codes (from 8 to 16 trees a segment, horse's
+        // file is 3 % smaller and its prefixes up to 1.4 dB closer at a
+        // quarter bit per vertex). Fewer segments leave a view fewer
+        // choices, and the decoder holds a segment's coefficients and SPIHT
+        // lists for all its trees at once: kSegmentTrees keeps that share of
+        // its workspace to a few bytes per vertex at 4 levels.
+        constexpr uint32_t kSegmentTrees = 16;
+        static_cast<Segmented &>(out) = segment(std::max<uint32_t>(
+            1, std::min<uint32_t>(o.segment_trees > 0 ? uint32_t(o.segment_trees) : kSegmentTrees, T)));
         return out;
     };
     const std::vector<double> budgets_bpv = {0.5, 1, 2, 4, 8};
