@@ -13,8 +13,6 @@ size_t srm_spiht_scratch_size(uint32_t num_trees, uint32_t stride)
                       srm_ws_array(SRM_SPIHT_CONTEXTS, sizeof(srm_ctx)));
 }
 
-uint32_t srm_coef_magnitude(const srm_coef *c) { return c->sig ? srm_coef_recon(c) : 0u; }
-
 int32_t srm_coef_value(const srm_coef *c, uint32_t scale_q16, uint32_t shift)
 {
     return srm_coef_value_by(c, scale_q16, 1.0 / (double)scale_q16, shift);
@@ -32,7 +30,7 @@ void srm_coef_wavelet(const srm_coef *c, uint32_t scale_q16, int32_t out[3])
         cx = cx << shift | mid;
         cy = cy << shift | mid;
     }
-    srm_wavelet_vector(srm_coef_recon(c), c->neg, c->full, cx, cy, scale_q16, out);
+    srm_wavelet_vector(srm_coef_magnitude(c), c->neg, c->full, cx, cy, scale_q16, out);
 }
 
 /* Always inlined where the compiler allows it: the decoder's SPIHT below

@@ -107,12 +107,9 @@ int32_t srm_spiht_rc_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, 
 
 /* The reconstruction magnitude of a coefficient (0 if not significant):
  * its known bits plus half the step below the lowest known plane. */
-uint32_t srm_coef_magnitude(const srm_coef *c);
-
-/* The same of a significant coefficient, inline for the callers in loops. */
-static inline uint32_t srm_coef_recon(const srm_coef *c)
+static inline uint32_t srm_coef_magnitude(const srm_coef *c)
 {
-    return c->mag + (c->plane > 0 ? 1u << (c->plane - 1) : 0u);
+    return c->sig ? c->mag + (c->plane > 0 ? 1u << (c->plane - 1) : 0u) : 0u;
 }
 
 /* The value a scalar coefficient stands for (section 6.2): its
@@ -131,7 +128,7 @@ static inline int32_t srm_coef_value_by(const srm_coef *c, uint32_t scale_q16, d
     /* The reconstruction magnitude a < 2^31 (planes up to SRM_MAX_PLANE),
      * so x < 2^51 is exact in a double and x / s < 2^35: the product is
      * within 2^-17 of it, and the floor one off at most. */
-    const uint64_t a = c->sig ? srm_coef_recon(c) : 0u;
+    const uint64_t a = srm_coef_magnitude(c);
     const uint64_t x = (a << (16 + shift)) + scale_q16 / 2, s = scale_q16;
     uint64_t q = (uint64_t)(int64_t)((double)(int64_t)x * inv_scale);
     int32_t m, neg;
