@@ -294,6 +294,26 @@ struct SurfaceComparison {
 };
 SurfaceComparison compare_surfaces(const Mesh &mesh, const Mesh &reference);
 
+// Where the Hausdorff distance comes from: every vertex a face uses, of
+// `mesh` and of `reference` (cleaned first, as compare_surfaces does), at
+// its exact distance to the other's surface; the `count` farthest of each,
+// farthest first, and how many of each lie beyond each of `psnr_db`'s
+// distances (PSNR over the reference's bounding-box diagonal, as
+// SurfaceComparison's). Vertex numbers are of `mesh` and of the cleaned
+// reference. Throws srm::Error when either mesh has no faces.
+struct FarPoint {
+    double position[3] = {0, 0, 0};
+    double distance = 0, psnr = 0;
+    size_t vertex = 0;
+};
+struct FarPoints {
+    std::vector<FarPoint> reference, mesh;  // farthest first
+    std::vector<size_t> reference_beyond, mesh_beyond;  // per psnr_db entry
+    size_t reference_vertices = 0, mesh_vertices = 0;
+    double diagonal = 0;
+};
+FarPoints far_points(const Mesh &mesh, const Mesh &reference, size_t count, const std::vector<double> &psnr_db);
+
 // ---- bytes ------------------------------------------------------------------
 
 // cannot_open / cannot_write with the path on failure. write_file writes a

@@ -729,6 +729,39 @@ void distance_checks() {
 
     EXPECT(contains(error_of([&] { srm::surface_distance(sphere, srm::Mesh(), 10, 1); }), "no faces"));
     EXPECT_NEAR(srm::bbox_diagonal(cube()), std::sqrt(3.0), 1e-12);
+
+    // far_points: a flat 3 x 3 grid on the unit square against itself with
+    // the middle vertex raised by h. The raised vertex is exactly h above
+    // the flat one's surface; the flat middle vertex is under the tent, less
+    // than h from it; every other vertex lies on both. The reference's
+    // unused vertex far away is not a vertex of it (nor of its diagonal).
+    srm::Mesh flat;
+    for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) flat.positions.insert(flat.positions.end(), {0.5f * i, 0.5f * j, 0.0f});
+    for (uint32_t j = 0; j < 2; ++j)
+        for (uint32_t i = 0; i < 2; ++i) {
+            const uint32_t a = 3 * j + i;
+            flat.indices.insert(flat.indices.end(), {a, a + 1, a + 4, a, a + 4, a + 3});
+        }
+    srm::Mesh tent = flat;
+    const float h = 0.25f;
+    tent.positions[3 * 4 + 2] = h;
+    flat.positions.insert(flat.positions.end(), {5.0f, 5.0f, 5.0f});
+    const double bound_h2 = 20 * std::log10(std::sqrt(2.0) / (h / 2));  // h / 2 as a PSNR
+    const srm::FarPoints fp = srm::far_points(tent, flat, 3, {bound_h2, 200.0});
+    EXPECT(fp.reference_vertices == 9 && fp.mesh_vertices == 9);
+    EXPECT_NEAR(fp.diagonal, std::sqrt(2.0), 1e-12);
+    EXPECT(fp.mesh.size() == 3 && fp.reference.size() == 3);
+    EXPECT(fp.mesh[0].vertex == 4 && fp.mesh[0].distance == double(h) && fp.mesh[0].position[2] == double(h));
+    EXPECT_NEAR(fp.mesh[0].psnr, 20 * std::log10(std::sqrt(2.0) / h), 1e-9);
+    EXPECT(fp.reference[0].vertex == 4 && fp.reference[0].distance > 0 && fp.reference[0].distance < h);
+    // The rest are at 0, in vertex order.
+    EXPECT(fp.mesh[1].distance == 0 && fp.mesh[1].vertex == 0 && fp.mesh[2].vertex == 1);
+    EXPECT(fp.reference[1].distance == 0 && fp.reference[1].vertex == 0 && fp.reference[1].psnr == kInf);
+    EXPECT(fp.mesh_beyond == std::vector<size_t>({1, 1}));
+    EXPECT(fp.reference_beyond[1] == 1 && fp.reference_beyond[0] == (fp.reference[0].distance > h / 2 ? 1u : 0u));
+    EXPECT(srm::far_points(tent, flat, 100, {}).mesh.size() == 9);
+    EXPECT(contains(error_of([&] { srm::far_points(srm::Mesh(), flat, 1, {}); }), "no faces"));
     EXPECT(srm::bbox_diagonal(srm::Mesh()) == 0);
 }
 

@@ -8,7 +8,7 @@
 namespace cli {
 
 static const char kHelp[] =
-    "usage: srmesh info FILE.srm [--segments] [--input MESH]\n"
+    "usage: srmesh info FILE.srm [--segments] [--input MESH [--worst N]]\n"
     "\n"
     "Prints the header, the head's parts (header, base mesh, index part 0), the\n"
     "layers and their index parts, per-level sizes, wavelet energy and chunk\n"
@@ -16,7 +16,14 @@ static const char kHelp[] =
     "prefix holds and how much of the file that is. --segments lists every\n"
     "segment. --input compares the full-rate mesh with the mesh it was made\n"
     "from: surface distance, faces facing against it, degenerate faces and\n"
-    "topology.\n";
+    "topology. --worst N (with --input) says where the Hausdorff distance\n"
+    "comes from: how many vertices of each mesh lie farther from the other's\n"
+    "surface than 50, 55, 60 and 65 dB below the input's bounding-box\n"
+    "diagonal, and the N farthest of each (exact closest points), with their\n"
+    "positions; input vertices are numbered after cleaning (unused vertices\n"
+    "removed, duplicates welded), as the encoder saw them. These are vertices\n"
+    "only: the sampled Hausdorff distance above can be a little larger, where\n"
+    "the farthest point lies inside a face.\n";
 
 int cmd_info(Args args) {
     if (args.has("--help") || args.has("-h")) {
@@ -25,6 +32,8 @@ int cmd_info(Args args) {
     }
     const bool segments = args.has("--segments");
     const std::string input = args.value("--input", "");
+    const long worst = args.integer("--worst", -1, 0, 1000000);
+    if (worst >= 0 && input.empty()) throw UsageError("--worst needs --input");
     std::vector<std::string> pos = args.positional();
     if (pos.size() != 1) throw UsageError("give one container file");
     Session s(pos[0], 0xFFFFFFFFu);
@@ -97,7 +106,8 @@ int cmd_info(Args args) {
                     s.is_prefix() ? "from the prefix" : "full rate");
     if (!input.empty()) {
         if (s.is_prefix()) std::printf("(the comparison below is of what the prefix rebuilds)\n");
-        const srm::SurfaceComparison c = srm::compare_surfaces(Session::to_mesh(full), srm::load_mesh(input));
+        const srm::Mesh rebuilt = Session::to_mesh(full), original = srm::load_mesh(input);
+        const srm::SurfaceComparison c = srm::compare_surfaces(rebuilt, original);
         std::printf("fit        RMS %.4g (%.1f dB), Hausdorff %.4g (%.1f dB) over diagonal %.4g\n", c.rms, c.psnr_rms,
                     c.hausdorff, c.psnr_hausdorff, c.diagonal);
         std::printf("faces      %zu facing against the input's nearest face, %zu degenerate\n", c.flipped,
@@ -109,6 +119,21 @@ int cmd_info(Args args) {
                             c.components == c.reference_components
                         ? " (same)"
                         : " (DIFFERENT)");
+        if (worst >= 0) {
+            const std::vector<double> db = {50, 55, 60, 65};
+            const srm::FarPoints fp = srm::far_points(rebuilt, original, size_t(worst), db);
+            auto list = [&](const char *what, const std::vector<srm::FarPoint> &pts, const std::vector<size_t> &beyond,
+                            size_t n, const char *to) {
+                std::printf("far        %s vertices farther from the %s than 50 / 55 / 60 / 65 dB: %zu / %zu / %zu / %zu of "
+                            "%zu\n",
+                            what, to, beyond[0], beyond[1], beyond[2], beyond[3], n);
+                for (const srm::FarPoint &f : pts)
+                    std::printf("             %6.1f dB  %s vertex %zu at (%g, %g, %g), %.4g away\n", f.psnr, what, f.vertex,
+                                f.position[0], f.position[1], f.position[2], f.distance);
+            };
+            list("input", fp.reference, fp.reference_beyond, fp.reference_vertices, "rebuilt surface");
+            list("rebuilt", fp.mesh, fp.mesh_beyond, fp.mesh_vertices, "input surface");
+        }
     }
     return 0;
 }

@@ -1,4 +1,5 @@
 // fidelity.cpp - how faithfully a semi-regular mesh follows the input.
+#include <algorithm>
 #include <cmath>
 
 #include "geometry.hpp"
@@ -63,6 +64,56 @@ SurfaceComparison compare_surfaces(const Mesh &mesh, const Mesh &reference) {
     c.reference_boundary_loops = b.boundary_loops;
     c.reference_components = b.components;
     return c;
+}
+
+namespace {
+
+// Each used vertex of `from` at its distance to `to`'s surface; the count
+// farthest, and how many lie beyond each bound (distances, not PSNRs).
+void farthest(const Mesh &from, const SurfaceIndex &to, double diag, size_t count, const std::vector<double> &bounds,
+              std::vector<FarPoint> &out, std::vector<size_t> &beyond, size_t &vertices) {
+    std::vector<uint8_t> used(from.num_vertices(), 0);
+    for (uint32_t i : from.indices) used[i] = 1;
+    std::vector<std::pair<double, size_t>> d;
+    for (size_t v = 0; v < from.num_vertices(); ++v) {
+        if (!used[v]) continue;
+        const double p[3] = {from.positions[3 * v], from.positions[3 * v + 1], from.positions[3 * v + 2]};
+        d.push_back({std::sqrt(to.closest(p).dist2), v});
+    }
+    vertices = d.size();
+    beyond.assign(bounds.size(), 0);
+    for (const auto &x : d)
+        for (size_t k = 0; k < bounds.size(); ++k) beyond[k] += x.first > bounds[k];
+    const size_t n = std::min(count, d.size());
+    // Farthest first; ties by vertex number, so that the list is the same
+    // on every platform.
+    std::partial_sort(d.begin(), d.begin() + long(n), d.end(), [](const auto &a, const auto &b) {
+        return a.first != b.first ? a.first > b.first : a.second < b.second;
+    });
+    out.clear();
+    for (size_t i = 0; i < n; ++i) {
+        FarPoint f;
+        for (int c = 0; c < 3; ++c) f.position[c] = from.positions[3 * d[i].second + size_t(c)];
+        f.distance = d[i].first;
+        f.psnr = f.distance > 0 ? 20 * std::log10(diag / f.distance) : INFINITY;
+        f.vertex = d[i].second;
+        out.push_back(f);
+    }
+}
+
+}  // namespace
+
+FarPoints far_points(const Mesh &mesh, const Mesh &reference, size_t count, const std::vector<double> &psnr_db) {
+    const Mesh ref = clean(reference, nullptr);
+    if (ref.num_faces() == 0 || mesh.num_faces() == 0) throw Error("far_points: a mesh has no faces");
+    FarPoints r;
+    r.diagonal = bbox_diagonal(ref);
+    std::vector<double> bounds;
+    for (double db : psnr_db) bounds.push_back(r.diagonal * std::pow(10.0, -db / 20.0));
+    const SurfaceIndex to_mesh(mesh), to_ref(ref);
+    farthest(ref, to_mesh, r.diagonal, count, bounds, r.reference, r.reference_beyond, r.reference_vertices);
+    farthest(mesh, to_ref, r.diagonal, count, bounds, r.mesh, r.mesh_beyond, r.mesh_vertices);
+    return r;
 }
 
 }  // namespace srm
