@@ -181,6 +181,13 @@ struct EncodeOptions {
     // come closer to the input at 0.5 to 8 bits per input vertex (false:
     // the fit target's levels).
     bool level_choice = true;
+    // Automatic levels, a higher ceiling: where the fitted mesh is below
+    // this PSNR at the fit target's levels (which reach the target, not the
+    // input's detail), also code one level more over the same base, within
+    // the level loop's limits (6 levels, 2^21 faces, 16 times the input's),
+    // and keep it where it needs fewer bytes for the same distances to the
+    // input, as a larger base must (base_choice). Needs level_choice.
+    double ceiling_db = 85;
     // Automatic base: also code bases of twice the faces, up to input faces
     // / 32 (within 64..512), while each needs fewer bytes than the one
     // before for the same distances to the input, on average from the lower

@@ -1099,6 +1099,54 @@ void test_level_choice(void **) {
     }
 }
 
+// The ceiling (EncodeOptions::ceiling_db): where the fit is below it, one
+// level more over the same base is coded and kept if it needs fewer bytes
+// for the same distances. A generated bumpy sphere fits above the default
+// for the same distances. On a generated bumpy sphere: a ceiling at the fit
+// itself codes no level more; one above it keeps, byte for byte, one of
+// the two codings, with one of their level counts.
+void test_ceiling_choice(void **) {
+    const srm::Mesh m = srm::make_bumpy_sphere(4, 0.15f);
+    srm::EncodeOptions o;
+    o.base_choice = false;
+    o.ceiling_db = 0;  // never
+    srm::EncodeReport none, at_fit, raised, more;
+    const std::vector<uint8_t> a = srm::encode(m, o, &none);
+    o.ceiling_db = none.remesh_psnr;  // the fit is not below it
+    const std::vector<uint8_t> b = srm::encode(m, o, &at_fit);
+    assert_true(a == b);
+    o.ceiling_db = 400;
+    const std::vector<uint8_t> c = srm::encode(m, o, &raised);
+    srm::EncodeOptions fixed = o;
+    fixed.levels = int(none.levels) + 1;
+    fixed.base_faces = int(none.base_faces);
+    fixed.wavelets = none.frame ? srm::EncodeOptions::Wavelets::frame : srm::EncodeOptions::Wavelets::vector;
+    const std::vector<uint8_t> d = srm::encode(m, fixed, &more);
+    std::printf("  bumpy sphere %zu faces: %zu levels (%.1f dB, %zu bytes) or %zu (%.1f dB, %zu bytes): %zu kept\n",
+                none.input_faces, none.levels, none.remesh_psnr, a.size(), more.levels, more.remesh_psnr, d.size(),
+                raised.levels);
+    assert_true(4 * none.faces <= 16 * none.input_faces);  // within the level loop's limits
+    assert_int_equal(raised.base_faces, none.base_faces);
+    assert_true(raised.levels == none.levels || raised.levels == none.levels + 1);
+    assert_true(raised.levels == none.levels ? c == a : c == d);
+    // And the file kept comes closer to the input at the budgets up to 16
+    // bits per vertex, on average, than the one left (another measure than
+    // the choice's, which agrees with it here).
+    const bool kept_more = raised.levels == more.levels;
+    const PrefixMeans p = kept_more ? prefix_means(a, none, d, more, m, {0.5, 1.0, 2.0, 4.0, 8.0, 16.0})
+                                    : prefix_means(d, more, a, none, m, {0.5, 1.0, 2.0, 4.0, 8.0, 16.0});
+    std::printf("  prefixes %.2f dB (left) against %.2f (kept) on average at %d budgets\n", p.a, p.b, p.used);
+    assert_true(p.used > 0 && p.b >= p.a);
+    o.ceiling_db = -1;
+    bool refused = false;
+    try {
+        srm::check_options(o);
+    } catch (const srm::Error &e) {
+        refused = e.code == srm::ErrorCode::bad_option && std::strstr(e.what(), "ceiling");
+    }
+    assert_true(refused);
+}
+
 // The tangent shift (spec 6.2): local frames whose along-surface values
 // are coded two bit planes later give prefixes closer to the input than
 // the same frames with every value alike, on a generated torus and, where
@@ -1377,6 +1425,7 @@ int main(int argc, char **argv) {
         cmocka_unit_test(test_levels_below_the_finest),
         cmocka_unit_test(test_segment_normals_and_spreads),
         cmocka_unit_test(test_level_choice),
+        cmocka_unit_test(test_ceiling_choice),
         cmocka_unit_test(test_tangent_shift),
         cmocka_unit_test(test_rate_curve),
         cmocka_unit_test(test_base_choice),

@@ -54,6 +54,9 @@ static const char kHelp[] =
     "                     prefixes come closer to the input)\n"
     "  --fit-target DB    automatic levels: add levels until the fitted mesh is within DB dB\n"
     "                     PSNR of the input, while a level gains 1.5 dB (default 70)\n"
+    "  --ceiling DB       automatic levels: where the fit is below DB dB, also code one\n"
+    "                     level more and keep it if it needs fewer bytes for the same\n"
+    "                     distances (default 85; 0: never)\n"
     "  --threads N        threads, 1..1024 (default: one per core); the container is the\n"
     "                     same for any N\n"
     "  --quiet            no progress\n";
@@ -91,6 +94,7 @@ int cmd_encode(Args args) {
         throw UsageError("--placement is normal or midpoint, not '" + placement + "'");
     o.normal_placement = placement == "normal";
     o.fit_target_db = args.number("--fit-target", 70, 0, 400);
+    o.ceiling_db = args.number("--ceiling", 85, 0, 400);
     const std::string creases = args.value("--creases", "best");
     if (creases != "best" && creases != "keep" && creases != "ignore")
         throw UsageError("--creases is best, keep or ignore, not '" + creases + "'");

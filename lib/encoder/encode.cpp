@@ -1157,12 +1157,24 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
 // from a quarter, and the whole file). A larger head costs its bytes at
 // every quality below the one it gives alone, so the low rates it gives up
 // count against it.
+// o with the form of the wavelets and the crease lines that the file of
+// report a chose, where o left them to the encoder.
+static EncodeOptions as_chosen(const EncodeOptions &o, const EncodeReport &a) {
+    EncodeOptions o2 = o;
+    if (o.wavelets == EncodeOptions::Wavelets::best)
+        o2.wavelets = a.frame ? EncodeOptions::Wavelets::frame : EncodeOptions::Wavelets::vector;
+    if (o.creases == EncodeOptions::Creases::best)
+        o2.creases = a.crease_edges > 0 ? EncodeOptions::Creases::keep : EncodeOptions::Creases::ignore;
+    return o2;
+}
+
 std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     const auto t0 = std::chrono::steady_clock::now();
     const Progress progress{o};
     EncodeReport a;
     std::vector<uint8_t> fa = encode_creases(input, o, &a);
-    const bool alternatives = (o.base_choice && o.base_faces == 0) || o.single_rate_check;
+    const bool alternatives =
+        (o.base_choice && o.base_faces == 0) || o.single_rate_check || (o.level_choice && o.levels == 0);
     const Mesh mesh = alternatives || o.measure_fit ? clean(input, nullptr) : Mesh();
     const std::unique_ptr<SurfaceIndex> index_kept =
         alternatives || o.measure_fit ? std::make_unique<SurfaceIndex>(mesh) : nullptr;
@@ -1194,16 +1206,12 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         const size_t cap = std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
         for (size_t more = 2 * a.base_faces; more <= std::min(cap, mesh.num_faces()); more = 2 * a.base_faces) {
             progress.say("a base of %zu faces: again with %zu", a.base_faces, more);
-            EncodeOptions o2 = o;
-            o2.base_faces = int(more);
             // What the first file chose between, the larger bases take as
             // chosen: the form of the wavelets and the crease lines follow
             // from the input's shape more than from the base's size, and
             // each larger base is kept only if it comes out ahead anyway.
-            if (o.wavelets == EncodeOptions::Wavelets::best)
-                o2.wavelets = a.frame ? EncodeOptions::Wavelets::frame : EncodeOptions::Wavelets::vector;
-            if (o.creases == EncodeOptions::Creases::best)
-                o2.creases = a.crease_edges > 0 ? EncodeOptions::Creases::keep : EncodeOptions::Creases::ignore;
+            EncodeOptions o2 = as_chosen(o, a);
+            o2.base_faces = int(more);
             EncodeReport b;
             std::vector<uint8_t> fb;
             try {
@@ -1223,6 +1231,59 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             a = std::move(b);
             fa = std::move(fb);
             ca = std::move(cb);
+        }
+    }
+    // A higher ceiling: the levels were added to reach the fit target, not
+    // the input's detail, so where the fit stops short of the ceiling, one
+    // level more over the same base is coded (within the level loop's
+    // limits) and kept where it comes out ahead as a larger base must:
+    // fewer bytes for the same distances, on average, up to the lower of the
+    // two files' best. On armadillo and bunny (fits of 75.7 and 80.0 dB at
+    // 4 levels) a fifth level lifted the margin over the peers by 1.3 to
+    // 3.3 dB at 8 bits per input vertex and 4.4 to 6.3 at 16, and by 0 to
+    // 0.7 dB below. A fit at the default ceiling, 85 dB RMS, or above is
+    // not coded again, for the encode's time: on horse (85.5 dB) a fifth
+    // level gained 0 to 1.0 dB from 0.25 to 8 bits per vertex and 3.1 at
+    // 16, for 2.3 times the encode.
+    const size_t more_faces = 4 * a.faces;
+    if (o.level_choice && o.levels == 0 && a.remesh_psnr < o.ceiling_db && a.levels < 6 &&
+        more_faces <= (size_t(1) << 21) && more_faces <= 16 * a.input_faces) {
+        progress.say("a fit of %.1f dB at %zu levels: again with %zu", a.remesh_psnr, a.levels, a.levels + 1);
+        EncodeOptions o2 = as_chosen(o, a);
+        o2.levels = int(a.levels) + 1;
+        o2.base_faces = int(a.base_faces);
+        EncodeReport b;
+        std::vector<uint8_t> fb;
+        bool made = true;
+        try {
+            fb = encode_creases(input, o2, &b);
+        } catch (const Error &err) {  // the file made stands
+            progress.say("note: %zu levels fail (%s); keeping the file made", a.levels + 1, err.what());
+            made = false;
+        }
+        // A lattice finer than the grid rounds faces flat or turns them,
+        // which the surface distance hardly sees and a render shows: a level
+        // more that does so to more faces than the first file, by more than
+        // one in a thousand of its own, is not kept (camelhead: 19,093 of
+        // 339,968 faces at 6 levels, 2,386 of 84,992 at 5).
+        const size_t bad_a = a.flipped_faces + a.degenerate_faces, bad_b = b.flipped_faces + b.degenerate_faces;
+        if (made && bad_b > bad_a + b.faces / 1000) {
+            progress.say("%zu levels turn or flatten %zu faces at full rate, %zu levels %zu: keeping %zu", b.levels, bad_b,
+                         a.levels, bad_a, a.levels);
+            made = false;
+        }
+        if (made && b.base_faces == a.base_faces && b.levels == a.levels + 1) {
+            if (ca.empty()) ca = prefix_curve(fa, a, mesh, index, o, progress);
+            std::vector<RatePoint> cb = prefix_curve(fb, b, mesh, index, o, progress);
+            double from, to;
+            const double r = mean_log2_bytes_ratio(ca, cb, &from, &to);
+            progress.say("%zu levels against %zu: %+.1f %% bytes for the same distance, %.1f to %.1f dB", b.levels,
+                         a.levels, 100 * (std::exp2(r) - 1), from, to);
+            if (r < 0) {
+                a = std::move(b);
+                fa = std::move(fb);
+                ca = std::move(cb);
+            }
         }
     }
     if (o.single_rate_check) {

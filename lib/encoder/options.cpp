@@ -53,6 +53,8 @@ void check_options(const EncodeOptions &o) {
         throw Error("the layer ratio must be 0 (automatic) or above 1, at most 1000 (got " +
                         std::to_string(o.layer_ratio) + ")",
                     ErrorCode::bad_option);
+    if (!(o.ceiling_db >= 0 && o.ceiling_db <= 400))
+        throw Error("the ceiling must be 0..400 dB (got " + std::to_string(o.ceiling_db) + ")", ErrorCode::bad_option);
     if (!(o.fit_target_db >= 0 && o.fit_target_db <= 400))
         throw Error("the fit target must be 0..400 dB (got " + std::to_string(o.fit_target_db) + ")",
                     ErrorCode::bad_option);
