@@ -1102,13 +1102,16 @@ void test_level_choice(void **) {
 // The ceiling (EncodeOptions::ceiling_db): where the fit is below it, one
 // level more over the same base is coded and kept if it needs fewer bytes
 // for the same distances. A generated bumpy sphere fits above the default
-// for the same distances. On a generated bumpy sphere: a ceiling at the fit
-// itself codes no level more; one above it keeps, byte for byte, one of
-// the two codings, with one of their level counts.
+// for the same distances. On a generated bumpy sphere, at the levels of
+// the lattice rule alone (no fit target: small lattices, so that the
+// sanitizers' run stays short): a ceiling at the fit itself codes no level
+// more; one above it keeps, byte for byte, one of the two codings, with
+// one of their level counts.
 void test_ceiling_choice(void **) {
-    const srm::Mesh m = srm::make_bumpy_sphere(4, 0.15f);
+    const srm::Mesh m = srm::make_bumpy_sphere(3, 0.15f);
     srm::EncodeOptions o;
     o.base_choice = false;
+    o.fit_target_db = 0;
     o.ceiling_db = 0;  // never
     srm::EncodeReport none, at_fit, raised, more;
     const std::vector<uint8_t> a = srm::encode(m, o, &none);
