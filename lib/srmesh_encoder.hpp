@@ -179,7 +179,7 @@ struct EncodeOptions {
     // faces or more, also code a level fewer over the same base (in the
     // first file's form of the wavelets) and keep the file whose prefixes
     // come closer to the input at 0.5 to 8 bits per input vertex (false:
-    // the fit target's levels).
+    // the fit target's levels, and no level more for ceiling_db either).
     bool level_choice = true;
     // Automatic levels, a higher ceiling: where the fitted mesh is below
     // this PSNR at the fit target's levels (which reach the target, not the

@@ -1145,6 +1145,17 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
     return fa;
 }
 
+// o with the form of the wavelets and the crease lines that the file of
+// report a chose, where o left them to the encoder.
+static EncodeOptions as_chosen(const EncodeOptions &o, const EncodeReport &a) {
+    EncodeOptions o2 = o;
+    if (o.wavelets == EncodeOptions::Wavelets::best)
+        o2.wavelets = a.frame ? EncodeOptions::Wavelets::frame : EncodeOptions::Wavelets::vector;
+    if (o.creases == EncodeOptions::Creases::best)
+        o2.creases = a.crease_edges > 0 ? EncodeOptions::Creases::keep : EncodeOptions::Creases::ignore;
+    return o2;
+}
+
 // The head's budget fixes the base, but a larger base can follow more of
 // the shape with its own edges (a CAD part's many creases, where the
 // wavelets over a coarse one only round them off) and give more per byte
@@ -1157,17 +1168,6 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
 // from a quarter, and the whole file). A larger head costs its bytes at
 // every quality below the one it gives alone, so the low rates it gives up
 // count against it.
-// o with the form of the wavelets and the crease lines that the file of
-// report a chose, where o left them to the encoder.
-static EncodeOptions as_chosen(const EncodeOptions &o, const EncodeReport &a) {
-    EncodeOptions o2 = o;
-    if (o.wavelets == EncodeOptions::Wavelets::best)
-        o2.wavelets = a.frame ? EncodeOptions::Wavelets::frame : EncodeOptions::Wavelets::vector;
-    if (o.creases == EncodeOptions::Creases::best)
-        o2.creases = a.crease_edges > 0 ? EncodeOptions::Creases::keep : EncodeOptions::Creases::ignore;
-    return o2;
-}
-
 std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     const auto t0 = std::chrono::steady_clock::now();
     const Progress progress{o};
