@@ -1080,6 +1080,7 @@ std::vector<NamedMesh> choice_meshes(int sphere_levels) {
 void test_level_choice(void **) {
     for (const NamedMesh &c : choice_meshes(3)) {
         srm::EncodeOptions o;
+        o.ceiling_db = 0;  // the ceiling's level more has its own test
         srm::EncodeReport fixed, chosen;
         o.base_choice = false;  // the same base for both
         o.level_choice = false;
@@ -1235,6 +1236,7 @@ void test_rate_curve(void **) {
 void test_base_choice(void **) {
     for (const NamedMesh &c : choice_meshes(4)) {
         srm::EncodeOptions o;
+        o.ceiling_db = 0;  // the ceiling's level more has its own test
         srm::EncodeReport rule, chosen;
         o.base_choice = false;
         const std::vector<uint8_t> a = srm::encode(c.m, o, &rule);
@@ -1281,6 +1283,7 @@ void test_single_rate_check(void **) {
                           {"12-face box", srm::make_box(1, 0.0f), true}};
     for (const Case &c : cases) {
         srm::EncodeOptions o;
+        o.ceiling_db = 0;  // the ceiling's level more has its own test
         o.single_rate_check = true;
         srm::EncodeReport r;
         const std::vector<uint8_t> f = srm::encode(c.m, o, &r);
@@ -1326,6 +1329,7 @@ void test_creases(void **) {
         for (const auto &l : srm::crease_graph(srm::make_bumpy_sphere(3, 0.15f))) assert_true(l.empty());
     }
     srm::EncodeOptions o;
+    o.ceiling_db = 0;  // the ceiling's level more has its own test
     srm::EncodeReport kept, ignored, best;
     o.base_choice = false;  // with and without creases over the head budget's base
     o.creases = srm::EncodeOptions::Creases::keep;
