@@ -13,6 +13,7 @@
 #include <cstring>
 #include <dirent.h>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <string>
 #include <thread>
@@ -257,6 +258,48 @@ void closest_brute_force() {
     brute_force(srm::make_torus(32, 16, 1.0f, 0.3f), "torus", -1.5, 1.5, 1);
     brute_force(srm::make_random_mesh(300, 600, 5), "random mesh", -1.5, 1.5, 2);
     brute_force(srm::make_icosphere(2), "icosphere", -1.2, 1.2, 3);
+}
+
+// A refitted index (SurfaceIndex(m, like)) answers for m, not for like's
+// mesh: against brute force, on a torus whose vertices moved a little (the
+// prefixes of one container, the case it is for) and on one whose
+// positions were shuffled (its tree then fits m badly, which may only slow
+// it); the squared distances are those of m's own index bit for bit, so a
+// surface distance through either is the same. Face counts must agree.
+void refitted_index() {
+    const srm::Mesh torus = srm::make_torus(32, 16, 1.0f, 0.3f);
+    const srm::SurfaceIndex like(torus);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> jitter(-0.02f, 0.02f);
+    std::uniform_real_distribution<double> box(-1.5, 1.5);
+    srm::Mesh moved = torus, shuffled = torus;
+    for (float &x : moved.positions) x += jitter(rng);
+    std::vector<uint32_t> order(torus.num_vertices());
+    std::iota(order.begin(), order.end(), 0u);
+    std::shuffle(order.begin(), order.end(), rng);
+    for (size_t v = 0; v < order.size(); ++v)
+        for (int k = 0; k < 3; ++k) shuffled.positions[3 * v + k] = torus.positions[3 * size_t(order[v]) + k];
+    for (const srm::Mesh *m : {&moved, &shuffled}) {
+        const srm::SurfaceIndex own(*m), refit(*m, like);
+        EXPECT(refit.num_faces() == m->num_faces());
+        int bad = 0;
+        uint32_t h_own = 0, h_refit = 0;
+        for (int i = 0; i < 500; ++i) {
+            const double q[3] = {box(rng), box(rng), 0.5 * box(rng)};
+            const srm::SurfaceIndex::Hit h = refit.closest(q);
+            check_hit(*m, h, {q[0], q[1], q[2]});
+            bad += std::abs(h.dist2 - brute_closest(*m, {q[0], q[1], q[2]})) > 1e-12;
+            bad += h.dist2 != own.closest(q).dist2;
+            bad += refit.closest_dist2(q, &h_refit) != own.closest_dist2(q, &h_own);
+        }
+        EXPECT(bad == 0);
+        const srm::DistanceFrom from(torus, 2000, 7);
+        const srm::SurfaceDistance a = from.to(*m), b = from.to(*m, refit);
+        EXPECT(a.rms == b.rms && a.hausdorff == b.hausdorff && a.samples == b.samples);
+    }
+    srm::Mesh fewer = torus;
+    fewer.indices.resize(fewer.indices.size() - 3);
+    EXPECT(contains(error_of([&] { srm::SurfaceIndex(fewer, like); }), "refitted"));
 }
 
 void degenerate_faces() {
@@ -832,6 +875,7 @@ bool have_shared_meshes() {
 
 void test_cube_closest(void **) { run(cube_closest); }
 void test_closest_brute_force(void **) { run(closest_brute_force); }
+void test_refitted_index(void **) { run(refitted_index); }
 void test_degenerate_faces(void **) { run(degenerate_faces); }
 void test_deep_tree(void **) { run(deep_tree); }
 void test_empty_and_bad_input(void **) { run(empty_and_bad_input); }
@@ -857,6 +901,7 @@ int main(int argc, char **argv) {
     if (argc > 1) cmocka_set_test_filter(argv[1]);  // e.g. "test_clean*"
     const CMUnitTest tests[] = {
         cmocka_unit_test(test_cube_closest),       cmocka_unit_test(test_closest_brute_force),
+        cmocka_unit_test(test_refitted_index),
         cmocka_unit_test(test_degenerate_faces),   cmocka_unit_test(test_deep_tree),
         cmocka_unit_test(test_empty_and_bad_input),
         cmocka_unit_test(test_concurrent_queries), cmocka_unit_test(test_line_sphere),

@@ -182,9 +182,11 @@ constexpr uint32_t kPrefixSeed = 1;
 
 // RMS surface PSNR against the input (`from`: DistanceFrom(input,
 // kPrefixSamples, kPrefixSeed)) of what the first `bytes` of a container
-// rebuild at level L, read front to back.
+// rebuild at level L, read front to back. The rebuilt mesh's index is
+// refitted from `like` if given (another prefix of the file at L: the same
+// faces), else built, and kept in *built if that is given.
 double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, const DistanceFrom &from,
-                   int threads) {
+                   int threads, const SurfaceIndex *like, std::unique_ptr<SurfaceIndex> *built) {
     srm_info info;
     if (srm_read_header(file.data(), file.size(), &info) != SRM_OK) throw Error("internal: bad header written");
     bytes = std::min(bytes, file.size());
@@ -201,7 +203,10 @@ double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, c
     Mesh m;
     m.positions.assign(out.positions, out.positions + 3 * size_t(out.num_vertices));
     m.indices.assign(out.indices, out.indices + 3 * size_t(out.num_faces));
-    return from.to(m, threads).psnr_rms;
+    std::unique_ptr<SurfaceIndex> index = like ? std::make_unique<SurfaceIndex>(m, *like) : std::make_unique<SurfaceIndex>(m);
+    const double psnr = from.to(m, *index, threads).psnr_rms;
+    if (built) *built = std::move(index);
+    return psnr;
 }
 
 // One prefix to measure: the first `bytes` of `file`, at level L.
@@ -219,23 +224,46 @@ constexpr size_t kLargeFaces = size_t(1) << 19;
 // prefix_psnr of every job, in job order. The jobs run at once on up to
 // `threads` threads (each its own decoder and measurement) or, for meshes
 // of more than kLargeFaces faces (`large`), one after the other, each
-// measuring on all of them.
+// measuring on all of them. The prefixes of one file at one level share
+// their faces: the first one's surface index is built, and the others'
+// refitted from it (bunny's 397,312 faces: about 40 ms against 290 for a build).
 std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh &input, const SurfaceIndex &index,
                                  int threads, bool large, const Progress &progress) {
     std::vector<double> psnr(jobs.size());
     if (jobs.empty()) return psnr;
     const DistanceFrom from(input, kPrefixSamples, kPrefixSeed, &index);
+    // The first job of each file and level, and each job's group.
+    std::vector<size_t> first, group(jobs.size());
+    for (size_t i = 0; i < jobs.size(); ++i) {
+        size_t g = 0;
+        while (g < first.size() && !(jobs[first[g]].file == jobs[i].file && jobs[first[g]].L == jobs[i].L)) ++g;
+        if (g == first.size()) first.push_back(i);
+        group[i] = g;
+    }
+    std::vector<size_t> rest;
+    for (size_t i = 0; i < jobs.size(); ++i)
+        if (first[group[i]] != i) rest.push_back(i);
+    std::vector<std::unique_ptr<SurfaceIndex>> shape(first.size());
     std::mutex m;
     size_t done = 0;
     const auto start = std::chrono::steady_clock::now();
-    const int each = large ? threads : std::max<int>(1, threads / int(std::max<size_t>(1, jobs.size())));
-    parallel_for(large ? 1 : threads, jobs.size(), [&](size_t i) {
-        psnr[i] = prefix_psnr(*jobs[i].file, jobs[i].bytes, jobs[i].L, from, each);
+    auto finished = [&] {
         std::lock_guard<std::mutex> lock(m);
         ++done;
         if (done < jobs.size())
             progress.say("measured %zu of %zu prefixes%s", done, jobs.size(),
                          time_left(start, double(done), double(jobs.size())).c_str());
+    };
+    auto each = [&](size_t n) { return large ? threads : std::max<int>(1, threads / int(std::max<size_t>(1, n))); };
+    parallel_for(large ? 1 : threads, first.size(), [&](size_t g) {
+        const PrefixJob &j = jobs[first[g]];
+        psnr[first[g]] = prefix_psnr(*j.file, j.bytes, j.L, from, each(first.size()), nullptr, &shape[g]);
+        finished();
+    });
+    parallel_for(large ? 1 : threads, rest.size(), [&](size_t r) {
+        const PrefixJob &j = jobs[rest[r]];
+        psnr[rest[r]] = prefix_psnr(*j.file, j.bytes, j.L, from, each(rest.size()), shape[group[rest[r]]].get(), nullptr);
+        finished();
     });
     return psnr;
 }
@@ -243,7 +271,8 @@ std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh 
 // What encode_once works out for one input and one set of options, the
 // levels and the base's faces aside, and another encode_once with the same
 // finds the same: encode_levels codes a level fewer over the base of its
-// first file, which would simplify the input and fit that level again.
+// first file, and encode() a level more, which would simplify the input
+// (4.4 of bunny's 33 s on one core) and fit those levels again.
 struct FitMemo {
     uint32_t L;
     FitResult fit;
@@ -271,6 +300,31 @@ struct BaseMemo {
 };
 struct EncodeMemo {
     std::vector<BaseMemo> bases;
+};
+
+// Whether the cleaned input has crease lines (false where cleaning fails:
+// the encode itself then says why).
+bool has_creases(const Mesh &input) {
+    try {
+        for (const auto &l : crease_graph(clean(input, nullptr)))
+            if (!l.empty()) return true;
+    } catch (const Error &) {
+    }
+    return false;
+}
+
+// What encode() works out once for all its alternatives: the maps and fits
+// of each crease choice (with the input's crease lines kept as base edges,
+// or not), which the larger bases and the level more reuse as
+// encode_levels does. Each choice has its own, so that encode_creases may
+// code both at once; an input without creases has one, both choices being
+// the same.
+struct EncodeMemos {
+    bool input_has_creases = false;
+    EncodeMemo keep, ignore;
+    EncodeMemo *of(const EncodeOptions &o) {
+        return o.creases == EncodeOptions::Creases::ignore || !input_has_creases ? &ignore : &keep;
+    }
 };
 
 }  // namespace
@@ -1032,10 +1086,11 @@ static std::vector<RatePoint> prefix_curve(const std::vector<uint8_t> &f, const 
 // of the wavelets). The file of a level fewer takes the first one's form of
 // the wavelets, as the larger bases do (below): the form follows from the
 // input's shape, and its choice would measure both forms' prefixes again.
-static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
+static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions &o, EncodeReport *report,
+                                          EncodeMemos *memos) {
     const auto t0 = std::chrono::steady_clock::now();
     EncodeReport a;
-    EncodeMemo memo;
+    EncodeMemo &memo = *memos->of(o);
     std::vector<uint8_t> fa = encode_once(input, o, &a, &memo);
     if (o.level_choice && o.levels == 0 && a.levels >= 2 && a.faces >= 4 * a.input_faces) {
         Progress progress{o};
@@ -1075,21 +1130,12 @@ struct TaggedProgress {
     }
 };
 
-// Whether the cleaned input has crease lines (false where cleaning fails:
-// the encode itself then says why).
-bool has_creases(const Mesh &input) {
-    try {
-        for (const auto &l : crease_graph(clean(input, nullptr)))
-            if (!l.empty()) return true;
-    } catch (const Error &) {
-    }
-    return false;
-}
 
 }  // namespace
 
-static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
-    if (o.creases != EncodeOptions::Creases::best) return encode_levels(input, o, report);
+static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOptions &o, EncodeReport *report,
+                                           EncodeMemos *memos) {
+    if (o.creases != EncodeOptions::Creases::best) return encode_levels(input, o, report, memos);
     const auto t0 = std::chrono::steady_clock::now();
     const int threads = resolve_threads(o.threads);
     EncodeOptions ok = o;
@@ -1104,7 +1150,7 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
     // base keeps a crease edge. Coded at once or after, it is the same file.
     // (Not for large inputs, whose two encodes would need twice the memory.)
     bool have_b = false;
-    if (threads > 1 && 4 * input.num_faces() <= kLargeFaces && has_creases(input)) {
+    if (threads > 1 && 4 * input.num_faces() <= kLargeFaces && memos->input_has_creases) {
         Progress{o}.say("creases in the input: coding the files with and without them at once");
         TaggedProgress tk{&o, "with creases: "}, ti{&o, "without creases: "};
         if (o.progress) {
@@ -1116,10 +1162,10 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
         oi.threads = threads - ok.threads;
         std::exception_ptr b_failed;
         parallel_pair(
-            threads, [&] { fa = encode_levels(input, ok, &a); },
+            threads, [&] { fa = encode_levels(input, ok, &a, memos); },
             [&] {
                 try {
-                    fb = encode_levels(input, oi, &b);
+                    fb = encode_levels(input, oi, &b, memos);
                 } catch (...) {
                     b_failed = std::current_exception();
                 }
@@ -1130,13 +1176,13 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
         oi = o;
         oi.creases = EncodeOptions::Creases::ignore;
     } else {
-        fa = encode_levels(input, ok, &a);
+        fa = encode_levels(input, ok, &a, memos);
     }
     if (a.crease_edges > 0) {
         Progress progress{o};
         if (!have_b) {
             progress.say("%zu base edges on creases: again without them", a.crease_edges);
-            fb = encode_levels(input, oi, &b);
+            fb = encode_levels(input, oi, &b, memos);
         }
         keep_closer(fa, a, fb, b, input, o, progress, "without creases", "with them");
     }
@@ -1172,7 +1218,9 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     const auto t0 = std::chrono::steady_clock::now();
     const Progress progress{o};
     EncodeReport a;
-    std::vector<uint8_t> fa = encode_creases(input, o, &a);
+    EncodeMemos memos;
+    memos.input_has_creases = has_creases(input);
+    std::vector<uint8_t> fa = encode_creases(input, o, &a, &memos);
     const bool alternatives =
         (o.base_choice && o.base_faces == 0) || o.single_rate_check || (o.level_choice && o.levels == 0);
     const Mesh mesh = alternatives || o.measure_fit ? clean(input, nullptr) : Mesh();
@@ -1215,7 +1263,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             EncodeReport b;
             std::vector<uint8_t> fb;
             try {
-                fb = encode_creases(input, o2, &b);
+                fb = encode_creases(input, o2, &b, &memos);
             } catch (const Error &err) {  // the file made stands
                 progress.say("note: a base of %zu faces fails (%s); keeping the file made", more, err.what());
                 break;
@@ -1256,7 +1304,7 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         std::vector<uint8_t> fb;
         bool made = true;
         try {
-            fb = encode_creases(input, o2, &b);
+            fb = encode_creases(input, o2, &b, &memos);
         } catch (const Error &err) {  // the file made stands
             progress.say("note: %zu levels fail (%s); keeping the file made", a.levels + 1, err.what());
             made = false;

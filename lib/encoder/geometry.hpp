@@ -27,6 +27,15 @@ public:
     // Throws srm::Error on an out-of-range index or a non-finite coordinate.
     explicit SurfaceIndex(const Mesh &m);
 
+    // The index of m in the tree of `like`, an index of a mesh with as many
+    // faces: the same nodes over m's triangles, their boxes refitted (each
+    // box the one a build of that tree would give), at a small part of the
+    // cost of a build. Queries give what SurfaceIndex(m)'s give, bit for
+    // bit; they are as fast where m's faces lie much as like's do (the
+    // prefixes of one container, which share their faces). Throws as the
+    // constructor above, and srm::Error when the face counts differ.
+    SurfaceIndex(const Mesh &m, const SurfaceIndex &like);
+
     // A point on the surface: `face` is the index of the face in the mesh
     // given to the constructor and `bary` its weights for that face's three
     // vertices in their order in Mesh::indices. dist2 is the squared
@@ -82,6 +91,9 @@ private:
         uint32_t proper;
     };
     double triangle_box_dist2(const Triangle &t, const double p[3]) const;
+    static double padding_of(const Mesh &m);
+    void fill_triangles(const Mesh &m);
+    void link_children();
     template <class Visit>
     void walk_nearest(const double p[3], const double &best, Visit visit) const;
 
@@ -160,6 +172,9 @@ public:
     // surface_distance(a, b, samples_per_mesh, seed, threads), the same
     // value bit for bit; throws as it does.
     SurfaceDistance to(const Mesh &b, int threads = 1) const;
+    // The same with index_b, an index of b (SurfaceIndex(b), or one
+    // refitted to b), which it need not build.
+    SurfaceDistance to(const Mesh &b, const SurfaceIndex &index_b, int threads = 1) const;
 
 private:
     struct Samples;

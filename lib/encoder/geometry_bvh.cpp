@@ -186,10 +186,11 @@ uint32_t sah_split(std::vector<uint32_t> &ids, uint32_t begin, uint32_t end, con
 
 }  // namespace
 
-SurfaceIndex::SurfaceIndex(const Mesh &m) {
-    geom::check_mesh(m, "surface index");
-    const uint32_t nf = static_cast<uint32_t>(m.num_faces());
-    double scale = 0;  // largest coordinate magnitude, for the box padding
+// How much m's boxes are grown: a little, so that rounding in the slab test
+// cannot cull a triangle lying in a box's face (an axis-aligned face does).
+// Throws on a non-finite coordinate of a used vertex.
+double SurfaceIndex::padding_of(const Mesh &m) {
+    double scale = 0;  // largest coordinate magnitude
     for (uint32_t i : m.indices)
         for (int k = 0; k < 3; ++k) {
             const double x = m.positions[3 * i + k];
@@ -197,17 +198,89 @@ SurfaceIndex::SurfaceIndex(const Mesh &m) {
                 throw Error("surface index: vertex " + std::to_string(i) + " has a non-finite coordinate");
             scale = std::max(scale, std::abs(x));
         }
-    // Boxes are grown a little so that rounding in the slab test cannot cull
-    // a triangle lying in a box's face (an axis-aligned face does).
-    const double pad = 1e-10 * scale + std::numeric_limits<double>::min();
+    return 1e-10 * scale + std::numeric_limits<double>::min();
+}
+
+// tris_ from m's faces in leaf order (face_ids_).
+void SurfaceIndex::fill_triangles(const Mesh &m) {
+    tris_.resize(face_ids_.size());
+    for (size_t i = 0; i < tris_.size(); ++i) {
+        Triangle &t = tris_[i];
+        const uint32_t f = face_ids_[i];
+        for (int j = 0; j < 3; ++j)
+            for (int k = 0; k < 3; ++k) t.v[j][k] = m.positions[3 * m.indices[3 * f + j] + k];
+        t.proper = geom::proper_triangle(geom::load(t.v[0]), geom::load(t.v[1]), geom::load(t.v[2]));
+    }
+}
+
+// children_ from nodes_.
+void SurfaceIndex::link_children() {
+    children_.assign(nodes_.size() / 2, Children());
+    for (const Node &n : nodes_) {
+        if (n.count) continue;
+        Children &c = children_[n.index / 2];
+        for (int j = 0; j < 2; ++j) {
+            const Node &child = nodes_[n.index + j];
+            for (int k = 0; k < 3; ++k) {
+                c.lo[k][j] = child.lo[k];
+                c.hi[k][j] = child.hi[k];
+            }
+            c.index[j] = child.index;
+            c.count[j] = child.count;
+        }
+    }
+}
+
+SurfaceIndex::SurfaceIndex(const Mesh &m, const SurfaceIndex &like) {
+    geom::check_mesh(m, "surface index");
+    if (m.num_faces() != like.num_faces())
+        throw Error("surface index: " + std::to_string(m.num_faces()) + " faces refitted to a tree of " +
+                    std::to_string(like.num_faces()));
+    pad_ = padding_of(m);
+    face_ids_ = like.face_ids_;
+    nodes_ = like.nodes_;
+    fill_triangles(m);
+    // A node's children come after it, so a pass from the back has them
+    // before it. A build's box is the union of its faces' float boxes, less
+    // and plus the pad; a union of children's boxes so grown is the same
+    // value, subtracting a constant being monotonic in rounding.
+    for (size_t r = nodes_.size(); r-- > 0;) {
+        Node &n = nodes_[r];
+        if (n.count) {
+            float lo[3] = {kInfF, kInfF, kInfF}, hi[3] = {-kInfF, -kInfF, -kInfF};
+            for (uint32_t i = n.index; i < n.index + n.count; ++i)
+                for (int j = 0; j < 3; ++j)
+                    for (int k = 0; k < 3; ++k) {
+                        lo[k] = std::min(lo[k], tris_[i].v[j][k]);
+                        hi[k] = std::max(hi[k], tris_[i].v[j][k]);
+                    }
+            for (int k = 0; k < 3; ++k) {
+                n.lo[k] = double(lo[k]) - pad_;
+                n.hi[k] = double(hi[k]) + pad_;
+            }
+        } else {
+            const Node &a = nodes_[n.index], &b = nodes_[n.index + 1];
+            for (int k = 0; k < 3; ++k) {
+                n.lo[k] = std::min(a.lo[k], b.lo[k]);
+                n.hi[k] = std::max(a.hi[k], b.hi[k]);
+            }
+        }
+    }
+    link_children();
+}
+
+SurfaceIndex::SurfaceIndex(const Mesh &m) {
+    geom::check_mesh(m, "surface index");
+    const uint32_t nf = static_cast<uint32_t>(m.num_faces());
+    const double pad = padding_of(m);
     pad_ = pad;
 
-    std::vector<Triangle> tri(nf);
     std::vector<BuildFace> faces(nf);
     for (uint32_t f = 0; f < nf; ++f) {
         for (int k = 0; k < 3; ++k) {
-            for (int j = 0; j < 3; ++j) tri[f].v[j][k] = m.positions[3 * m.indices[3 * f + j] + k];
-            const float a = tri[f].v[0][k], b = tri[f].v[1][k], c = tri[f].v[2][k];
+            const float *p = m.positions.data();
+            const float a = p[3 * m.indices[3 * f] + k], b = p[3 * m.indices[3 * f + 1] + k],
+                        c = p[3 * m.indices[3 * f + 2] + k];
             faces[f].c[k] = (double(a) + double(b) + double(c)) / 3;
             faces[f].lo[k] = std::min({a, b, c});
             faces[f].hi[k] = std::max({a, b, c});
@@ -271,26 +344,8 @@ SurfaceIndex::SurfaceIndex(const Mesh &m) {
         work.push_back({n.index + 1, mid, w.end, w.depth + 1});
         work.push_back({n.index, w.begin, mid, w.depth + 1});
     }
-    tris_.resize(nf);
-    for (uint32_t i = 0; i < nf; ++i) {
-        Triangle &t = tris_[i];
-        t = tri[face_ids_[i]];
-        t.proper = geom::proper_triangle(geom::load(t.v[0]), geom::load(t.v[1]), geom::load(t.v[2]));
-    }
-    children_.resize(nodes_.size() / 2);
-    for (const Node &n : nodes_) {
-        if (n.count) continue;
-        Children &c = children_[n.index / 2];
-        for (int j = 0; j < 2; ++j) {
-            const Node &child = nodes_[n.index + j];
-            for (int k = 0; k < 3; ++k) {
-                c.lo[k][j] = child.lo[k];
-                c.hi[k][j] = child.hi[k];
-            }
-            c.index[j] = child.index;
-            c.count[j] = child.count;
-        }
-    }
+    fill_triangles(m);
+    link_children();
 }
 
 // The triangle's own box, grown as the nodes' are, bounds its distance from

@@ -200,6 +200,11 @@ DistanceFrom::~DistanceFrom() = default;
 
 SurfaceDistance DistanceFrom::to(const Mesh &b, int threads) const {
     check_second(a_, b);
+    return to(b, SurfaceIndex(b), threads);
+}
+
+SurfaceDistance DistanceFrom::to(const Mesh &b, const SurfaceIndex &index_b, int threads) const {
+    check_second(a_, b);
     std::mt19937 rng = samples_->rng;
     const SortedPoints on_b = sorted_points(samples(b, count_, rng));
     // Samples are built in double from float corners and the closest point
@@ -208,7 +213,7 @@ SurfaceDistance DistanceFrom::to(const Mesh &b, int threads) const {
     // are that rounding (the inputs themselves only hold 6e-8), and they
     // count as zero: a mesh is at distance 0 from itself.
     const double rounding = 1e-12 * std::max(scale_, largest_magnitude(b));
-    const OneSided ab = one_sided(samples_->points, SurfaceIndex(b), rounding, threads);
+    const OneSided ab = one_sided(samples_->points, index_b, rounding, threads);
     const OneSided ba = one_sided(on_b, *index_, rounding, threads);
     SurfaceDistance d;
     d.samples = ab.n + ba.n;
