@@ -1141,6 +1141,35 @@ void test_ceiling_choice(void **) {
                                     : prefix_means(d, more, a, none, m, {0.5, 1.0, 2.0, 4.0, 8.0, 16.0});
     std::printf("  prefixes %.2f dB (left) against %.2f (kept) on average at %d budgets\n", p.a, p.b, p.used);
     assert_true(p.used > 0 && p.b >= p.a);
+    // On a grid too coarse for the lattice (8 bits, over a sphere pressed to
+    // a hundredth of its height: 2.5 steps of it), the first file already
+    // turns or flattens so many faces at full rate that four for each among
+    // a level more's children would pass the guard's limit: the level more
+    // is not coded, and the file is the first one.
+    srm::Mesh pressed = m;
+    for (size_t i = 2; i < pressed.positions.size(); i += 3) pressed.positions[i] *= 0.01f;
+    o.grid_bits = 8;
+    o.ceiling_db = 0;
+    srm::EncodeReport coarse, coarse_raised;
+    const std::vector<uint8_t> a8 = srm::encode(pressed, o, &coarse);
+    const size_t bad = coarse.flipped_faces + coarse.degenerate_faces;
+    std::printf("  on an 8-bit grid: %zu of %zu faces turned or flattened at %zu levels\n", bad, coarse.faces,
+                coarse.levels);
+    assert_true(4 * bad > bad + 4 * coarse.faces / 1000);
+    std::vector<std::string> lines;
+    o.ceiling_db = 400;
+    o.progress = [](void *ctx, const char *line) { static_cast<std::vector<std::string> *>(ctx)->push_back(line); };
+    o.progress_ctx = &lines;
+    const std::vector<uint8_t> b8 = srm::encode(pressed, o, &coarse_raised);
+    o.progress = nullptr;
+    assert_true(a8 == b8);
+    bool not_coded = false, coded = false;
+    for (const std::string &l : lines) {
+        not_coded = not_coded || l.find("no level more") != std::string::npos;
+        coded = coded || l.find("again with " + std::to_string(coarse.levels + 1)) != std::string::npos;
+    }
+    assert_true(not_coded && !coded);
+    o.grid_bits = 14;
     o.ceiling_db = -1;
     bool refused = false;
     try {

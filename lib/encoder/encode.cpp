@@ -1293,9 +1293,24 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     // not coded again, for the encode's time: on horse (85.5 dB) a fifth
     // level gained 0 to 1.0 dB from 0.25 to 8 bits per vertex and 3.1 at
     // 16, for 2.3 times the encode.
-    const size_t more_faces = 4 * a.faces;
+    // A lattice finer than the grid rounds faces flat or turns them, which
+    // the surface distance hardly sees and a render shows: a level more
+    // that does so to more faces than the first file, by more than one in a
+    // thousand of its own, is not kept (camelhead: 19,093 of 339,968 faces
+    // at 6 levels, 2,386 of 84,992 at 5). Each face the first file turns or
+    // flattens leaves about four such among its children (camelhead eight,
+    // bunny from 4 to 5 levels five and a half), so where that alone would
+    // pass the limit the level is not coded at all (camelhead: 11 of 24 s
+    // on one core); the other shared meshes' first files turn or flatten
+    // 0.02 % of their faces or fewer, against 0.13 % for this.
+    const size_t more_faces = 4 * a.faces, bad_a = a.flipped_faces + a.degenerate_faces;
+    const bool grid_bound = 4 * bad_a > bad_a + more_faces / 1000;
     if (o.level_choice && o.levels == 0 && a.remesh_psnr < o.ceiling_db && a.levels < 6 &&
-        more_faces <= (size_t(1) << 21) && more_faces <= 16 * a.input_faces) {
+        more_faces <= (size_t(1) << 21) && more_faces <= 16 * a.input_faces && grid_bound)
+        progress.say("a fit of %.1f dB at %zu levels, but %zu faces turned or flattened at full rate: no level more",
+                     a.remesh_psnr, a.levels, bad_a);
+    if (o.level_choice && o.levels == 0 && a.remesh_psnr < o.ceiling_db && a.levels < 6 &&
+        more_faces <= (size_t(1) << 21) && more_faces <= 16 * a.input_faces && !grid_bound) {
         progress.say("a fit of %.1f dB at %zu levels: again with %zu", a.remesh_psnr, a.levels, a.levels + 1);
         EncodeOptions o2 = as_chosen(o, a);
         o2.levels = int(a.levels) + 1;
@@ -1309,12 +1324,8 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             progress.say("note: %zu levels fail (%s); keeping the file made", a.levels + 1, err.what());
             made = false;
         }
-        // A lattice finer than the grid rounds faces flat or turns them,
-        // which the surface distance hardly sees and a render shows: a level
-        // more that does so to more faces than the first file, by more than
-        // one in a thousand of its own, is not kept (camelhead: 19,093 of
-        // 339,968 faces at 6 levels, 2,386 of 84,992 at 5).
-        const size_t bad_a = a.flipped_faces + a.degenerate_faces, bad_b = b.flipped_faces + b.degenerate_faces;
+        // The limit above, on the level as coded.
+        const size_t bad_b = b.flipped_faces + b.degenerate_faces;
         if (made && bad_b > bad_a + b.faces / 1000) {
             progress.say("%zu levels turn or flatten %zu faces at full rate, %zu levels %zu: keeping %zu", b.levels, bad_b,
                          a.levels, bad_a, a.levels);
@@ -1338,6 +1349,12 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         if (ca.empty()) ca = prefix_curve(fa, a, mesh, index, o, progress);
         a.single_rate_better = true;
         const DistanceFrom from(mesh, kPrefixSamples, kPrefixSeed, &index);
+        // libdraco orders the faces alike at every quantization (its
+        // connectivity coding does not see the positions), so each decoded
+        // mesh after the first whose faces are the same takes its index
+        // refitted, as the prefixes do.
+        std::unique_ptr<SurfaceIndex> first_index;
+        std::vector<uint32_t> first_faces;
         for (int bits = 8; bits <= 16; bits += 2) {
             DracoOptions d;  // about as the draco_encoder command codes a mesh by default
             d.quantization_bits = bits;
@@ -1352,7 +1369,17 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             EncodeReport::SingleRate p;
             p.bits = bits;
             p.bytes = stream.size();
-            p.psnr = from.to(m, resolve_threads(o.threads)).psnr_rms;
+            std::unique_ptr<SurfaceIndex> own;
+            if (first_index && m.indices == first_faces) {
+                own = std::make_unique<SurfaceIndex>(m, *first_index);
+            } else {
+                own = std::make_unique<SurfaceIndex>(m);
+            }
+            p.psnr = from.to(m, *own, resolve_threads(o.threads)).psnr_rms;
+            if (!first_index) {
+                first_index = std::move(own);
+                first_faces = m.indices;
+            }
             p.container_bytes = bytes_for(ca, p.psnr);
             if (p.container_bytes > 0 && p.container_bytes <= double(p.bytes)) a.single_rate_better = false;
             progress.say("libdraco single-rate at %d bits: %zu bytes, %.1f dB; the container's prefixes need %.0f bytes "
