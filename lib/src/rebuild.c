@@ -65,10 +65,15 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
     const uint32_t nt = f.num_trees, np = srm_segment_pieces(d, s, d->pieces);
     const srm_error e = srm_spiht_decode(&f, d->info.dir_bits, d->pieces, np, d->coef, d->spiht_scratch);
     double sum[SRM_MAX_LEVELS], inv[SRM_MAX_LEVELS + 1];
-    uint32_t t, l;
+    uint32_t t, l, shift[SRM_MAX_LEVELS + 1][3];
     if (e != SRM_OK) return e;
     for (l = 0; l < SRM_MAX_LEVELS; ++l) sum[l] = 0;
-    for (l = 0; l <= SRM_MAX_LEVELS; ++l) inv[l] = 1.0 / (double)scale[l];
+    for (l = 0; l <= SRM_MAX_LEVELS; ++l) {
+        uint32_t c;
+        inv[l] = 1.0 / (double)scale[l];
+        for (c = 0; c < 3; ++c)
+            shift[l][c] = l >= 1 && l <= d->info.levels ? srm_value_shift(c, l, d->info.levels, d->info.tangent_shift) : 0;
+    }
     for (t = 0; t < nt; ++t) {
         const srm_shape *sh = &d->shape[f.boundary[t]];
         const srm_coef *coef = d->coef + (size_t)t * d->forest_stride;
@@ -79,24 +84,34 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
             for (i = 0; i < count; ++i) {
                 int32_t v[3], *x = w + 3 * (size_t)d->vids[i];
                 if (only && !BIT(only, d->vids[i])) continue;
+                if (!coef[i].sig) { /* no wavelet, nor energy */
+                    x[0] = x[1] = x[2] = 0;
+                    continue;
+                }
                 srm_coef_wavelet(&coef[i], scale[sh->level[i]], v);
                 x[0] = v[0];
                 x[1] = v[1];
                 x[2] = v[2];
-                sum[sh->level[i] - 1] += (double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2];
+                if (energy) sum[sh->level[i] - 1] += (double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2];
             }
         } else {
             /* Node j of the frame shape is component vnode & 3 of node vnode >> 2. */
             const srm_shape *fs = f.shapes[f.boundary[t]];
-            const uint32_t *vnode = fs->vnode, *vids = d->vids, ts = d->info.tangent_shift, L = d->info.levels;
+            const uint32_t *vnode = fs->vnode, *vids = d->vids;
+            const uint8_t *level = fs->level;
             for (i = 0; i < fs->count; ++i) {
-                const uint32_t v = vnode[i] >> 2;
+                const uint32_t v = vnode[i] >> 2, c = vnode[i] & 3u, li = level[i];
                 int32_t *x;
                 if (v >= count || (only && !BIT(only, vids[v]))) continue;
-                x = &w[3 * (size_t)vids[v] + (vnode[i] & 3u)];
-                *x = srm_coef_value_by(&coef[i], scale[fs->level[i]], inv[fs->level[i]],
-                                       srm_value_shift(vnode[i] & 3u, fs->level[i], L, ts));
-                sum[fs->level[i] - 1] += (double)*x * *x;
+                x = &w[3 * (size_t)vids[v] + c];
+                /* Most coefficients are not significant, and stand for 0
+                 * (srm_coef_value_by's value for them), without energy. */
+                if (!coef[i].sig) {
+                    *x = 0;
+                    continue;
+                }
+                *x = srm_coef_value_by(&coef[i], scale[li], inv[li], shift[li][c]);
+                if (energy) sum[li - 1] += (double)*x * *x;
             }
         }
     }
