@@ -199,6 +199,36 @@ void test_reach(void **) {
     });
 }
 
+// The repair moves vertices through the map's charts, whose points in a
+// gap between chart triangles lie off the surface; the vertices it moved
+// then go back towards the surface as far as that turns no face. On bunny
+// at five levels one vertex of an ear was 0.0004 off (the fitted mesh's
+// Hausdorff distance, 56.2 dB, and the full-rate file's, 55.9, where the
+// next farthest vertex is at 63.5); back as far as it may go, 57.1 and
+// 58.6. Release only: the fit of 397,312 faces takes a few seconds.
+void test_repair_stays_on_the_surface(void **) {
+#if defined(__SANITIZE_ADDRESS__)
+    skip();  // release only
+#endif
+    if (!have_shared()) skip();
+    run([] {
+        const srm::Mesh input = srm::load_mesh(std::string(kMeshDir) + "/bun_zipper.ply");
+        srm::EncodeOptions o;
+        o.base_faces = 388;
+        o.levels = 5;
+        o.wavelets = srm::EncodeOptions::Wavelets::frame;
+        o.creases = srm::EncodeOptions::Creases::ignore;
+        o.single_rate_check = false;
+        srm::EncodeReport r;
+        srm::encode(input, o, &r);
+        std::printf("  bunny, 5 levels over %zu faces: fitted %.1f dB RMS, %.1f dB Hausdorff; full rate %.1f, %.1f\n",
+                    r.base_faces, r.remesh_psnr, r.remesh_psnr_hausdorff, r.fit_psnr, r.fit_psnr_hausdorff);
+        EXPECT(r.base_faces == 388 && r.levels == 5);
+        EXPECT(r.remesh_psnr_hausdorff > 57 && r.fit_psnr_hausdorff > 58);
+        EXPECT(r.remesh_psnr > 88 && r.remesh_flipped <= 3);
+    });
+}
+
 // The bars the shared meshes must clear with the default encoder at the
 // levels the fit target asks for (the rate-distortion choice of a level
 // fewer is test_codec's): the
@@ -288,6 +318,7 @@ int main(void) {
         cmocka_unit_test(test_map_is_a_bijection),
         cmocka_unit_test(test_normal_placement),
         cmocka_unit_test(test_reach),
+        cmocka_unit_test(test_repair_stays_on_the_surface),
         cmocka_unit_test(test_shared_meshes_fidelity),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -547,11 +547,12 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 d = surface_distance(mesh, fm, 200000, 1, threads, &surface);
             }
             progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
-                         "%zu vertices through the map, %zu outside it, %zu relaxation moves, %zu repair moves, "
-                         "%zu moved off the surface, %zu normal moves, %zu base faces at midpoints, %zu moves across towards the input",
+                         "%zu vertices through the map, %zu outside it, %zu relaxation moves, %zu repair moves "
+                         "(%zu then back towards the surface), %zu moved off the surface, %zu normal moves, %zu base faces "
+                         "at midpoints, %zu moves across towards the input",
                          tryL, d.psnr_rms, d.psnr_hausdorff, fid.flipped, fid.degenerate, f.stats.mapped,
-                         f.stats.unmapped, f.stats.relaxed, f.stats.moved, f.stats.untangled, f.stats.normal_moves, f.stats.plain_faces,
-                         f.stats.reached);
+                         f.stats.unmapped, f.stats.relaxed, f.stats.moved, f.stats.returned, f.stats.untangled,
+                         f.stats.normal_moves, f.stats.plain_faces, f.stats.reached);
             if (tryL > L && d.psnr_rms < fit_psnr + 1.5) {
                 progress.say("keeping %u levels: one more buys too little", L);
                 break;

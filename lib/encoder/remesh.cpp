@@ -113,6 +113,7 @@ FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_gr
         f.stats.relaxed += moved;
         if (!moved) break;
     }
+    std::vector<uint8_t> repaired(f.V, 0);
     for (int pass = 0; pass < o.repair_passes; ++pass) {
         const std::vector<double> sf = f.stands_for();
         std::vector<uint32_t> bad;
@@ -131,10 +132,41 @@ FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_gr
         bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
         size_t moved = 0;
         for (uint32_t v : bad)
-            if (v >= f.V0 && !f.on_boundary[v] && f.unflip_vertex(v)) ++moved;
+            if (v >= f.V0 && !f.on_boundary[v] && f.unflip_vertex(v)) {
+                ++moved;
+                repaired[v] = 1;
+            }
         f.stats.moved += moved;
         if (o.progress) o.progress(o.progress_ctx, "repair pass", uint32_t(pass + 1), uint32_t(o.repair_passes));
         if (!moved) break;
+    }
+    // The repair moves through the map's charts, and a chart point in a gap
+    // between its triangles (a thin part flattened apart) lies on the
+    // nearest one's plane, off the surface: on bunny one vertex of an ear
+    // 0.0004 off, the Hausdorff distance of the whole file (55.9 dB, where
+    // its next farthest vertex is at 63.5). So each vertex the repair moved
+    // that lies off the surface by more than the relaxation's tolerance goes
+    // to its nearest surface point, or the largest part of the way in
+    // eighths, where that turns no more faces around it than it had.
+    for (uint32_t v = f.V0; v < f.V; ++v) {
+        if (!repaired[v] || f.on_crease[v] || f.on_boundary[v]) continue;
+        double *now = &f.x[3 * size_t(v)];
+        const SurfaceIndex::Hit h = surface.closest(now);
+        if (!(h.dist2 > f.tolerance2)) continue;
+        int before = 0;
+        for (uint32_t i = f.tri_start[v]; i < f.tri_start[v + 1]; ++i) before += f.turned(f.tri_of[i], v, now);
+        for (int e = 8; e > 0; --e) {
+            const double s = e / 8.0;
+            const double X[3] = {now[0] + s * (h.point[0] - now[0]), now[1] + s * (h.point[1] - now[1]),
+                                 now[2] + s * (h.point[2] - now[2])};
+            int after = 0;
+            for (uint32_t i = f.tri_start[v]; i < f.tri_start[v + 1]; ++i) after += f.turned(f.tri_of[i], v, X);
+            if (after <= before) {
+                std::copy(X, X + 3, now);
+                ++f.stats.returned;
+                break;
+            }
+        }
     }
     // The last resorts, in rounds while they still turn faces right: moves
     // of one vertex, rings of base vertices laid out again, smoothing

@@ -35,6 +35,7 @@ struct FitStats {
     size_t relaxed = 0;   // relaxation moves, over all passes
     size_t normal_moves = 0;  // vertices moved from their parents' midpoint towards the normal through their prediction
     size_t plain_faces = 0;   // base faces left at midpoint placement, around faces it turned over
+    size_t returned = 0;  // repaired vertices off the surface moved back onto it (or towards it)
     size_t untangled = 0; // moves off the surface that turned the last flipped faces
     size_t turned = 0;    // lattice faces still facing against the surface they stand for, after every stage
     size_t reached = 0;   // moves across the surface towards the input, over all reach passes
