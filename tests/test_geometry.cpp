@@ -265,7 +265,8 @@ void closest_brute_force() {
 // prefixes of one container, the case it is for) and on one whose
 // positions were shuffled (its tree then fits m badly, which may only slow
 // it); the squared distances are those of m's own index bit for bit, so a
-// surface distance through either is the same. Face counts must agree.
+// surface distance through either is the same, and so are an index's
+// refitted in place (SurfaceIndex::refit). Face counts must agree.
 void refitted_index() {
     const srm::Mesh torus = srm::make_torus(32, 16, 1.0f, 0.3f);
     const srm::SurfaceIndex like(torus);
@@ -281,6 +282,8 @@ void refitted_index() {
         for (int k = 0; k < 3; ++k) shuffled.positions[3 * v + k] = torus.positions[3 * size_t(order[v]) + k];
     for (const srm::Mesh *m : {&moved, &shuffled}) {
         const srm::SurfaceIndex own(*m), refit(*m, like);
+        srm::SurfaceIndex in_place(torus);  // refitted in place: the same answers again
+        in_place.refit(*m);
         EXPECT(refit.num_faces() == m->num_faces());
         int bad = 0;
         uint32_t h_own = 0, h_refit = 0;
@@ -291,6 +294,7 @@ void refitted_index() {
             bad += std::abs(h.dist2 - brute_closest(*m, {q[0], q[1], q[2]})) > 1e-12;
             bad += h.dist2 != own.closest(q).dist2;
             bad += refit.closest_dist2(q, &h_refit) != own.closest_dist2(q, &h_own);
+            bad += in_place.closest(q).dist2 != h.dist2;
         }
         EXPECT(bad == 0);
         const srm::DistanceFrom from(torus, 2000, 7);
@@ -300,6 +304,8 @@ void refitted_index() {
     srm::Mesh fewer = torus;
     fewer.indices.resize(fewer.indices.size() - 3);
     EXPECT(contains(error_of([&] { srm::SurfaceIndex(fewer, like); }), "refitted"));
+    srm::SurfaceIndex kept(torus);
+    EXPECT(contains(error_of([&] { kept.refit(fewer); }), "refitted"));
 }
 
 void degenerate_faces() {

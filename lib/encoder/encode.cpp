@@ -183,10 +183,11 @@ constexpr uint32_t kPrefixSeed = 1;
 // RMS surface PSNR against the input (`from`: DistanceFrom(input,
 // kPrefixSamples, kPrefixSeed)) of what the first `bytes` of a container
 // rebuild at level L, read front to back. The rebuilt mesh's index is
-// refitted from `like` if given (another prefix of the file at L: the same
-// faces), else built, and kept in *built if that is given.
+// *own refitted in place if that holds one (an index of another prefix of
+// the file at L: the same faces), else a copy of `like` refitted if that
+// is given, else built, and then kept in *own if that is given.
 double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, const DistanceFrom &from,
-                   int threads, const SurfaceIndex *like, std::unique_ptr<SurfaceIndex> *built) {
+                   int threads, const SurfaceIndex *like, std::unique_ptr<SurfaceIndex> *own) {
     srm_info info;
     if (srm_read_header(file.data(), file.size(), &info) != SRM_OK) throw Error("internal: bad header written");
     bytes = std::min(bytes, file.size());
@@ -203,9 +204,13 @@ double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, c
     Mesh m;
     m.positions.assign(out.positions, out.positions + 3 * size_t(out.num_vertices));
     m.indices.assign(out.indices, out.indices + 3 * size_t(out.num_faces));
+    if (own && *own) {
+        (*own)->refit(m);
+        return from.to(m, **own, threads).psnr_rms;
+    }
     std::unique_ptr<SurfaceIndex> index = like ? std::make_unique<SurfaceIndex>(m, *like) : std::make_unique<SurfaceIndex>(m);
     const double psnr = from.to(m, *index, threads).psnr_rms;
-    if (built) *built = std::move(index);
+    if (own) *own = std::move(index);
     return psnr;
 }
 
@@ -226,7 +231,9 @@ constexpr size_t kLargeFaces = size_t(1) << 19;
 // of more than kLargeFaces faces (`large`), one after the other, each
 // measuring on all of them. The prefixes of one file at one level share
 // their faces: the first one's surface index is built, and the others'
-// refitted from it (bunny's 397,312 faces: about 40 ms against 290 for a build).
+// refitted from it (bunny's 397,312 faces: about 40 ms against 290 for a
+// build); for a large mesh, one file's jobs after the other's, refitting
+// one index in place, so that no two are held at once.
 std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh &input, const SurfaceIndex &index,
                                  int threads, bool large, const Progress &progress) {
     std::vector<double> psnr(jobs.size());
@@ -254,13 +261,24 @@ std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh 
             progress.say("measured %zu of %zu prefixes%s", done, jobs.size(),
                          time_left(start, double(done), double(jobs.size())).c_str());
     };
-    auto each = [&](size_t n) { return large ? threads : std::max<int>(1, threads / int(std::max<size_t>(1, n))); };
-    parallel_for(large ? 1 : threads, first.size(), [&](size_t g) {
+    if (large) {
+        for (size_t g = 0; g < first.size(); ++g) {
+            std::unique_ptr<SurfaceIndex> own;
+            for (size_t i = 0; i < jobs.size(); ++i)
+                if (group[i] == g) {
+                    psnr[i] = prefix_psnr(*jobs[i].file, jobs[i].bytes, jobs[i].L, from, threads, nullptr, &own);
+                    finished();
+                }
+        }
+        return psnr;
+    }
+    auto each = [&](size_t n) { return std::max<int>(1, threads / int(std::max<size_t>(1, n))); };
+    parallel_for(threads, first.size(), [&](size_t g) {
         const PrefixJob &j = jobs[first[g]];
         psnr[first[g]] = prefix_psnr(*j.file, j.bytes, j.L, from, each(first.size()), nullptr, &shape[g]);
         finished();
     });
-    parallel_for(large ? 1 : threads, rest.size(), [&](size_t r) {
+    parallel_for(threads, rest.size(), [&](size_t r) {
         const PrefixJob &j = jobs[rest[r]];
         psnr[rest[r]] = prefix_psnr(*j.file, j.bytes, j.L, from, each(rest.size()), shape[group[rest[r]]].get(), nullptr);
         finished();
@@ -1352,10 +1370,10 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         const DistanceFrom from(mesh, kPrefixSamples, kPrefixSeed, &index);
         // libdraco orders the faces alike at every quantization (its
         // connectivity coding does not see the positions), so each decoded
-        // mesh after the first whose faces are the same takes its index
-        // refitted, as the prefixes do.
-        std::unique_ptr<SurfaceIndex> first_index;
-        std::vector<uint32_t> first_faces;
+        // mesh after the first whose faces are the same takes the index
+        // refitted in place, as the prefixes of a large mesh do.
+        std::unique_ptr<SurfaceIndex> sr_index;
+        std::vector<uint32_t> sr_faces;
         for (int bits = 8; bits <= 16; bits += 2) {
             DracoOptions d;  // about as the draco_encoder command codes a mesh by default
             d.quantization_bits = bits;
@@ -1370,17 +1388,14 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             EncodeReport::SingleRate p;
             p.bits = bits;
             p.bytes = stream.size();
-            std::unique_ptr<SurfaceIndex> own;
-            if (first_index && m.indices == first_faces) {
-                own = std::make_unique<SurfaceIndex>(m, *first_index);
+            if (sr_index && m.indices == sr_faces) {
+                sr_index->refit(m);
             } else {
-                own = std::make_unique<SurfaceIndex>(m);
+                sr_index.reset();  // one index at a time
+                sr_index = std::make_unique<SurfaceIndex>(m);
+                sr_faces = m.indices;
             }
-            p.psnr = from.to(m, *own, resolve_threads(o.threads)).psnr_rms;
-            if (!first_index) {
-                first_index = std::move(own);
-                first_faces = m.indices;
-            }
+            p.psnr = from.to(m, *sr_index, resolve_threads(o.threads)).psnr_rms;
             p.container_bytes = bytes_for(ca, p.psnr);
             if (p.container_bytes > 0 && p.container_bytes <= double(p.bytes)) a.single_rate_better = false;
             progress.say("libdraco single-rate at %d bits: %zu bytes, %.1f dB; the container's prefixes need %.0f bytes "

@@ -35,6 +35,9 @@ public:
     // prefixes of one container, which share their faces). Throws as the
     // constructor above, and srm::Error when the face counts differ.
     SurfaceIndex(const Mesh &m, const SurfaceIndex &like);
+    // The same in place: this index becomes m's, in its own tree, without
+    // a second copy of it (for meshes too large to hold two).
+    void refit(const Mesh &m);
 
     // A point on the surface: `face` is the index of the face in the mesh
     // given to the constructor and `bary` its weights for that face's three

@@ -236,9 +236,17 @@ SurfaceIndex::SurfaceIndex(const Mesh &m, const SurfaceIndex &like) {
     if (m.num_faces() != like.num_faces())
         throw Error("surface index: " + std::to_string(m.num_faces()) + " faces refitted to a tree of " +
                     std::to_string(like.num_faces()));
-    pad_ = padding_of(m);
     face_ids_ = like.face_ids_;
     nodes_ = like.nodes_;
+    refit(m);
+}
+
+void SurfaceIndex::refit(const Mesh &m) {
+    geom::check_mesh(m, "surface index");
+    if (m.num_faces() != num_faces())
+        throw Error("surface index: " + std::to_string(m.num_faces()) + " faces refitted to a tree of " +
+                    std::to_string(num_faces()));
+    pad_ = padding_of(m);
     fill_triangles(m);
     // A node's children come after it, so a pass from the back has them
     // before it. A build's box is the union of its faces' float boxes, less
