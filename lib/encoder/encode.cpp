@@ -247,10 +247,6 @@ std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh 
         if (g == first.size()) first.push_back(i);
         group[i] = g;
     }
-    std::vector<size_t> rest;
-    for (size_t i = 0; i < jobs.size(); ++i)
-        if (first[group[i]] != i) rest.push_back(i);
-    std::vector<std::unique_ptr<SurfaceIndex>> shape(first.size());
     std::mutex m;
     size_t done = 0;
     const auto start = std::chrono::steady_clock::now();
@@ -272,6 +268,10 @@ std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh 
         }
         return psnr;
     }
+    std::vector<size_t> rest;
+    for (size_t i = 0; i < jobs.size(); ++i)
+        if (first[group[i]] != i) rest.push_back(i);
+    std::vector<std::unique_ptr<SurfaceIndex>> shape(first.size());
     auto each = [&](size_t n) { return std::max<int>(1, threads / int(std::max<size_t>(1, n))); };
     parallel_for(threads, first.size(), [&](size_t g) {
         const PrefixJob &j = jobs[first[g]];
@@ -1323,13 +1323,13 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     // on one core); the other shared meshes' first files turn or flatten
     // 0.02 % of their faces or fewer, against 0.13 % for this.
     const size_t more_faces = 4 * a.faces, bad_a = a.flipped_faces + a.degenerate_faces;
+    const bool level_more = o.level_choice && o.levels == 0 && a.remesh_psnr < o.ceiling_db && a.levels < 6 &&
+                            more_faces <= (size_t(1) << 21) && more_faces <= 16 * a.input_faces;
     const bool grid_bound = 4 * bad_a > bad_a + more_faces / 1000;
-    if (o.level_choice && o.levels == 0 && a.remesh_psnr < o.ceiling_db && a.levels < 6 &&
-        more_faces <= (size_t(1) << 21) && more_faces <= 16 * a.input_faces && grid_bound)
+    if (level_more && grid_bound)
         progress.say("a fit of %.1f dB at %zu levels, but %zu faces turned or flattened at full rate: no level more",
                      a.remesh_psnr, a.levels, bad_a);
-    if (o.level_choice && o.levels == 0 && a.remesh_psnr < o.ceiling_db && a.levels < 6 &&
-        more_faces <= (size_t(1) << 21) && more_faces <= 16 * a.input_faces && !grid_bound) {
+    if (level_more && !grid_bound) {
         progress.say("a fit of %.1f dB at %zu levels: again with %zu", a.remesh_psnr, a.levels, a.levels + 1);
         EncodeOptions o2 = as_chosen(o, a);
         o2.levels = int(a.levels) + 1;

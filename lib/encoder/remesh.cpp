@@ -153,15 +153,17 @@ FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_gr
         double *now = &f.x[3 * size_t(v)];
         const SurfaceIndex::Hit h = surface.closest(now);
         if (!(h.dist2 > f.tolerance2)) continue;
-        int before = 0;
-        for (uint32_t i = f.tri_start[v]; i < f.tri_start[v + 1]; ++i) before += f.turned(f.tri_of[i], v, now);
+        auto turned_around = [&](const double X[3]) {
+            int n = 0;
+            for (uint32_t i = f.tri_start[v]; i < f.tri_start[v + 1]; ++i) n += f.turned(f.tri_of[i], v, X);
+            return n;
+        };
+        const int before = turned_around(now);
         for (int e = 8; e > 0; --e) {
             const double s = e / 8.0;
             const double X[3] = {now[0] + s * (h.point[0] - now[0]), now[1] + s * (h.point[1] - now[1]),
                                  now[2] + s * (h.point[2] - now[2])};
-            int after = 0;
-            for (uint32_t i = f.tri_start[v]; i < f.tri_start[v + 1]; ++i) after += f.turned(f.tri_of[i], v, X);
-            if (after <= before) {
+            if (turned_around(X) <= before) {
                 std::copy(X, X + 3, now);
                 ++f.stats.returned;
                 break;

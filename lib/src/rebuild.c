@@ -84,10 +84,6 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
             for (i = 0; i < count; ++i) {
                 int32_t v[3], *x = w + 3 * (size_t)d->vids[i];
                 if (only && !BIT(only, d->vids[i])) continue;
-                if (!coef[i].sig) { /* no wavelet, nor energy */
-                    x[0] = x[1] = x[2] = 0;
-                    continue;
-                }
                 srm_coef_wavelet(&coef[i], scale[sh->level[i]], v);
                 x[0] = v[0];
                 x[1] = v[1];
