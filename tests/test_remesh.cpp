@@ -71,6 +71,38 @@ std::vector<uint32_t> face_counts(const srm::Mesh &m) {
     return n;
 }
 
+// One run's maps at several targets are the maps of runs to each: the
+// same base, map and counters (the encoder's larger bases take them so).
+// Targets one above a count the run passes, at it, and past the end too.
+void test_maps_on_the_way(void **) {
+    run([] {
+        for (const Generated &g : generated()) {
+            const srm::Mesh in = srm::clean(g.mesh, nullptr);
+            srm::MapOptions o;
+            o.target_faces = g.target;
+            const std::vector<size_t> targets{4 * g.target, g.target, 2 * g.target - 1, 2 * g.target, 8};
+            const std::vector<srm::SurfaceMap> maps = srm::simplify_with_maps(in, o, targets);
+            EXPECT(maps.size() == targets.size());
+            for (size_t i = 0; i < targets.size(); ++i) {
+                o.target_faces = targets[i];
+                const srm::SurfaceMap one = srm::simplify_with_map(in, o);
+                EXPECT(maps[i].base.num_faces() <= std::max<size_t>(targets[i], one.base.num_faces()));
+                EXPECT(maps[i].base.positions == one.base.positions && maps[i].base.indices == one.base.indices);
+                EXPECT(maps[i].base_input == one.base_input && maps[i].base_vertex == one.base_vertex);
+                EXPECT(maps[i].face == one.face && maps[i].bary == one.bary);
+                EXPECT(maps[i].crease_edges == one.crease_edges && maps[i].stage == one.stage);
+                EXPECT(maps[i].clamped == one.clamped && maps[i].refused_folds == one.refused_folds);
+            }
+            // Distinct targets, distinct bases (the test sees the run stop).
+            EXPECT(maps[0].base.num_faces() > maps[3].base.num_faces());
+            EXPECT(maps[3].base.num_faces() > maps[1].base.num_faces());
+            std::printf("  %-15s maps at %zu, %zu, %zu, %zu, %zu faces from one run\n", g.name,
+                        maps[0].base.num_faces(), maps[1].base.num_faces(), maps[2].base.num_faces(),
+                        maps[3].base.num_faces(), maps[4].base.num_faces());
+        }
+    });
+}
+
 // The map: a face and weights for every removed vertex, the base's vertices
 // at their input positions, the topology kept, no new ear (a boundary
 // vertex in one face, whose star flattens to a straight angle and folds the
@@ -316,6 +348,7 @@ void test_shared_meshes_fidelity(void **) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_map_is_a_bijection),
+        cmocka_unit_test(test_maps_on_the_way),
         cmocka_unit_test(test_normal_placement),
         cmocka_unit_test(test_reach),
         cmocka_unit_test(test_repair_stays_on_the_surface),

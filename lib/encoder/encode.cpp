@@ -402,6 +402,8 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     // bases chosen); one bit fewer gained about half as much on fandisk
     // and horse, four fewer lost 0.9 and 1.3 dB on fandisk at 4 and 8.
     const int base_bits = o.base_bits > 0 ? o.base_bits : std::max(8, o.grid_bits - 2);
+    // The largest base the encoder chooses itself (encode() too).
+    const size_t base_cap = std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
     struct Attempt {
         SurfaceMap map;
         std::vector<uint8_t> draco, dws;
@@ -454,10 +456,23 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             }
         if (memo && memo_base < memo->bases.size()) {
             A->map = memo->bases[memo_base].map;
-            progress.say("simplifying: as for the file before (target %zu)", memo->bases[memo_base].target);
-        } else {
+            progress.say("simplifying: as a run before did on its way (%zu faces)",
+                         memo->bases[memo_base].map.base.num_faces());
+        } else if (!memo) {
             A->map = simplify_with_map(mesh, mo);
-            if (memo) memo->bases.push_back({want_base, A->map, {}});
+        } else {
+            // The run passes the larger bases encode() may ask for next, at
+            // twice this one's faces (and so on up to the cap): their maps
+            // are taken on the way (bunny: 4.4 s a simplification on one
+            // core). Twice this target, or twice one less, where the run
+            // stops a face below it.
+            std::vector<size_t> targets{want_base};
+            for (size_t k = 2; k * (want_base - 1) <= std::min(base_cap, mesh.num_faces()); k *= 2)
+                for (size_t t : {k * want_base, k * (want_base - 1)})
+                    if (t <= std::min(base_cap, mesh.num_faces())) targets.push_back(t);
+            std::vector<SurfaceMap> maps = simplify_with_maps(mesh, mo, targets);
+            A->map = maps[0];
+            for (size_t i = 0; i < maps.size(); ++i) memo->bases.push_back({targets[i], std::move(maps[i]), {}});
         }
         const SurfaceMap &map = A->map;
         const Mesh &base = map.base;
@@ -604,7 +619,6 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     // more levels above it.
     const double head_budget = double(mesh.num_vertices()) / 32.0;
     auto head_estimate = [&](double faces) { return 30 + 30 + 95 + 2.8 * faces * base_bits / 14.0; };
-    const size_t base_cap = std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
     size_t want_base = o.base_faces > 0 ? size_t(o.base_faces) : base_cap;
     if (o.base_faces == 0) {
         const double fit = (head_budget - head_estimate(0)) / (head_estimate(1) - head_estimate(0));

@@ -152,6 +152,7 @@ struct Simplifier {
     uint32_t clock = 0;
     size_t live_faces = 0, clamped = 0, folds = 0;
     Limits lim{};
+    int stage = 0;  // how far the shape limits are eased (kStages)
 
     struct Star {
         std::vector<uint32_t> ring, faces;
@@ -563,11 +564,15 @@ struct Simplifier {
         return false;
     }
 
-    void run(size_t target, const MapOptions &o, int *stage) {
+    // Collapses down to `target` faces; `at_count()` runs before the first
+    // and after each collapse.
+    template <class AtCount>
+    void run(size_t target, const MapOptions &o, AtCount &&at_count) {
         size_t next_report = live_faces;
+        at_count();
         for (int st = 0; st < int(sizeof kStages / sizeof kStages[0]) && live_faces > target; ++st) {
             lim = kStages[st];
-            *stage = st;
+            stage = st;
             heap = {};
             std::vector<uint32_t> vs;
             for (uint32_t v = 0; v < alive.size(); ++v)
@@ -591,6 +596,7 @@ struct Simplifier {
                     update(top.v, false);
                     continue;
                 }
+                at_count();
                 vs.assign(1, top.u);
                 Star su;
                 if (star_of(top.u, su)) vs.insert(vs.end(), su.ring.begin(), su.ring.end());
@@ -604,17 +610,13 @@ struct Simplifier {
     }
 };
 
-}  // namespace
-
-SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o) {
-    Simplifier s(input, o.creases);
-    TaskPool pool(o.threads);
-    s.pool = &pool;
+// The map of the simplifier's present state.
+SurfaceMap map_of(const Simplifier &s) {
     SurfaceMap m;
-    s.run(o.target_faces, o, &m.stage);
+    m.stage = s.stage;
     m.clamped = s.clamped;
     m.refused_folds = s.folds;
-    const size_t nv = input.num_vertices();
+    const size_t nv = s.p.size();
     m.base_vertex.assign(nv, -1);
     m.face.assign(nv, 0);
     m.bary.assign(nv, {1, 0, 0});
@@ -622,7 +624,7 @@ SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o) {
         if (s.alive[v] && !s.around[v].empty()) {
             m.base_vertex[v] = int32_t(m.base_input.size());
             m.base_input.push_back(v);
-            for (int c = 0; c < 3; ++c) m.base.positions.push_back(input.positions[3 * v + c]);
+            for (int c = 0; c < 3; ++c) m.base.positions.push_back(s.p[v][c]);
         }
     for (uint32_t v = 0; v < nv; ++v)
         for (uint32_t w : s.crease[v])
@@ -644,6 +646,34 @@ SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o) {
             m.bary[v] = s.pbary[v];
         }
     return m;
+}
+
+}  // namespace
+
+std::vector<SurfaceMap> simplify_with_maps(const Mesh &input, const MapOptions &o, const std::vector<size_t> &targets) {
+    std::vector<SurfaceMap> out(targets.size());
+    if (targets.empty()) return out;
+    Simplifier s(input, o.creases);
+    TaskPool pool(o.threads);
+    s.pool = &pool;
+    // Largest target first: the run passes each on its way down.
+    std::vector<size_t> order(targets.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return targets[a] > targets[b]; });
+    size_t next = 0;
+    s.run(targets[order.back()], o, [&] {
+        // Targets the count has reached now: one map for all of them.
+        for (size_t first = next; next < order.size() && s.live_faces <= targets[order[next]]; ++next)
+            out[order[next]] = next == first ? map_of(s) : out[order[first]];
+    });
+    // Targets the collapses ran out above: the end's map.
+    for (size_t first = next; next < order.size(); ++next)
+        out[order[next]] = next == first ? map_of(s) : out[order[first]];
+    return out;
+}
+
+SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o) {
+    return std::move(simplify_with_maps(input, o, {o.target_faces})[0]);
 }
 
 MapLocator::MapLocator(const SurfaceMap &map, const Mesh &input) : map_(map), input_(input) {

@@ -55,6 +55,13 @@ struct MapOptions {
 // the map. Throws srm::Error when the mesh is not an oriented manifold.
 SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o);
 
+// The maps of simplifications to each of `targets` (o.target_faces aside),
+// from one run: the collapses come in an order no target has a part in, a
+// target only stops them at the first count at or below it, so each map is
+// the run's state at that count (or at its end, where the collapses run
+// out above it).
+std::vector<SurfaceMap> simplify_with_maps(const Mesh &input, const MapOptions &o, const std::vector<size_t> &targets);
+
 // A point of the base mesh: a face and barycentric weights on its corners.
 struct MapPoint {
     uint32_t face = 0;
