@@ -1102,12 +1102,13 @@ void test_level_choice(void **) {
 
 // The ceiling (EncodeOptions::ceiling_db): where the fit is below it, one
 // level more over the same base is coded and kept if it needs fewer bytes
-// for the same distances. A generated bumpy sphere fits above the default
 // for the same distances. On a generated bumpy sphere, at the levels of
 // the lattice rule alone (no fit target: small lattices, so that the
 // sanitizers' run stays short): a ceiling at the fit itself codes no level
 // more; one above it keeps, byte for byte, one of the two codings, with
-// one of their level counts.
+// one of their level counts (the level more's fit starts from the first
+// fit's placement, fit_semiregular's `from`, the fixed coding's from
+// nothing: the same file).
 void test_ceiling_choice(void **) {
     const srm::Mesh m = srm::make_bumpy_sphere(3, 0.15f);
     srm::EncodeOptions o;

@@ -301,6 +301,7 @@ struct BaseMemo {
     size_t target;  // MapOptions::target_faces
     SurfaceMap map;
     std::vector<FitMemo> fits;  // levels fitted on the way to more
+    Placement placed;           // the normal placement of the most levels fitted (fit_semiregular)
     // Whether a simplification to `faces` gives this map. The collapses come
     // in an order the target has no part in; it only stops them at the
     // first count at or below it. So a run that stopped there, at F faces,
@@ -472,7 +473,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                     if (t <= std::min(base_cap, mesh.num_faces())) targets.push_back(t);
             std::vector<SurfaceMap> maps = simplify_with_maps(mesh, mo, targets);
             A->map = maps[0];
-            for (size_t i = 0; i < maps.size(); ++i) memo->bases.push_back({targets[i], std::move(maps[i]), {}});
+            for (size_t i = 0; i < maps.size(); ++i) memo->bases.push_back({targets[i], std::move(maps[i]), {}, {}});
         }
         const SurfaceMap &map = A->map;
         const Mesh &base = map.base;
@@ -557,6 +558,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         fo.progress_ctx = &lp;
         FitResult &fit = A->fit;
         double &fit_psnr = A->psnr;
+        Placement last;  // of the levels fitted before, without a memo
         for (uint32_t tryL = L;; ++tryL) {
             const uint32_t tn = 1u << tryL;
             if (srm_lattice_vertex_count(&topo, tn) == 0)
@@ -570,7 +572,15 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 fid = known->fid;
                 d = known->d;
             } else {
-                f = fit_semiregular(topo, tryL, dm.positions, grid, mesh, surface, map, fo);
+                // A fit of fewer levels over this base gives its placement
+                // (bunny's fifth level: 1.1 of 7.3 s on one core), and this
+                // one is kept while a level more may follow.
+                Placement &before = memo ? memo->bases[memo_base].placed : last;
+                const bool more = size_t(topo.num_faces) * tn * tn * 4 <= (size_t(1) << 21);
+                Placement now;
+                f = fit_semiregular(topo, tryL, dm.positions, grid, mesh, surface, map, fo,
+                                    before.levels > 0 && before.levels < tryL ? &before : nullptr, more ? &now : nullptr);
+                if (more && now.levels > before.levels) before = std::move(now);
                 Mesh fm;
                 fm.indices.resize(3 * size_t(topo.num_faces) * tn * tn);
                 srm_lattice_triangles(&topo, tn, fm.indices.data());

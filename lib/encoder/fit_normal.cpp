@@ -15,7 +15,7 @@ namespace fit {
 // positions (the coarser ones stay put during the level), so the vertices of
 // one colour move independently, on up to `threads` threads, and the result
 // is the same for any count.
-void Fitter::place_normal() {
+void Fitter::place_normal(uint32_t first_level) {
     uint32_t L = 0;
     while ((1u << L) < n) ++L;
     const int threads = options ? options->threads : 1;
@@ -26,7 +26,8 @@ void Fitter::place_normal() {
     };
     constexpr size_t kBlock = 256;
     placed(0);
-    for (uint32_t l = 1; l <= L; ++l) {
+    for (uint32_t l = 1; l < first_level && l <= L; ++l) placed(l);
+    for (uint32_t l = first_level; l <= L; ++l) {
         for (size_t i = 0; i < gpos.size(); ++i)
             gpos[i] = int32_t(std::floor((x[i] - grid.origin[i % 3]) / step + 0.5));
         std::vector<EdgeItem> items;

@@ -195,7 +195,7 @@ struct Fitter {
         srm_pt p, q;  // an edge of the coarser level, in the frame of the face on its left
         uint32_t vid; // its midpoint
     };
-    void place_normal();
+    void place_normal(uint32_t first_level = 1);
 
     // Moves the midpoint of edge it (spacing 2h) towards the normal through
     // its prediction (from the coarser vertices' grid positions gpos). True

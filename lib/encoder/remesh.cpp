@@ -83,7 +83,8 @@ namespace {
 // still turned over at the end (empty if none is).
 FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_grid, const srm_grid &grid,
                    const Mesh &input, const SurfaceIndex &surface, const SurfaceMap &map, const FitOptions &o,
-                   const std::vector<uint8_t> &plain, std::vector<uint32_t> &near_flips) {
+                   const std::vector<uint8_t> &plain, std::vector<uint32_t> &near_flips, const Placement *from,
+                   Placement *placed) {
     Fitter f(topo, levels, input, surface, map, grid);
     f.plain = &plain;
     f.options = &o;
@@ -101,7 +102,32 @@ FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_gr
     f.place();
     f.normals_of(input);
     f.tolerance2 = o.relax_tolerance * o.relax_tolerance;
-    if (o.normal_placement) f.place_normal();
+    if (o.normal_placement) {
+        uint32_t first = 1;
+        if (from && from->levels < levels && from->x.size() == 3 * size_t(srm_lattice_vertex_count(&topo, 1u << from->levels))) {
+            // Every vertex of the coarser lattice, at its place in this one.
+            const uint32_t nc = 1u << from->levels, up = f.n / nc;
+            for (uint32_t fd = 0; fd < topo.num_faces; ++fd)
+                for (int32_t b0 = 0; b0 <= int32_t(nc); ++b0)
+                    for (int32_t b1 = 0; b0 + b1 <= int32_t(nc); ++b1) {
+                        const srm_pt pc = {fd, {b0, b1, int32_t(nc) - b0 - b1}};
+                        const srm_pt p = {fd, {b0 * int32_t(up), b1 * int32_t(up), (int32_t(nc) - b0 - b1) * int32_t(up)}};
+                        const uint32_t vc = srm_pt_vid(&topo, nc, &pc), v = srm_pt_vid(&topo, f.n, &p);
+                        if (v < f.V0) continue;
+                        std::copy(&from->x[3 * size_t(vc)], &from->x[3 * size_t(vc)] + 3, &f.x[3 * size_t(v)]);
+                        f.param[v] = from->param[vc];
+                    }
+            f.stats.normal_moves = from->normal_moves;
+            first = from->levels + 1;
+        }
+        f.place_normal(first);
+    }
+    if (placed) {
+        placed->levels = levels;
+        placed->x = f.x;
+        placed->param = f.param;
+        placed->normal_moves = f.stats.normal_moves;
+    }
     // Untangle: vertices of triangles that face against the surface move
     // until none does or no move helps.
     f.build_adjacency();
@@ -280,10 +306,10 @@ FitResult fit_once(const srm_topo &topo, uint32_t levels, const int32_t *base_gr
 
 FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *base_grid, const srm_grid &grid,
                           const Mesh &input, const SurfaceIndex &surface, const SurfaceMap &map,
-                          const FitOptions &o) {
+                          const FitOptions &o, const Placement *from, Placement *placed) {
     std::vector<uint8_t> plain(map.base.num_faces(), 0);
     std::vector<uint32_t> near;
-    FitResult r = fit_once(topo, levels, base_grid, grid, input, surface, map, o, plain, near);
+    FitResult r = fit_once(topo, levels, base_grid, grid, input, surface, map, o, plain, near, from, placed);
     // Where faces are still turned over, normal placement can have pulled
     // vertices together where the map is already tight: again with the base
     // faces there, and those around their corners, placed at midpoints (which
@@ -302,7 +328,7 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
         for (uint32_t g = 0; g < map.base.num_faces(); ++g)
             for (int c = 0; c < 3; ++c) next[g] = next[g] || corner[map.base.indices[3 * g + c]];
         std::vector<uint32_t> near2;
-        FitResult r2 = fit_once(topo, levels, base_grid, grid, input, surface, map, o, next, near2);
+        FitResult r2 = fit_once(topo, levels, base_grid, grid, input, surface, map, o, next, near2, nullptr, nullptr);
         r2.stats.plain_faces = size_t(std::count(next.begin(), next.end(), uint8_t(1)));
         if (near2.size() >= near.size() && !near2.empty()) break;
         r = std::move(r2);

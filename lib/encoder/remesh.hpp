@@ -8,10 +8,9 @@
 
 #include "codec_internal.hpp"
 #include "geometry.hpp"
+#include "parameterize.hpp"
 
 namespace srm {
-
-struct SurfaceMap;
 
 struct FitOptions {
     int repair_passes = 20;  // most passes that move vertices of flipped faces
@@ -41,6 +40,17 @@ struct FitStats {
     size_t reached = 0;   // moves across the surface towards the input, over all reach passes
 };
 
+// The lattice's vertices as normal placement leaves them, before the
+// repair (a fit with no base face at midpoints): a level's placement reads
+// only coarser levels, so a fit of more levels over the same base, map and
+// options starts from these and places the levels below alone.
+struct Placement {
+    uint32_t levels = 0;
+    std::vector<double> x;        // 3 per vertex of the level-`levels` lattice
+    std::vector<MapPoint> param;  // per vertex
+    size_t normal_moves = 0;
+};
+
 struct FitResult {
     std::vector<double> targets;  // 3 per vertex of the level-L mesh, base vertices included
     std::vector<uint8_t> on_crease;  // per vertex: on a base edge along an input crease
@@ -59,9 +69,12 @@ inline double grid_step(const srm_grid &g) {
     return std::ldexp(double(g.range) / double((1u << (g.bits - g.shift)) - 1), -int(g.shift));
 }
 
+// With `from` (a Placement of fewer levels over the same base, map and
+// options) its levels are taken as they are; `placed`, if given, receives
+// this fit's. The result is the same either way.
 FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *base_grid, const srm_grid &grid,
                           const Mesh &input, const SurfaceIndex &surface, const SurfaceMap &map,
-                          const FitOptions &o);
+                          const FitOptions &o, const Placement *from = nullptr, Placement *placed = nullptr);
 
 // Per input face: unit normal (3 each; zero for no area), and whether it
 // lies by a crease (an edge whose faces turn by 30 degrees or more): an edge
