@@ -468,7 +468,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             // core). Twice this target, or twice one less, where the run
             // stops a face below it.
             std::vector<size_t> targets{want_base};
-            for (size_t k = 2; k * (want_base - 1) <= std::min(base_cap, mesh.num_faces()); k *= 2)
+            for (size_t k = 2; want_base > 1 && k * (want_base - 1) <= std::min(base_cap, mesh.num_faces()); k *= 2)
                 for (size_t t : {k * want_base, k * (want_base - 1)})
                     if (t <= std::min(base_cap, mesh.num_faces())) targets.push_back(t);
             std::vector<SurfaceMap> maps = simplify_with_maps(mesh, mo, targets);
@@ -573,8 +573,9 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 d = known->d;
             } else {
                 // A fit of fewer levels over this base gives its placement
-                // (bunny's fifth level: 1.1 of 7.3 s on one core), and this
-                // one is kept while a level more may follow.
+                // (bunny's level more: levels 1 to 4 took 1.4 of its fit's
+                // 6.3 s on one core), and this one is kept while a level
+                // more may follow.
                 Placement &before = memo ? memo->bases[memo_base].placed : last;
                 const bool more = size_t(topo.num_faces) * tn * tn * 4 <= (size_t(1) << 21);
                 Placement now;
