@@ -231,14 +231,8 @@ void SurfaceIndex::link_children() {
     }
 }
 
-SurfaceIndex::SurfaceIndex(const Mesh &m, const SurfaceIndex &like) {
-    geom::check_mesh(m, "surface index");
-    if (m.num_faces() != like.num_faces())
-        throw Error("surface index: " + std::to_string(m.num_faces()) + " faces refitted to a tree of " +
-                    std::to_string(like.num_faces()));
-    face_ids_ = like.face_ids_;
-    nodes_ = like.nodes_;
-    refit(m);
+SurfaceIndex::SurfaceIndex(const Mesh &m, const SurfaceIndex &like) : nodes_(like.nodes_), face_ids_(like.face_ids_) {
+    refit(m);  // which checks m, and its faces against like's
 }
 
 void SurfaceIndex::refit(const Mesh &m) {
