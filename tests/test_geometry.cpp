@@ -222,6 +222,12 @@ void cube_closest() {
     EXPECT_NEAR(index.closest(centre).dist2, 0.25, 1e-12);
 }
 
+// The same hit bit for bit.
+bool same_hit(const srm::SurfaceIndex::Hit &a, const srm::SurfaceIndex::Hit &b) {
+    return std::memcmp(a.point, b.point, sizeof a.point) == 0 && a.face == b.face &&
+           std::memcmp(a.bary, b.bary, sizeof a.bary) == 0 && std::memcmp(&a.dist2, &b.dist2, sizeof a.dist2) == 0;
+}
+
 void brute_force(const srm::Mesh &m, const char *name, double lo, double hi, uint32_t seed) {
     const srm::SurfaceIndex index(m);
     std::mt19937 rng(seed);
@@ -249,6 +255,24 @@ void brute_force(const srm::Mesh &m, const char *name, double lo, double hi, uin
         if ((by_chain != h.dist2 || by_random != h.dist2) && hinted_bad++ < 3)
             note(__LINE__, "%s: query %d: dist2 %.17g, hinted %.17g and %.17g", name, i, h.dist2, by_chain, by_random);
         if (index.closest_dist2(q, &chain) != h.dist2) ++hinted_bad;  // from its own answer
+        // closest() from a hint: the same hit, face and weights included.
+        uint32_t hit_chain = chain, hit_random = any(rng), none = UINT32_MAX;
+        hinted_bad += !same_hit(index.closest(q, &hit_chain), h) + !same_hit(index.closest(q, &hit_random), h) +
+                      !same_hit(index.closest(q, &none), h);
+    }
+    // At a vertex every face around it is at distance 0: the face found
+    // must be the one found without a hint, whichever face the hint names
+    // (each is tried, the faces around the vertex among them).
+    for (int i = 0; i < 40; ++i) {
+        const V v = at(m, vertex(rng));
+        const double q[3] = {v.x, v.y, v.z};
+        const srm::SurfaceIndex::Hit h = index.closest(q);
+        for (uint32_t t = 0; t < m.num_faces(); ++t) {
+            uint32_t hint = t;
+            const srm::SurfaceIndex::Hit g = index.closest(q, &hint);
+            if (!same_hit(g, h) && hinted_bad++ < 3)
+                note(__LINE__, "%s: vertex query %d, hint %u: face %u, without a hint %u", name, i, t, g.face, h.face);
+        }
     }
     EXPECT(bad == 0);
     EXPECT(hinted_bad == 0);

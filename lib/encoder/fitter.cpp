@@ -206,10 +206,11 @@ V3 Fitter::normal_at(const double X[3], uint32_t face) const {
 
 double Fitter::midpoint_error(const uint32_t *nb, size_t count, const double X[3], bool *sharp) const {
     double e = 0;
+    uint32_t hint = UINT32_MAX;  // the midpoints lie around X: each starts from the last one's face
     for (size_t i = 0; i < count; ++i) {
         const double *q = &x[3 * size_t(nb[i])];
         const double m[3] = {0.5 * (X[0] + q[0]), 0.5 * (X[1] + q[1]), 0.5 * (X[2] + q[2])};
-        const SurfaceIndex::Hit hit = surface.closest(m);
+        const SurfaceIndex::Hit hit = surface.closest(m, &hint);
         e += hit.dist2;
         if (sharp) *sharp = *sharp || near_crease[hit.face];
     }

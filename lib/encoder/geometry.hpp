@@ -55,6 +55,10 @@ public:
     // their segments or points). Throws srm::Error when the mesh has no
     // faces or p is not finite.
     Hit closest(const double p[3]) const;
+    // The same Hit bit for bit, searched from a guess as closest_dist2's
+    // is (a hint of num_faces() or more is none): queries near each other,
+    // each with the last one's hint, are faster.
+    Hit closest(const double p[3], uint32_t *hint) const;
 
     // The squared distance of closest(p), the same value bit for bit,
     // searched from a guess: *hint names a triangle (any value will do;
@@ -97,8 +101,8 @@ private:
     static double padding_of(const Mesh &m);
     void fill_triangles(const Mesh &m);
     void link_children();
-    template <class Visit>
-    void walk_nearest(const double p[3], const double &best, Visit visit) const;
+    template <class Keep, class Visit>
+    void walk_nearest(const double p[3], Keep keep, Visit visit) const;
 
     double pad_ = 0;  // how much the boxes are grown (the constructor says why)
     std::vector<Node> nodes_;

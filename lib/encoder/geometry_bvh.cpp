@@ -361,13 +361,13 @@ inline double SurfaceIndex::triangle_box_dist2(const Triangle &t, const double p
     return box_dist2(lo, hi, p);
 }
 
-// The nearest-first walk both closest-point queries share: a box is
-// searched only if it may hold something strictly nearer than `best` (the
-// squared distance so far, which `visit(i)` lowers when triangle i of
+// The nearest-first walk the closest-point queries share: a box is
+// searched only if keep(its squared distance) says it may hold something
+// nearer than found so far (which `visit(i)` changes when triangle i of
 // tris_ is nearer), the nearer child first, so that its result prunes the
-// other.
-template <class Visit>
-void SurfaceIndex::walk_nearest(const double p[3], const double &best, Visit visit) const {
+// other. Which boxes come first depends on the point alone.
+template <class Keep, class Visit>
+void SurfaceIndex::walk_nearest(const double p[3], Keep keep, Visit visit) const {
     // A node as its parent describes it: its first triangle or child, its
     // count (0 for an inner node) and the distance to its box.
     struct Entry {
@@ -377,40 +377,76 @@ void SurfaceIndex::walk_nearest(const double p[3], const double &best, Visit vis
     Entry stack[kStackSize];
     int top = 0;
     const Node &root = nodes_[0];
-    const double root_d2 = box_dist2(root.lo, root.hi, p);
-    if (root_d2 < best) stack[top++] = {root.index, root.count, root_d2};
-    while (top > 0) {
-        const Entry e = stack[--top];
-        if (e.d2 >= best) continue;  // found something nearer since it was pushed
-        if (e.count) {
-            for (uint32_t i = e.index; i < e.index + e.count; ++i) visit(i);
-            continue;
+    if (!keep(box_dist2(root.lo, root.hi, p))) return;
+    // The node in hand: the nearer child goes on at once, without the
+    // stack (the order and the pruning are those of pushing it last and
+    // popping it next, since nothing lowers best in between).
+    uint32_t index = root.index, count = root.count;
+    for (;;) {
+        if (count) {
+            for (uint32_t i = index; i < index + count; ++i) visit(i);
+        } else {
+            const Children &c = children_[index / 2];
+            double d2[2];
+            children_dist2(c, p, d2);
+            const int near = d2[1] < d2[0] ? 1 : 0, far = 1 - near;
+            const bool go_far = keep(d2[far]), go_near = keep(d2[near]);
+            if (go_near) {
+                if (go_far) stack[top++] = {c.index[far], c.count[far], d2[far]};
+                index = c.index[near];
+                count = c.count[near];
+                continue;
+            }
+            if (go_far) {
+                index = c.index[far];
+                count = c.count[far];
+                continue;
+            }
         }
-        const Children &c = children_[e.index / 2];
-        double d2[2];
-        children_dist2(c, p, d2);
-        const int near = d2[1] < d2[0] ? 1 : 0, far = 1 - near;
-        if (d2[far] < best) stack[top++] = {c.index[far], c.count[far], d2[far]};
-        if (d2[near] < best) stack[top++] = {c.index[near], c.count[near], d2[near]};
+        // The next node on the stack that may still hold something nearer.
+        for (;;) {
+            if (top == 0) return;
+            const Entry &e = stack[--top];
+            if (keep(e.d2)) {
+                index = e.index;
+                count = e.count;
+                break;
+            }
+        }
     }
 }
 
-SurfaceIndex::Hit SurfaceIndex::closest(const double p[3]) const {
+SurfaceIndex::Hit SurfaceIndex::closest(const double p[3]) const { return closest(p, nullptr); }
+
+// With a hint, its triangle's distance bounds the walk, but it is not taken
+// as found: until a triangle is, one at exactly that distance is kept and
+// taken, so the answer is still the first nearest triangle in the walk's
+// order, as without a hint (every box around it is at most as far, and is
+// searched). After that, as without a hint, only strictly nearer ones.
+SurfaceIndex::Hit SurfaceIndex::closest(const double p[3], uint32_t *hint) const {
     if (tris_.empty()) throw Error("closest point on a surface: the mesh has no faces");
     if (!finite3(p)) throw Error("closest point on a surface: the query point is not finite");
     const Vec q = geom::load(p);
+    auto on = [&](uint32_t i) {
+        const Triangle &t = tris_[i];
+        const Vec a = geom::load(t.v[0]), b = geom::load(t.v[1]), c = geom::load(t.v[2]);
+        return t.proper ? geom::ericson(q, a, b, c) : geom::closest_on_thin(q, a, b, c);
+    };
     geom::OnTriangle best{{0, 0, 0}, {0, 0, 0}, kInf};
     uint32_t best_tri = 0;
-    walk_nearest(p, best.dist2, [&](uint32_t i) {
-        const Triangle &t = tris_[i];
-        if (triangle_box_dist2(t, p) >= best.dist2) return;  // could not be strictly nearer
-        const Vec a = geom::load(t.v[0]), b = geom::load(t.v[1]), cc = geom::load(t.v[2]);
-        const geom::OnTriangle c = t.proper ? geom::ericson(q, a, b, cc) : geom::closest_on_thin(q, a, b, cc);
-        if (c.dist2 < best.dist2) {
+    bool found = false;
+    if (hint && *hint < tris_.size()) best.dist2 = on(*hint).dist2;
+    auto keep = [&](double d2) { return d2 < best.dist2 || (d2 == best.dist2 && !found); };
+    walk_nearest(p, keep, [&](uint32_t i) {
+        if (!keep(triangle_box_dist2(tris_[i], p))) return;  // could not be nearer
+        const geom::OnTriangle c = on(i);
+        if (keep(c.dist2)) {
             best = c;
             best_tri = i;
+            found = true;
         }
     });
+    if (hint) *hint = best_tri;
     Hit h;
     h.point[0] = best.point.x;
     h.point[1] = best.point.y;
@@ -434,8 +470,9 @@ double SurfaceIndex::closest_dist2(const double p[3], uint32_t *hint) const {
     // whichever of equally near ones is found.
     uint32_t best_tri = *hint < tris_.size() ? *hint : 0;
     double best = dist2_to(best_tri);
-    walk_nearest(p, best, [&](uint32_t i) {
-        if (triangle_box_dist2(tris_[i], p) >= best) return;
+    auto keep = [&](double d2) { return d2 < best; };
+    walk_nearest(p, keep, [&](uint32_t i) {
+        if (!keep(triangle_box_dist2(tris_[i], p))) return;
         const double d2 = dist2_to(i);
         if (d2 < best) {
             best = d2;
