@@ -254,30 +254,50 @@ struct Simplifier {
         }
     }
 
-    // The fan triangle (index into the star's faces) around flattened point
-    // q after collapsing into ring vertex j, and the weights there.
-    static size_t fan_triangle(const Star &s, size_t j, const V2 &q, double bl[3], double *min_weight) {
+    // The triangles of the fan around ring vertex j once v is collapsed
+    // into it: each with its face of the star and its doubled area in the
+    // flattening, which every point's weights (bary2's) divide by.
+    struct FanTriangle {
+        size_t i;  // the star's face, from ring vertex i to i + 1
+        V2 b, c;
+        double d;
+    };
+    static void fan_of(const Star &s, size_t j, std::vector<FanTriangle> &fan) {
         const size_t nr = s.ring.size(), nf = s.faces.size();
-        double best_min = -1e300;
-        size_t bi = nf;
+        fan.clear();
         for (size_t i = 0; i < nf; ++i) {
             const size_t i1 = (i + 1) % nr;
             if (i == j || i1 == j) continue;
-            double l[3];
-            if (!bary2(s.flat[j], s.flat[i], s.flat[i1], q, l)) continue;
-            const double mn = std::min(l[0], std::min(l[1], l[2]));
+            const double d = orient(s.flat[j], s.flat[i], s.flat[i1]);
+            if (d > 0) fan.push_back({i, s.flat[i], s.flat[i1], d});
+        }
+    }
+
+    // The fan triangle (index into the star's faces) around flattened point
+    // q after collapsing into ring vertex j (fan_of's fan, a = its flattened
+    // position), and the weights there; the star's face count if none.
+    static size_t fan_triangle(const V2 &a, const std::vector<FanTriangle> &fan, size_t nf, const V2 &q, double bl[3],
+                               double *min_weight) {
+        double best_min = -1e300;
+        size_t bi = nf;
+        for (const FanTriangle &t : fan) {
+            const double l0 = orient(q, t.b, t.c) / t.d, l1 = orient(a, q, t.c) / t.d, l2 = 1 - l0 - l1;
+            const double mn = std::min(l0, std::min(l1, l2));
             if (mn > best_min) {
                 best_min = mn;
-                bi = i;
-                std::copy(l, l + 3, bl);
+                bi = t.i;
+                bl[0] = l0;
+                bl[1] = l1;
+                bl[2] = l2;
             }
         }
         *min_weight = best_min;
         return bi;
     }
 
-    // Cost of collapsing v into ring vertex j of its star, or < 0 if refused.
-    double evaluate(uint32_t v, const Star &s, size_t j, const std::vector<Moving> &moving) const {
+    // worst_old: the least quality of the star's faces (worst_quality()).
+    double evaluate(uint32_t v, const Star &s, size_t j, const std::vector<Moving> &moving, double worst_old,
+                    double bound) const {
         const size_t nr = s.ring.size(), nf = s.faces.size();
         const uint32_t u = s.ring[j];
         if (!s.closed && j != 0 && j != nr - 1) return -1;  // boundary vertices move along the boundary
@@ -291,6 +311,16 @@ struct Simplifier {
             if (std::find(crease[u].begin(), crease[u].end(), w) != crease[u].end()) return -1;
         }
         if (std::find(refused[v].begin(), refused[v].end(), u) != refused[v].end()) return -1;
+        // The cost (below) is the largest distance of a carried vertex plus
+        // a hundredth of the squared edge length, so that flat regions
+        // simplify evenly, shortest edges first. It only grows as the
+        // carried vertices are added, so once it reaches the bound (the
+        // cheapest target found before), this target cannot be cheaper and
+        // is not looked at further: the choice is the one a full search
+        // would make.
+        const V3 e = sub(p[u], p[v]);
+        const double edge = 0.01 * dot(e, e);
+        if (bound >= 0 && edge >= bound) return -1;
         // Link condition: u and v share exactly the vertices of the faces
         // that vanish.
         size_t common = 0;
@@ -309,9 +339,6 @@ struct Simplifier {
         if (common != (s.closed ? 2u : 1u)) return -1;
         if (boundary[u] && !boundary[v] && nf <= 3) return -1;
         if (boundary[u] && around[u].size() + nf - 2 * common < 2) return -1;
-        double worst_old = 1;
-        for (size_t i = 0; i < nf; ++i)
-            worst_old = std::min(worst_old, quality(p[v], p[s.ring[i]], p[s.ring[(i + 1) % nr]]));
         for (size_t i = 0; i < nf; ++i) {
             const size_t i1 = (i + 1) % nr;
             if (i == j || i1 == j) continue;
@@ -331,10 +358,13 @@ struct Simplifier {
         }
         // The largest distance from a carried vertex to its place on the
         // new flat triangles: how far the base would be from the input.
+        thread_local std::vector<FanTriangle> fan;
+        fan_of(s, j, fan);
         double worst = 0;
         for (const Moving &m : moving) {
+            if (bound >= 0 && worst + edge >= bound) return -1;
             double bl[3] = {1, 0, 0}, mn;
-            const size_t bi = fan_triangle(s, j, m.q, bl, &mn);
+            const size_t bi = fan_triangle(s.flat[j], fan, nf, m.q, bl, &mn);
             if (bi == nf) return -1;
             const V3 &A = p[u], &B = p[s.ring[bi]], &C = p[s.ring[(bi + 1) % nr]];
             const V3 img = {bl[0] * A[0] + bl[1] * B[0] + bl[2] * C[0], bl[0] * A[1] + bl[1] * B[1] + bl[2] * C[1],
@@ -342,20 +372,27 @@ struct Simplifier {
             const V3 d = sub(p[m.id], img);
             worst = std::max(worst, dot(d, d));
         }
-        // Plus a hundredth of the squared edge length, so that flat regions
-        // simplify evenly, shortest edges first.
-        const V3 e = sub(p[u], p[v]);
-        return worst + 0.01 * dot(e, e);
+        return worst + edge;
+    }
+
+    // The least quality of the faces of v's star, 1 at most.
+    double worst_quality(uint32_t v, const Star &s) const {
+        const size_t nr = s.ring.size();
+        double q = 1;
+        for (size_t i = 0; i < s.faces.size(); ++i) q = std::min(q, quality(p[v], p[s.ring[i]], p[s.ring[(i + 1) % nr]]));
+        return q;
     }
 
     bool best(uint32_t v, Candidate &c) const {
-        Star s;
+        // Kept from call to call on each thread, for their storage.
+        thread_local Star s;
+        thread_local std::vector<Moving> moving;
         if (!alive[v] || !star_of(v, s)) return false;
         c.cost = -1;
-        std::vector<Moving> moving;
         gather(v, s, moving);
+        const double worst_old = worst_quality(v, s);
         for (size_t j = 0; j < s.ring.size(); ++j) {
-            const double cost = evaluate(v, s, j, moving);
+            const double cost = evaluate(v, s, j, moving, worst_old, c.cost);
             if (cost >= 0 && (c.cost < 0 || cost < c.cost)) {
                 c.cost = cost;
                 c.u = s.ring[j];
@@ -436,15 +473,21 @@ struct Simplifier {
                 if (stamp[t] == clock) continue;
                 stamp[t] = clock;
                 // Some base vertex's star must hold the whole face, or
-                // no chart will find the points on it.
-                near(input[t][0], n0);
-                near(input[t][1], n1);
-                near(input[t][2], n2);
-                bool common = false;
-                for (uint32_t w : n0)
-                    if (std::find(n1.begin(), n1.end(), w) != n1.end() && std::find(n2.begin(), n2.end(), w) != n2.end())
-                        common = true;
-                if (!common) return false;
+                // no chart will find the points on it. It does when all
+                // three corners lie in one base face (most faces: its
+                // corners' stars hold it).
+                const uint32_t x0 = input[t][0], x1 = input[t][1], x2 = input[t][2];
+                if (alive[x0] || alive[x1] || alive[x2] || pface[x0] != pface[x1] || pface[x0] != pface[x2]) {
+                    near(x0, n0);
+                    near(x1, n1);
+                    near(x2, n2);
+                    bool common = false;
+                    for (uint32_t w : n0)
+                        if (std::find(n1.begin(), n1.end(), w) != n1.end() &&
+                            std::find(n2.begin(), n2.end(), w) != n2.end())
+                            common = true;
+                    if (!common) return false;
+                }
                 V2 k[3];
                 if (!at(input[t][0], k[0]) || !at(input[t][1], k[1]) || !at(input[t][2], k[2])) continue;
                 if (!(orient(k[0], k[1], k[2]) > 0)) return false;
@@ -511,9 +554,11 @@ struct Simplifier {
         around[v].clear();
         alive[v] = 0;
         // Every carried vertex into the fan triangle around it.
+        std::vector<FanTriangle> fan;
+        fan_of(s, j, fan);
         for (const Moving &m : moving) {
             double bl[3] = {1, 0, 0}, mn;
-            const size_t bi = fan_triangle(s, j, m.q, bl, &mn);
+            const size_t bi = fan_triangle(s.flat[j], fan, s.faces.size(), m.q, bl, &mn);
             const uint32_t g = s.faces[bi];
             if (mn < -1e-9) ++clamped;
             double sum = 0;
