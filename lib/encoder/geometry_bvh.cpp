@@ -38,13 +38,28 @@ const float kInfF = std::numeric_limits<float>::infinity();
 
 bool finite3(const double p[3]) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
 
+// In SSE2 where there is one, as maxsd: the compiler turns std::max's
+// comparison into a branch that mispredicts as often as a triangle's box
+// holds the point on an axis. The same value: the two differ only in the
+// sign of a zero, which squaring drops.
 inline double box_dist2(const double lo[3], const double hi[3], const double p[3]) {
+#if defined(__SSE2__)
+    __m128d d2 = _mm_setzero_pd();
+    for (int k = 0; k < 3; ++k) {
+        const __m128d q = _mm_load_sd(p + k);
+        const __m128d below = _mm_sub_sd(_mm_load_sd(lo + k), q), above = _mm_sub_sd(q, _mm_load_sd(hi + k));
+        const __m128d d = _mm_max_sd(_mm_max_sd(below, above), _mm_setzero_pd());
+        d2 = _mm_add_sd(d2, _mm_mul_sd(d, d));
+    }
+    return _mm_cvtsd_f64(d2);
+#else
     double d2 = 0;
     for (int k = 0; k < 3; ++k) {
         const double d = std::max(std::max(lo[k] - p[k], p[k] - hi[k]), 0.0);
         d2 += d * d;
     }
     return d2;
+#endif
 }
 
 // box_dist2 of both children at once, the same values bit for bit (each
@@ -390,16 +405,12 @@ void SurfaceIndex::walk_nearest(const double p[3], Keep keep, Visit visit) const
             double d2[2];
             children_dist2(c, p, d2);
             const int near = d2[1] < d2[0] ? 1 : 0, far = 1 - near;
-            const bool go_far = keep(d2[far]), go_near = keep(d2[near]);
-            if (go_near) {
-                if (go_far) stack[top++] = {c.index[far], c.count[far], d2[far]};
+            // keep() is monotone: the farther child is kept only if the
+            // nearer one is.
+            if (keep(d2[near])) {
+                if (keep(d2[far])) stack[top++] = {c.index[far], c.count[far], d2[far]};
                 index = c.index[near];
                 count = c.count[near];
-                continue;
-            }
-            if (go_far) {
-                index = c.index[far];
-                count = c.count[far];
                 continue;
             }
         }
