@@ -881,9 +881,11 @@ void MapLocator::fill(Chart &ch, const std::vector<uint32_t> &cand) const {
             mp.b = map_.bary[x];
             ok = bv >= 0 ? vertex_to_chart(ch, uint32_t(bv), p2[c]) : to_chart(ch, mp, p2[c]);
         }
-        if (!ok || !(orient(p2[0], p2[1], p2[2]) > 0)) continue;
+        const double area = ok ? orient(p2[0], p2[1], p2[2]) : 0;
+        if (!(area > 0)) continue;
         ch.tri.push_back(p2);
         ch.tri_face.push_back(t);
+        ch.tri_area.push_back(area);
     }
     // Bins of about one triangle each over the chart's bounding box.
     double hi[2] = {-1e300, -1e300};
@@ -999,9 +1001,14 @@ size_t MapLocator::find(const Chart &ch, const V2 &q, double l_out[3], bool near
         if (bx < 0 || by < 0 || bx >= ch.bins || by >= ch.bins) return;
         const size_t b = size_t(by) * size_t(ch.bins) + size_t(bx);
         for (uint32_t i = ch.bin_start[b]; i < ch.bin_start[b + 1]; ++i) {
+            // bary2()'s weights, with the triangle's area found once.
             const uint32_t t = ch.bin_tri[i];
+            const std::array<V2, 3> &k = ch.tri[t];
+            const double d = ch.tri_area[t];
             double l[3];
-            if (!bary2(ch.tri[t][0], ch.tri[t][1], ch.tri[t][2], q, l)) continue;
+            l[0] = orient(q, k[1], k[2]) / d;
+            l[1] = orient(k[0], q, k[2]) / d;
+            l[2] = 1 - l[0] - l[1];
             const double mn = std::min(l[0], std::min(l[1], l[2]));
             if (mn > best_min) {
                 best_min = mn;

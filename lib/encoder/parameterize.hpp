@@ -80,6 +80,7 @@ struct Chart {
     std::vector<std::array<V2, 3>> corners;
     std::vector<std::array<V2, 3>> tri;
     std::vector<uint32_t> tri_face;  // input face of each entry of tri
+    std::vector<double> tri_area;    // orient() of each entry of tri (> 0), which its weights divide by
     double lo[2] = {0, 0}, cell = 1;
     int bins = 0;
     std::vector<uint32_t> bin_start, bin_tri;
