@@ -179,6 +179,9 @@ std::vector<size_t> slid_on_turned(const std::vector<uint32_t> &tris, const std:
 // prefix measured once, for one choice, serves the next).
 constexpr size_t kPrefixSamples = 50000;
 constexpr uint32_t kPrefixSeed = 1;
+// The fit's measure and the report's.
+constexpr size_t kFitSamples = 200000;
+constexpr uint32_t kFitSeed = 1;
 
 // RMS surface PSNR against the input (`from`: DistanceFrom(input,
 // kPrefixSamples, kPrefixSeed)) of what the first `bytes` of a container
@@ -234,11 +237,10 @@ constexpr size_t kLargeFaces = size_t(1) << 19;
 // refitted from it (bunny's 397,312 faces: about 40 ms against 290 for a
 // build); for a large mesh, one file's jobs after the other's, refitting
 // one index in place, so that no two are held at once.
-std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const Mesh &input, const SurfaceIndex &index,
-                                 int threads, bool large, const Progress &progress) {
+std::vector<double> prefix_psnrs(const std::vector<PrefixJob> &jobs, const DistanceFrom &from, int threads, bool large,
+                                 const Progress &progress) {
     std::vector<double> psnr(jobs.size());
     if (jobs.empty()) return psnr;
-    const DistanceFrom from(input, kPrefixSamples, kPrefixSeed, &index);
     // The first job of each file and level, and each job's group.
     std::vector<size_t> first, group(jobs.size());
     for (size_t i = 0; i < jobs.size(); ++i) {
@@ -317,8 +319,10 @@ struct BaseMemo {
         return nullptr;
     }
 };
+struct EncodeMemos;
 struct EncodeMemo {
     std::vector<BaseMemo> bases;
+    EncodeMemos *owner = nullptr;  // which holds the input's context
 };
 
 // Whether the cleaned input has crease lines (false where cleaning fails:
@@ -338,12 +342,45 @@ bool has_creases(const Mesh &input) {
 // encode_levels does. Each choice has its own, so that encode_creases may
 // code both at once; an input without creases has one, both choices being
 // the same.
+// What every measure against the input shares in one encode: the cleaned
+// input, its surface index, and the samples each kind of measure draws
+// from it (the same count and seed every time, so the same points): made
+// once rather than for each alternative coded and each comparison.
+struct InputContext {
+    Mesh mesh;
+    std::unique_ptr<SurfaceIndex> index;
+    // surface_distance(mesh, b, 200000, 1): the fit's measure; and
+    // prefix_psnr's, DistanceFrom(mesh, kPrefixSamples, kPrefixSeed).
+    std::unique_ptr<DistanceFrom> fit_from, prefix_from;
+    explicit InputContext(const Mesh &input) : mesh(clean(input, nullptr)) {
+        index = std::make_unique<SurfaceIndex>(mesh);
+        fit_from = std::make_unique<DistanceFrom>(mesh, kFitSamples, kFitSeed, index.get());
+        prefix_from = std::make_unique<DistanceFrom>(mesh, kPrefixSamples, kPrefixSeed, index.get());
+    }
+    InputContext(const InputContext &) = delete;  // the measures hold references to mesh and index
+    InputContext &operator=(const InputContext &) = delete;
+};
+
 struct EncodeMemos {
     bool input_has_creases = false;
     EncodeMemo keep, ignore;
     EncodeMemo *of(const EncodeOptions &o) {
         return o.creases == EncodeOptions::Creases::ignore || !input_has_creases ? &ignore : &keep;
     }
+    // The context of `input`, made by the first caller (once its own
+    // cleaning has said whatever is wrong with the input); the threads
+    // that code two crease choices at once share it.
+    const InputContext &input(const Mesh &raw) {
+        std::call_once(made_, [&] { context_ = std::make_unique<InputContext>(raw); });
+        return *context_;
+    }
+    EncodeMemos() { keep.owner = ignore.owner = this; }
+    EncodeMemos(const EncodeMemos &) = delete;
+    EncodeMemos &operator=(const EncodeMemos &) = delete;
+
+private:
+    std::once_flag made_;
+    std::unique_ptr<InputContext> context_;
 };
 
 }  // namespace
@@ -380,7 +417,12 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
     // base grows fourfold, up to the input's own faces, twice at most,
     // while the head stays within its budget, and the best fit is kept.
     const Topology tin = topology(mesh);
-    const SurfaceIndex surface(mesh);
+    // The input's index and measures: the encode's, shared by all its
+    // alternatives (the same mesh, cleaned the same way), else its own.
+    std::unique_ptr<InputContext> own_input;
+    if (!memo || !memo->owner) own_input = std::make_unique<InputContext>(input);
+    const InputContext &in = own_input ? *own_input : memo->owner->input(input);
+    const SurfaceIndex &surface = *in.index;
     // Crease lines the base keeps as edges (creases.cpp), if the mesh has any.
     const std::vector<std::vector<uint32_t>> creases =
         o.creases == EncodeOptions::Creases::ignore ? std::vector<std::vector<uint32_t>>() : crease_graph(mesh);
@@ -588,7 +630,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 fm.positions.assign(f.targets.begin(), f.targets.end());
                 const Mesh basef = basef_of(grid, dm);
                 fid = check_faces(fm, f.surface_normal, surface, mesh, size_t(tn) * tn, &basef);
-                d = surface_distance(mesh, fm, 200000, 1, threads, &surface);
+                d = in.fit_from->to(fm, threads);  // surface_distance(mesh, fm, kFitSamples, kFitSeed)
             }
             progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
                          "%zu vertices through the map, %zu outside it, %zu relaxation moves, %zu repair moves "
@@ -933,7 +975,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             jobs.push_back({&a.file, bytes, L});
             jobs.push_back({&b.file, bytes, L});
         }
-        const std::vector<double> psnr = prefix_psnrs(jobs, mesh, surface, threads, large, progress);
+        const std::vector<double> psnr = prefix_psnrs(jobs, *in.prefix_from, threads, large, progress);
         double sa = 0, sb = 0;
         const int used = int(jobs.size() / 2);
         for (int u = 0; u < used; ++u) {
@@ -1023,9 +1065,9 @@ static const double *measured_at(const EncodeReport &r, size_t bytes) {
 // The mean RMS surface PSNR of two containers' prefixes at 0.5 to 8 bits
 // per input vertex, over the budgets both heads fit in; false if none.
 static bool compare_prefixes(const std::vector<uint8_t> &fa, EncodeReport &a, const std::vector<uint8_t> &fb,
-                             EncodeReport &b, const Mesh &input, const EncodeOptions &o, double *mean_a,
+                             EncodeReport &b, const InputContext &in, const EncodeOptions &o, double *mean_a,
                              double *mean_b, int *used) {
-    const Mesh mesh = clean(input, nullptr);
+    const Mesh &mesh = in.mesh;
     const size_t head = std::max(a.head_bytes, b.head_bytes);
     // Each file's PSNR at each budget: one measured already (the choice of
     // the wavelets' form, or an earlier comparison: the same decode and
@@ -1055,8 +1097,7 @@ static bool compare_prefixes(const std::vector<uint8_t> &fa, EncodeReport &a, co
             }
         }
     if (!jobs.empty()) {
-        const SurfaceIndex index(mesh);
-        const std::vector<double> measured = prefix_psnrs(jobs, mesh, index, resolve_threads(o.threads),
+        const std::vector<double> measured = prefix_psnrs(jobs, *in.prefix_from, resolve_threads(o.threads),
                                                           std::max(a.faces, b.faces) > kLargeFaces, Progress{o});
         for (size_t j = 0; j < jobs.size(); ++j) {
             psnr[job_of[j]] = measured[j];
@@ -1077,11 +1118,11 @@ static bool compare_prefixes(const std::vector<uint8_t> &fa, EncodeReport &a, co
 // closer (compare_prefixes); the progress line names the second (what_b)
 // against the first (what_a).
 static void keep_closer(std::vector<uint8_t> &fa, EncodeReport &a, std::vector<uint8_t> &fb, EncodeReport &b,
-                        const Mesh &input, const EncodeOptions &o, const Progress &progress, const std::string &what_b,
-                        const std::string &what_a) {
+                        const InputContext &in, const EncodeOptions &o, const Progress &progress,
+                        const std::string &what_b, const std::string &what_a) {
     double sa, sb;
     int used;
-    if (!compare_prefixes(fa, a, fb, b, input, o, &sa, &sb, &used)) return;
+    if (!compare_prefixes(fa, a, fb, b, in, o, &sa, &sb, &used)) return;
     progress.say("prefixes at %d of the budgets 0.5 to 8 bits per vertex: %s %+.2f dB against %s, on average", used,
                  what_b.c_str(), sb - sa, what_a.c_str());
     if (sb > sa) {
@@ -1093,9 +1134,9 @@ static void keep_closer(std::vector<uint8_t> &fa, EncodeReport &a, std::vector<u
 // The measured prefixes of a file for mean_log2_bytes_ratio: its head, the
 // budgets of a quarter bit per input vertex and each doubling of it that
 // the file holds past its head, and the whole file.
-static std::vector<RatePoint> prefix_curve(const std::vector<uint8_t> &f, const EncodeReport &r, const Mesh &mesh,
-                                           const SurfaceIndex &index, const EncodeOptions &o,
-                                           const Progress &progress) {
+static std::vector<RatePoint> prefix_curve(const std::vector<uint8_t> &f, const EncodeReport &r, const InputContext &in,
+                                           const EncodeOptions &o, const Progress &progress) {
+    const Mesh &mesh = in.mesh;
     std::vector<size_t> lengths{r.head_bytes};
     for (double bpv = 0.25;; bpv *= 2) {
         const size_t bytes = size_t(bpv * double(mesh.num_vertices()) / 8);
@@ -1114,7 +1155,7 @@ static std::vector<RatePoint> prefix_curve(const std::vector<uint8_t> &f, const 
             jobs.push_back({&f, bytes, uint32_t(r.levels)});
     }
     const std::vector<double> psnr =
-        prefix_psnrs(jobs, mesh, index, resolve_threads(o.threads), r.faces > kLargeFaces, progress);
+        prefix_psnrs(jobs, *in.prefix_from, resolve_threads(o.threads), r.faces > kLargeFaces, progress);
     for (size_t i = 0; i < jobs.size(); ++i) c.push_back({double(jobs[i].bytes), psnr[i]});
     std::sort(c.begin(), c.end(), [](const RatePoint &x, const RatePoint &y) { return x.bytes < y.bytes; });
     return c;
@@ -1148,7 +1189,8 @@ static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions
         EncodeReport b;
         std::vector<uint8_t> fb = encode_once(input, o2, &b, &memo);
         if (b.base_faces == a.base_faces)
-            keep_closer(fa, a, fb, b, input, o, progress, std::to_string(b.levels) + " levels", std::to_string(a.levels));
+            keep_closer(fa, a, fb, b, memos->input(input), o, progress, std::to_string(b.levels) + " levels",
+                        std::to_string(a.levels));
     }
     a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (report) *report = std::move(a);
@@ -1228,7 +1270,7 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
             progress.say("%zu base edges on creases: again without them", a.crease_edges);
             fb = encode_levels(input, oi, &b, memos);
         }
-        keep_closer(fa, a, fb, b, input, o, progress, "without creases", "with them");
+        keep_closer(fa, a, fb, b, memos->input(input), o, progress, "without creases", "with them");
     }
     a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (report) *report = std::move(a);
@@ -1267,16 +1309,14 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     std::vector<uint8_t> fa = encode_creases(input, o, &a, &memos);
     const bool alternatives =
         (o.base_choice && o.base_faces == 0) || o.single_rate_check || (o.level_choice && o.levels == 0);
-    const Mesh mesh = alternatives || o.measure_fit ? clean(input, nullptr) : Mesh();
-    const std::unique_ptr<SurfaceIndex> index_kept =
-        alternatives || o.measure_fit ? std::make_unique<SurfaceIndex>(mesh) : nullptr;
+    const InputContext &in = memos.input(input);  // made by the encode above
+    const Mesh &mesh = in.mesh;
     // The report's fit, of the file kept alone: its full-rate mesh against
     // the input (encode_once measures none of the alternatives).
     auto finish = [&]() {
         if (o.measure_fit) {
             progress.say("measuring the fit to the input");
-            const SurfaceDistance fit =
-                surface_distance(mesh, decode_full(fa, uint32_t(a.levels)), 200000, 1, resolve_threads(o.threads), index_kept.get());
+            const SurfaceDistance fit = in.fit_from->to(decode_full(fa, uint32_t(a.levels)), resolve_threads(o.threads));
             a.fit_rms = fit.rms;
             a.fit_hausdorff = fit.hausdorff;
             a.fit_psnr = fit.psnr_rms;
@@ -1292,7 +1332,6 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         finish();
         return fa;
     }
-    const SurfaceIndex &index = *index_kept;
     std::vector<RatePoint> ca;
     if (o.base_choice && o.base_faces == 0) {
         const size_t cap = std::max<size_t>(64, std::min<size_t>(512, mesh.num_faces() / 32));
@@ -1313,8 +1352,8 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
                 break;
             }
             if (b.base_faces <= a.base_faces) break;  // the simplifier stopped short
-            if (ca.empty()) ca = prefix_curve(fa, a, mesh, index, o, progress);
-            std::vector<RatePoint> cb = prefix_curve(fb, b, mesh, index, o, progress);
+            if (ca.empty()) ca = prefix_curve(fa, a, in, o, progress);
+            std::vector<RatePoint> cb = prefix_curve(fb, b, in, o, progress);
             double from, to;
             const double r = mean_log2_bytes_ratio(ca, cb, &from, &to);
             progress.say("a base of %zu faces against %zu: %+.1f %% bytes for the same distance, %.1f to %.1f dB",
@@ -1376,8 +1415,8 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             made = false;
         }
         if (made && b.base_faces == a.base_faces && b.levels == a.levels + 1) {
-            if (ca.empty()) ca = prefix_curve(fa, a, mesh, index, o, progress);
-            std::vector<RatePoint> cb = prefix_curve(fb, b, mesh, index, o, progress);
+            if (ca.empty()) ca = prefix_curve(fa, a, in, o, progress);
+            std::vector<RatePoint> cb = prefix_curve(fb, b, in, o, progress);
             double from, to;
             const double r = mean_log2_bytes_ratio(ca, cb, &from, &to);
             progress.say("%zu levels against %zu: %+.1f %% bytes for the same distance, %.1f to %.1f dB", b.levels,
@@ -1390,9 +1429,9 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
         }
     }
     if (o.single_rate_check) {
-        if (ca.empty()) ca = prefix_curve(fa, a, mesh, index, o, progress);
+        if (ca.empty()) ca = prefix_curve(fa, a, in, o, progress);
         a.single_rate_better = true;
-        const DistanceFrom from(mesh, kPrefixSamples, kPrefixSeed, &index);
+        const DistanceFrom &from = *in.prefix_from;
         // libdraco orders the faces alike at every quantization (its
         // connectivity coding does not see the positions), so each decoded
         // mesh after the first whose faces are the same takes the index
