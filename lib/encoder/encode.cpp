@@ -229,7 +229,8 @@ struct PrefixJob {
 // takes over 100 bytes a face): their inner work takes the threads instead.
 constexpr size_t kLargeFaces = size_t(1) << 19;
 
-// prefix_psnr of every job, in job order. The jobs run at once on up to
+// prefix_psnr of every job against `from` (the input's, DistanceFrom(input,
+// kPrefixSamples, kPrefixSeed)), in job order. The jobs run at once on up to
 // `threads` threads (each its own decoder and measurement) or, for meshes
 // of more than kLargeFaces faces (`large`), one after the other, each
 // measuring on all of them. The prefixes of one file at one level share
@@ -336,12 +337,6 @@ bool has_creases(const Mesh &input) {
     return false;
 }
 
-// What encode() works out once for all its alternatives: the maps and fits
-// of each crease choice (with the input's crease lines kept as base edges,
-// or not), which the larger bases and the level more reuse as
-// encode_levels does. Each choice has its own, so that encode_creases may
-// code both at once; an input without creases has one, both choices being
-// the same.
 // What every measure against the input shares in one encode: the cleaned
 // input, its surface index, and the samples each kind of measure draws
 // from it (the same count and seed every time, so the same points): made
@@ -349,8 +344,8 @@ bool has_creases(const Mesh &input) {
 struct InputContext {
     Mesh mesh;
     std::unique_ptr<SurfaceIndex> index;
-    // surface_distance(mesh, b, 200000, 1): the fit's measure; and
-    // prefix_psnr's, DistanceFrom(mesh, kPrefixSamples, kPrefixSeed).
+    // The fit's measure, surface_distance(mesh, b, kFitSamples, kFitSeed),
+    // and prefix_psnr's, DistanceFrom(mesh, kPrefixSamples, kPrefixSeed).
     std::unique_ptr<DistanceFrom> fit_from, prefix_from;
     explicit InputContext(const Mesh &input) : mesh(clean(input, nullptr)) {
         index = std::make_unique<SurfaceIndex>(mesh);
@@ -361,6 +356,12 @@ struct InputContext {
     InputContext &operator=(const InputContext &) = delete;
 };
 
+// What encode() works out once for all its alternatives: the maps and fits
+// of each crease choice (with the input's crease lines kept as base edges,
+// or not), which the larger bases and the level more reuse as
+// encode_levels does. Each choice has its own, so that encode_creases may
+// code both at once; an input without creases has one, both choices being
+// the same. And the input's context, which they all measure against.
 struct EncodeMemos {
     bool input_has_creases = false;
     EncodeMemo keep, ignore;
