@@ -87,6 +87,14 @@ inline void children_dist2(const Children &c, const double p[3], double d2[2]) {
 #endif
 }
 
+// The point of an index's triangle (SurfaceIndex::Triangle) nearest to q:
+// by its Voronoi regions where it is proper, else as a thin one.
+template <class Triangle>
+inline geom::OnTriangle nearest_on(const Triangle &t, const Vec &q) {
+    const Vec a = geom::load(t.v[0]), b = geom::load(t.v[1]), c = geom::load(t.v[2]);
+    return t.proper ? geom::ericson(q, a, b, c) : geom::closest_on_thin(q, a, b, c);
+}
+
 double half_area(const double lo[3], const double hi[3]) {
     const double dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
     return dx * dy + dy * dz + dz * dx;
@@ -438,11 +446,7 @@ SurfaceIndex::Hit SurfaceIndex::closest(const double p[3], uint32_t *hint) const
     if (tris_.empty()) throw Error("closest point on a surface: the mesh has no faces");
     if (!finite3(p)) throw Error("closest point on a surface: the query point is not finite");
     const Vec q = geom::load(p);
-    auto on = [&](uint32_t i) {
-        const Triangle &t = tris_[i];
-        const Vec a = geom::load(t.v[0]), b = geom::load(t.v[1]), c = geom::load(t.v[2]);
-        return t.proper ? geom::ericson(q, a, b, c) : geom::closest_on_thin(q, a, b, c);
-    };
+    auto on = [&](uint32_t i) { return nearest_on(tris_[i], q); };
     geom::OnTriangle best{{0, 0, 0}, {0, 0, 0}, kInf};
     uint32_t best_tri = 0;
     bool found = false;
@@ -472,11 +476,7 @@ double SurfaceIndex::closest_dist2(const double p[3], uint32_t *hint) const {
     if (tris_.empty()) throw Error("closest point on a surface: the mesh has no faces");
     if (!finite3(p)) throw Error("closest point on a surface: the query point is not finite");
     const Vec q = geom::load(p);
-    auto dist2_to = [&](uint32_t i) {
-        const Triangle &t = tris_[i];
-        const Vec a = geom::load(t.v[0]), b = geom::load(t.v[1]), c = geom::load(t.v[2]);
-        return t.proper ? geom::ericson(q, a, b, c).dist2 : geom::closest_on_thin(q, a, b, c).dist2;
-    };
+    auto dist2_to = [&](uint32_t i) { return nearest_on(tris_[i], q).dist2; };
     // The guess bounds the walk; the minimum over the triangles is the same,
     // whichever of equally near ones is found.
     uint32_t best_tri = *hint < tris_.size() ? *hint : 0;

@@ -36,13 +36,19 @@ double norm(const V3 &a) { return std::sqrt(dot(a, a)); }
 
 double orient(const V2 &a, const V2 &b, const V2 &c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); }
 
+// Barycentric weights of p in triangle abc, given d = orient(a, b, c) > 0
+// (for callers that look up many points in one triangle).
+void weights_in(const V2 &a, const V2 &b, const V2 &c, double d, const V2 &p, double l[3]) {
+    l[0] = orient(p, b, c) / d;
+    l[1] = orient(a, p, c) / d;
+    l[2] = 1 - l[0] - l[1];
+}
+
 // Barycentric weights of p in the positively oriented triangle abc.
 bool bary2(const V2 &a, const V2 &b, const V2 &c, const V2 &p, double l[3]) {
     const double d = orient(a, b, c);
     if (!(d > 0)) return false;
-    l[0] = orient(p, b, c) / d;
-    l[1] = orient(a, p, c) / d;
-    l[2] = 1 - l[0] - l[1];
+    weights_in(a, b, c, d, p, l);
     return true;
 }
 
@@ -281,20 +287,21 @@ struct Simplifier {
         double best_min = -1e300;
         size_t bi = nf;
         for (const FanTriangle &t : fan) {
-            const double l0 = orient(q, t.b, t.c) / t.d, l1 = orient(a, q, t.c) / t.d, l2 = 1 - l0 - l1;
-            const double mn = std::min(l0, std::min(l1, l2));
+            double l[3];
+            weights_in(a, t.b, t.c, t.d, q, l);
+            const double mn = std::min(l[0], std::min(l[1], l[2]));
             if (mn > best_min) {
                 best_min = mn;
                 bi = t.i;
-                bl[0] = l0;
-                bl[1] = l1;
-                bl[2] = l2;
+                std::copy(l, l + 3, bl);
             }
         }
         *min_weight = best_min;
         return bi;
     }
 
+    // Cost of collapsing v into ring vertex j of its star, or < 0 if refused
+    // or, with a bound of 0 or more, if the cost would be no lower than it.
     // worst_old: the least quality of the star's faces (worst_quality()).
     double evaluate(uint32_t v, const Star &s, size_t j, const std::vector<Moving> &moving, double worst_old,
                     double bound) const {
@@ -1001,14 +1008,9 @@ size_t MapLocator::find(const Chart &ch, const V2 &q, double l_out[3], bool near
         if (bx < 0 || by < 0 || bx >= ch.bins || by >= ch.bins) return;
         const size_t b = size_t(by) * size_t(ch.bins) + size_t(bx);
         for (uint32_t i = ch.bin_start[b]; i < ch.bin_start[b + 1]; ++i) {
-            // bary2()'s weights, with the triangle's area found once.
             const uint32_t t = ch.bin_tri[i];
-            const std::array<V2, 3> &k = ch.tri[t];
-            const double d = ch.tri_area[t];
             double l[3];
-            l[0] = orient(q, k[1], k[2]) / d;
-            l[1] = orient(k[0], q, k[2]) / d;
-            l[2] = 1 - l[0] - l[1];
+            weights_in(ch.tri[t][0], ch.tri[t][1], ch.tri[t][2], ch.tri_area[t], q, l);
             const double mn = std::min(l[0], std::min(l[1], l[2]));
             if (mn > best_min) {
                 best_min = mn;
