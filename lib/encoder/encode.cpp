@@ -309,10 +309,14 @@ struct BaseMemo {
     // in an order the target has no part in; it only stops them at the
     // first count at or below it. So a run that stopped there, at F faces,
     // is also the run for any target from F up to its own, and one that ran
-    // out of collapses above its target, the run for any target below F.
+    // out of collapses above its target, the run for any target up to F: a
+    // run to F stops where this one reached F, and this one only tried the
+    // looser stages after that in vain (the map is the same; the stage it
+    // ended in and its count of refused folds, which say how the run went,
+    // are not).
     bool serves(size_t faces) const {
         const size_t F = map.base.num_faces();
-        return F <= target ? F <= faces && faces <= target : faces < F;
+        return F <= target ? F <= faces && faces <= target : faces <= F;
     }
     const FitMemo *fit_at(uint32_t L) const {
         for (const FitMemo &f : fits)
