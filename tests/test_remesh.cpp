@@ -16,6 +16,7 @@
 
 #include "../lib/encoder/geometry.hpp"
 #include "../lib/encoder/parameterize.hpp"
+#include "../lib/encoder/reach.hpp"
 #include "srmesh_encoder.hpp"
 
 // cmocka last: its macros would clash with the C++ headers.
@@ -231,6 +232,87 @@ void test_reach(void **) {
     });
 }
 
+// A flat grid of `n` by `n` squares over the unit square, two triangles
+// each, facing +z.
+srm::Mesh flat_grid(int n) {
+    srm::Mesh m;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            m.positions.push_back(float(i) / float(n));
+            m.positions.push_back(float(j) / float(n));
+            m.positions.push_back(0);
+        }
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const uint32_t a = uint32_t(j * (n + 1) + i), b = a + 1, c = a + uint32_t(n + 1), d = c + 1;
+            for (uint32_t v : {a, b, d, a, d, c}) m.indices.push_back(v);
+        }
+    return m;
+}
+
+// Far points (reach_tips): an input spike narrower than anything the
+// least-squares steps would pull up, over a fitted mesh of finer flat
+// triangles, takes the fitted vertex under it onto its tip; no face turns
+// over, nothing away from the spike moves, a tolerance above the spike's
+// height moves nothing, and any thread count gives the same mesh. A
+// second, lower spike is not reached: of 1,681 input vertices one alone is
+// among the farthest thousandth.
+void test_reach_tips(void **) {
+    run([] {
+        srm::Mesh input = flat_grid(40);  // 1,681 vertices: one may be far (a thousandth)
+        const size_t tip = 20 * 41 + 20;  // (0.5, 0.5)
+        input.positions[3 * tip + 2] = 0.05f;
+        input.positions[3 * (10 * 41 + 10) + 2] = 0.04f;  // (0.25, 0.25)
+        const srm::SurfaceIndex surface(input);
+        const srm::Mesh fitted = flat_grid(160);
+        const size_t V = fitted.num_vertices(), F = fitted.num_faces();
+        const std::vector<double> reference(3 * F, 0.0), x0(fitted.positions.begin(), fitted.positions.end());
+        std::vector<double> up = reference;
+        for (size_t f = 0; f < F; ++f) up[3 * f + 2] = 1;
+        std::vector<uint8_t> movable(V, 1);
+        for (size_t v = 0; v < V; ++v) {
+            const double px = x0[3 * v], py = x0[3 * v + 1];
+            movable[v] = px > 0 && px < 1 && py > 0 && py < 1;
+        }
+        std::vector<double> x = x0, x2 = x0;
+        std::vector<uint8_t> pinned, pinned2;
+        const size_t moved = srm::reach_tips(input, surface, fitted.indices, up, movable, 0.005, 8, x, pinned, 1);
+        const size_t moved2 = srm::reach_tips(input, surface, fitted.indices, up, movable, 0.005, 8, x2, pinned2, 2);
+        srm::Mesh after = fitted;
+        after.positions.assign(x.begin(), x.end());
+        const srm::SurfaceIndex here(after);
+        const double p[3] = {0.5, 0.5, 0.05};
+        const double d = std::sqrt(here.closest(p).dist2);
+        const double p2[3] = {0.25, 0.25, 0.04};
+        const double d2 = std::sqrt(here.closest(p2).dist2);
+        size_t turned = 0, away = 0, pins = 0;
+        for (size_t f = 0; f < F; ++f) {
+            const double *a = &x[3 * fitted.indices[3 * f]], *b = &x[3 * fitted.indices[3 * f + 1]],
+                         *c = &x[3 * fitted.indices[3 * f + 2]];
+            const double nz = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            turned += !(nz > 0);
+        }
+        for (size_t v = 0; v < V; ++v) {
+            const bool changed = x[3 * v] != x0[3 * v] || x[3 * v + 1] != x0[3 * v + 1] || x[3 * v + 2] != x0[3 * v + 2];
+            const double r = std::hypot(x0[3 * v] - 0.5, x0[3 * v + 1] - 0.5);
+            away += changed && r > 0.05;
+            pins += pinned[v];
+            EXPECT(!changed || (pinned[v] && movable[v]));
+        }
+        std::printf("  spike 0.05 over triangles of 0.00625: %zu moved, tip %.3g from the mesh (was 0.05), %zu faces "
+                    "turned, %zu vertices moved away from it; the lower spike %.3g from it\n", moved, d, turned, away, d2);
+        EXPECT(moved >= 1 && pins >= 1);
+        EXPECT(d < 0.005);
+        EXPECT(std::abs(d2 - 0.04) < 1e-6);
+        EXPECT(turned == 0 && away == 0);
+        EXPECT(moved2 == moved && x2 == x && pinned2 == pinned);
+        std::vector<double> x3 = x0;
+        std::vector<uint8_t> pinned3;
+        EXPECT(srm::reach_tips(input, surface, fitted.indices, up, movable, 0.06, 8, x3, pinned3, 1) == 0);
+        EXPECT(x3 == x0);
+    });
+}
+
 // The repair moves vertices through the map's charts, whose points in a
 // gap between chart triangles lie off the surface; the vertices it moved
 // then go back towards the surface as far as that turns no face. On bunny
@@ -351,6 +433,7 @@ int main(void) {
         cmocka_unit_test(test_maps_on_the_way),
         cmocka_unit_test(test_normal_placement),
         cmocka_unit_test(test_reach),
+        cmocka_unit_test(test_reach_tips),
         cmocka_unit_test(test_repair_stays_on_the_surface),
         cmocka_unit_test(test_shared_meshes_fidelity),
     };

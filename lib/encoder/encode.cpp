@@ -578,6 +578,10 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         fo.relax_passes = o.relax_passes;
         fo.normal_placement = o.normal_placement;
         fo.reach_passes = o.reach_passes;
+        // The input's far points (reach_tips): farther than ten times the
+        // RMS distance of the ceiling, 20 dB below it over the diagonal
+        // (65 dB at the default 85).
+        fo.tip_tolerance = bbox_diagonal(mesh) * std::pow(10.0, -(o.ceiling_db - 20.0) / 20.0);
         fo.threads = threads;
         // Half the RMS distance of the fidelity target.
         fo.relax_tolerance = bbox_diagonal(mesh) * std::pow(10.0, -(o.fit_target_db + 6.0) / 20.0);
@@ -640,10 +644,10 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
                          "%zu vertices through the map, %zu outside it, %zu relaxation moves, %zu repair moves "
                          "(%zu then back towards the surface), %zu moved off the surface, %zu normal moves, %zu base faces "
-                         "at midpoints, %zu moves across towards the input",
+                         "at midpoints, %zu moves across towards the input, %zu onto its far points",
                          tryL, d.psnr_rms, d.psnr_hausdorff, fid.flipped, fid.degenerate, f.stats.mapped,
                          f.stats.unmapped, f.stats.relaxed, f.stats.moved, f.stats.returned, f.stats.untangled,
-                         f.stats.normal_moves, f.stats.plain_faces, f.stats.reached);
+                         f.stats.normal_moves, f.stats.plain_faces, f.stats.reached, f.stats.tips);
             if (tryL > L && d.psnr_rms < fit_psnr + 1.5) {
                 progress.say("keeping %u levels: one more buys too little", L);
                 break;
@@ -794,11 +798,12 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 // then lies along the normal, and its parts along the surface,
                 // which would move the sample but carry no shape, are zero. (At
                 // coarser levels the move would pull the finer vertices' fit
-                // apart.) Boundary vertices stay on the boundary.
+                // apart.) Boundary vertices stay on the boundary, and a vertex
+                // the fit moved onto a far point of the input stays there.
                 double target[3];
                 std::copy(&fit.targets[3 * size_t(it.vid)], &fit.targets[3 * size_t(it.vid)] + 3, target);
                 slid[i] = slide && o.normal_placement && l == L && st[2] != SRM_NO_VERTEX && st[3] != SRM_NO_VERTEX &&
-                          snap_to_normal(surface, crease, grid, step, pos.data(), st, pred, axes, target);
+                          !fit.pinned[it.vid] && snap_to_normal(surface, crease, grid, step, pos.data(), st, pred, axes, target);
                 for (int c = 0; c < 3; ++c) {
                     const double g = std::floor((target[c] - grid.origin[c]) / step + 0.5);
                     const double d = std::max(-double(kPositionLimit), std::min(double(kPositionLimit), g)) - pred[c];

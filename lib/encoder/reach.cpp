@@ -14,10 +14,20 @@
 // wavelets carry it, so that the along-surface values stay zero; the moves
 // are made one vertex at a time, and one that would turn a face around it
 // against the surface it stands for, or by more than 60 degrees, is not.
+//
+// Those steps average a narrow tip away: an input vertex pulls a corner by
+// a fraction of its distance, the 60-degree bound stops a corner short of
+// a steep one, and the corner's own nearest point holds it back. So the
+// far ones are reached after them one at a time (reach_tips), a corner
+// moved onto each, or part of the way, where nothing around gets farther.
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <memory>
 
 #include "reach.hpp"
+#include "geometry_triangle.hpp"
 #include "parallel.hpp"
 
 namespace srm {
@@ -29,6 +39,18 @@ void cross_of(const double a[3], const double b[3], const double c[3], double n[
     n[0] = e[1] * g[2] - e[2] * g[1];
     n[1] = e[2] * g[0] - e[0] * g[2];
     n[2] = e[0] * g[1] - e[1] * g[0];
+}
+
+// Faces around each vertex of `indices` (V vertices): around[start[v] ..
+// start[v + 1]).
+void faces_around(const std::vector<uint32_t> &indices, size_t V, std::vector<uint32_t> &start,
+                  std::vector<uint32_t> &around) {
+    start.assign(V + 1, 0);
+    around.resize(indices.size());
+    for (uint32_t v : indices) ++start[v + 1];
+    for (size_t v = 0; v < V; ++v) start[v + 1] += start[v];
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < indices.size(); ++i) around[fill[indices[i]]++] = uint32_t(i / 3);
 }
 
 }  // namespace
@@ -58,13 +80,8 @@ size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::ve
         }
     }
     // Faces around each vertex, to refuse a move that turns one over.
-    std::vector<uint32_t> start(V + 1, 0), around(indices.size());
-    for (uint32_t v : indices) ++start[v + 1];
-    for (size_t v = 0; v < V; ++v) start[v + 1] += start[v];
-    {
-        std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-        for (size_t i = 0; i < indices.size(); ++i) around[fill[indices[i]]++] = uint32_t(i / 3);
-    }
+    std::vector<uint32_t> start, around;
+    faces_around(indices, V, start, around);
     auto face_normal = [&](size_t f, double n[3]) {
         cross_of(&x[3 * size_t(indices[3 * f])], &x[3 * size_t(indices[3 * f + 1])], &x[3 * size_t(indices[3 * f + 2])],
                  n);
@@ -183,6 +200,156 @@ size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::ve
             ++pass_moved;
         }
         moved += pass_moved;
+    }
+    return moved;
+}
+
+size_t reach_tips(const Mesh &input, const SurfaceIndex &surface, const std::vector<uint32_t> &indices,
+                  const std::vector<double> &reference, const std::vector<uint8_t> &movable, double tolerance,
+                  int passes, std::vector<double> &x, std::vector<uint8_t> &pinned, int threads) {
+    const size_t V = x.size() / 3, F = indices.size() / 3, NI = input.num_vertices();
+    pinned.resize(V, 0);
+    if (!(tolerance > 0) || F == 0 || NI == 0) return 0;
+    std::vector<uint32_t> start, around;
+    faces_around(indices, V, start, around);
+    auto corner = [&](size_t f, int c) { return geom::load(&x[3 * size_t(indices[3 * f + size_t(c)])]); };
+    auto in_point = [&](size_t i) { return geom::load(&input.positions[3 * i]); };
+    size_t moved = 0;
+    Mesh fitted;
+    fitted.indices = indices;
+    std::unique_ptr<SurfaceIndex> index;
+    for (int pass = 0; pass < passes; ++pass) {
+        // The mesh as the moves left it: built once, then refitted (its
+        // faces stay; a refit costs a small part of a build).
+        fitted.positions.assign(x.begin(), x.end());
+        if (index) index->refit(fitted);
+        else index = std::make_unique<SurfaceIndex>(fitted);
+        const SurfaceIndex &here = *index;
+        // Every input vertex's nearest face and distance, on up to
+        // `threads` threads (each query on its own).
+        std::vector<uint32_t> near_face(NI);
+        std::vector<double> dist(NI);
+        parallel_for(threads, (NI + 1023) / 1024, [&](size_t b) {
+            for (size_t i = 1024 * b; i < std::min(NI, 1024 * (b + 1)); ++i) {
+                const double p[3] = {input.positions[3 * i], input.positions[3 * i + 1], input.positions[3 * i + 2]};
+                const SurfaceIndex::Hit h = here.closest(p);
+                near_face[i] = h.face;
+                dist[i] = std::sqrt(h.dist2);
+            }
+        });
+        // Far: beyond the tolerance, and among the farthest thousandth of
+        // the input's vertices (outliers: on a coarse input many of its
+        // vertices lie off a finer lattice by about as much, corners its
+        // triangles cut, and moving them all costs more bytes than it buys).
+        // The first pass's distances set it for all.
+        if (pass == 0) {
+            std::vector<double> d = dist;
+            const size_t k = NI / 1000;  // the (k + 1)-th farthest bounds the far ones
+            std::nth_element(d.begin(), d.begin() + ptrdiff_t(k), d.end(), std::greater<double>());
+            tolerance = std::max(tolerance, d[k]);
+        }
+        std::vector<uint32_t> far;
+        for (size_t i = 0; i < NI; ++i)
+            if (dist[i] > tolerance) far.push_back(uint32_t(i));
+        if (far.empty()) break;
+        std::stable_sort(far.begin(), far.end(), [&](uint32_t a, uint32_t b) { return dist[a] > dist[b]; });
+        // The input vertices by nearest face.
+        std::vector<uint32_t> by_start(F + 1, 0), by_face(NI);
+        for (size_t i = 0; i < NI; ++i) ++by_start[near_face[i] + 1];
+        for (size_t f = 0; f < F; ++f) by_start[f + 1] += by_start[f];
+        {
+            std::vector<uint32_t> fill(by_start.begin(), by_start.end() - 1);
+            for (size_t i = 0; i < NI; ++i) by_face[fill[near_face[i]]++] = uint32_t(i);
+        }
+        // A move in this pass changes the faces around the vertices it
+        // moves: their corners are locked until the next pass's index sees
+        // them.
+        std::vector<uint8_t> locked(V, 0);
+        size_t pass_moved = 0;
+        // Moves vertex v to `to` if that brings the mesh nearer input vertex
+        // i and keeps the faces around v (see reach.hpp); else leaves it.
+        auto try_move = [&](uint32_t i, uint32_t v, geom::Vec to) {
+            const uint32_t n0 = start[v], n1 = start[v + 1];
+            std::vector<geom::Vec> before(n1 - n0);
+            for (uint32_t j = n0; j < n1; ++j) {
+                const size_t g = around[j];
+                before[j - n0] = geom::cross(corner(g, 1) - corner(g, 0), corner(g, 2) - corner(g, 0));
+            }
+            const geom::Vec saved = geom::load(&x[3 * size_t(v)]);
+            double *q = &x[3 * size_t(v)];
+            q[0] = to.x, q[1] = to.y, q[2] = to.z;
+            auto nearest_in = [&](geom::Vec y) {
+                double best = std::numeric_limits<double>::infinity();
+                for (uint32_t j = n0; j < n1; ++j) {
+                    const size_t g = around[j];
+                    best = std::min(best, geom::closest_on_triangle(y, corner(g, 0), corner(g, 1), corner(g, 2)).dist2);
+                }
+                return std::sqrt(best);
+            };
+            // Nearer the far point, and the corner itself no farther from
+            // the input than the far point was (part of the way, it is off
+            // the input).
+            uint32_t none = uint32_t(surface.num_faces());
+            bool ok = nearest_in(in_point(i)) < dist[i] && std::sqrt(surface.closest_dist2(q, &none)) < dist[i];
+            for (uint32_t j = n0; j < n1 && ok; ++j) {
+                const size_t g = around[j];
+                const geom::Vec a = corner(g, 0), b = corner(g, 1), c = corner(g, 2);
+                const geom::Vec n = geom::cross(b - a, c - a), r = geom::load(&reference[3 * g]);
+                // Facing the input's side if it did, and not collapsed: twice
+                // the area above a millionth of the longest edge squared.
+                const double longest =
+                    std::max({geom::dot(b - a, b - a), geom::dot(c - b, c - b), geom::dot(a - c, a - c)});
+                ok = (geom::dot(n, r) > 0 || !(geom::dot(before[j - n0], r) > 0)) &&
+                     geom::dot(n, n) > 1e-12 * longest * longest;
+                // Its points no farther from the input than the far point was.
+                const geom::Vec pts[4] = {0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a), (1.0 / 3) * (a + b + c)};
+                for (int k = 0; k < 4 && ok; ++k) {
+                    const double y[3] = {pts[k].x, pts[k].y, pts[k].z};
+                    uint32_t hint = uint32_t(surface.num_faces());  // none
+                    ok = std::sqrt(surface.closest_dist2(y, &hint)) < dist[i];
+                }
+                // The input vertices it was nearest, no farther from the
+                // moved faces than the tolerance or than they were.
+                for (uint32_t m = by_start[g]; m < by_start[g + 1] && ok; ++m)
+                    ok = nearest_in(in_point(by_face[m])) <= std::max(tolerance, dist[by_face[m]]);
+            }
+            if (!ok) {
+                q[0] = saved.x, q[1] = saved.y, q[2] = saved.z;
+                return false;
+            }
+            pinned[v] = 1;
+            for (uint32_t j = n0; j < n1; ++j)
+                for (int c = 0; c < 3; ++c) locked[indices[3 * size_t(around[j]) + size_t(c)]] = 1;
+            return true;
+        };
+        for (uint32_t i : far) {
+            const size_t f = near_face[i];
+            const geom::Vec p = in_point(i);
+            bool stale = false;
+            for (int c = 0; c < 3; ++c) stale = stale || locked[indices[3 * f + size_t(c)]];
+            if (stale) continue;
+            // The corners of the nearest face, nearest first.
+            int order[3] = {0, 1, 2};
+            double d2[3];
+            for (int c = 0; c < 3; ++c) {
+                const geom::Vec e = corner(f, c) - p;
+                d2[c] = geom::dot(e, e);
+            }
+            std::stable_sort(order, order + 3, [&](int a, int b) { return d2[a] < d2[b]; });
+            // Each onto the far point, then half and a quarter of the way (a
+            // tip the faces around cannot all lean to at once).
+            bool done = false;
+            for (int k = 0; k < 9 && !done; ++k) {
+                const uint32_t v = indices[3 * f + size_t(order[k % 3])];
+                if (!movable[v]) continue;
+                const double t = k < 3 ? 1.0 : k < 6 ? 0.5 : 0.25;
+                const geom::Vec u = geom::load(&x[3 * size_t(v)]);
+                done = try_move(i, v, u + t * (p - u));
+            }
+            pass_moved += done;
+        }
+        moved += pass_moved;
+        if (pass_moved == 0) break;
     }
     return moved;
 }

@@ -352,7 +352,13 @@ FitResult fit_semiregular(const srm_topo &topo, uint32_t levels, const int32_t *
         for (uint32_t l = 1; l <= 2 && l <= levels; ++l) srm_for_each_edge(&topo, n, 1u << l, Mark::fn, &movable);
         for (size_t v = 0; v < movable.size(); ++v) movable[v] = movable[v] && !r.on_crease[v];
         r.stats.reached = reach_input(input, surface, indices, r.surface_normal, movable, o.reach_passes, r.targets, o.threads);
+        // Then the far input points those steps average away, up to 8
+        // passes (each after the moves before it: a tip that needs a
+        // corner moved part of the way takes a few).
+        r.stats.tips = reach_tips(input, surface, indices, r.surface_normal, movable, o.tip_tolerance, 8, r.targets,
+                                  r.pinned, o.threads);
     }
+    r.pinned.resize(r.targets.size() / 3, 0);
     return r;
 }
 

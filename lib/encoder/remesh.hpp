@@ -17,6 +17,10 @@ struct FitOptions {
     int relax_passes = 0;    // passes of relaxation in the parameter domain
     bool normal_placement = true;  // new vertices where the normal through their prediction meets the surface
     int reach_passes = 0;    // passes moving the last two levels' vertices across towards the input (reach.hpp)
+    // Input vertices farther than this from the fitted mesh (and among its
+    // farthest thousandth) take one of those vertices onto them or towards
+    // them, where nothing around ends up farther (reach_tips); 0: none.
+    double tip_tolerance = 0;
     // Relaxation moves a vertex only where the midpoints of its edges stay
     // this close to the input surface, or no further than before.
     double relax_tolerance = 0;
@@ -38,6 +42,7 @@ struct FitStats {
     size_t untangled = 0; // moves off the surface that turned the last flipped faces
     size_t turned = 0;    // lattice faces still facing against the surface they stand for, after every stage
     size_t reached = 0;   // moves across the surface towards the input, over all reach passes
+    size_t tips = 0;      // moves onto (or towards) input vertices the fit left far (reach_tips)
 };
 
 // The lattice's vertices as normal placement leaves them, before the
@@ -54,6 +59,7 @@ struct Placement {
 struct FitResult {
     std::vector<double> targets;  // 3 per vertex of the level-L mesh, base vertices included
     std::vector<uint8_t> on_crease;  // per vertex: on a base edge along an input crease
+    std::vector<uint8_t> pinned;     // per vertex: moved by reach_tips, so the coder does not slide it
     // Per face of the level-L mesh (srm_lattice_triangles order), 3 each:
     // the mean normal of the part of the input surface it stands for (its
     // region in the parameter domain), or zero if unknown.
