@@ -301,22 +301,27 @@ struct SurfaceComparison {
 };
 SurfaceComparison compare_surfaces(const Mesh &mesh, const Mesh &reference);
 
-// Where the Hausdorff distance comes from: every vertex a face uses, of
-// `mesh` and of `reference` (cleaned first, as compare_surfaces does), at
-// its exact distance to the other's surface; the `count` farthest of each,
-// farthest first, and how many of each lie beyond each of `psnr_db`'s
+// Where the Hausdorff distance comes from: every vertex a face uses, and
+// every face's centroid (the Hausdorff distance often lies inside a face,
+// where a flat triangle cuts across a crease or a concavity), of `mesh`
+// and of `reference` (cleaned first, as compare_surfaces does), at its
+// exact distance to the other's surface; the `count` farthest of each
+// kind, farthest first, and how many lie beyond each of `psnr_db`'s
 // distances (PSNR over the reference's bounding-box diagonal, as
-// SurfaceComparison's). Vertex numbers are of `mesh` and of the cleaned
-// reference. Throws srm::Error when either mesh has no faces.
+// SurfaceComparison's). Vertex and face numbers are of `mesh` and of the
+// cleaned reference. Throws srm::Error when either mesh has no faces.
 struct FarPoint {
     double position[3] = {0, 0, 0};
     double distance = 0, psnr = 0;
-    size_t vertex = 0;
+    size_t vertex = 0;  // the vertex's number, or the face's for a centroid
 };
 struct FarPoints {
-    std::vector<FarPoint> reference, mesh;  // farthest first
-    std::vector<size_t> reference_beyond, mesh_beyond;  // per psnr_db entry
-    size_t reference_vertices = 0, mesh_vertices = 0;
+    struct Side {
+        std::vector<FarPoint> far_vertices, far_centres;             // farthest first
+        std::vector<size_t> vertices_beyond, centres_beyond;         // per psnr_db entry
+        size_t vertices = 0, faces = 0;
+    };
+    Side reference, mesh;
     double diagonal = 0;
 };
 FarPoints far_points(const Mesh &mesh, const Mesh &reference, size_t count, const std::vector<double> &psnr_db);

@@ -822,18 +822,32 @@ void distance_checks() {
     flat.positions.insert(flat.positions.end(), {5.0f, 5.0f, 5.0f});
     const double bound_h2 = 20 * std::log10(std::sqrt(2.0) / (h / 2));  // h / 2 as a PSNR
     const srm::FarPoints fp = srm::far_points(tent, flat, 3, {bound_h2, 200.0});
-    EXPECT(fp.reference_vertices == 9 && fp.mesh_vertices == 9);
+    const auto &fm = fp.mesh.far_vertices, &fr = fp.reference.far_vertices;
+    EXPECT(fp.reference.vertices == 9 && fp.mesh.vertices == 9);
+    EXPECT(fp.reference.faces == 8 && fp.mesh.faces == 8);
     EXPECT_NEAR(fp.diagonal, std::sqrt(2.0), 1e-12);
-    EXPECT(fp.mesh.size() == 3 && fp.reference.size() == 3);
-    EXPECT(fp.mesh[0].vertex == 4 && fp.mesh[0].distance == double(h) && fp.mesh[0].position[2] == double(h));
-    EXPECT_NEAR(fp.mesh[0].psnr, 20 * std::log10(std::sqrt(2.0) / h), 1e-9);
-    EXPECT(fp.reference[0].vertex == 4 && fp.reference[0].distance > 0 && fp.reference[0].distance < h);
+    EXPECT(fm.size() == 3 && fr.size() == 3);
+    EXPECT(fm[0].vertex == 4 && fm[0].distance == double(h) && fm[0].position[2] == double(h));
+    EXPECT_NEAR(fm[0].psnr, 20 * std::log10(std::sqrt(2.0) / h), 1e-9);
+    EXPECT(fr[0].vertex == 4 && fr[0].distance > 0 && fr[0].distance < h);
     // The rest are at 0, in vertex order.
-    EXPECT(fp.mesh[1].distance == 0 && fp.mesh[1].vertex == 0 && fp.mesh[2].vertex == 1);
-    EXPECT(fp.reference[1].distance == 0 && fp.reference[1].vertex == 0 && fp.reference[1].psnr == kInf);
-    EXPECT(fp.mesh_beyond == std::vector<size_t>({1, 1}));
-    EXPECT(fp.reference_beyond[1] == 1 && fp.reference_beyond[0] == (fp.reference[0].distance > h / 2 ? 1u : 0u));
-    EXPECT(srm::far_points(tent, flat, 100, {}).mesh.size() == 9);
+    EXPECT(fm[1].distance == 0 && fm[1].vertex == 0 && fm[2].vertex == 1);
+    EXPECT(fr[1].distance == 0 && fr[1].vertex == 0 && fr[1].psnr == kInf);
+    EXPECT(fp.mesh.vertices_beyond == std::vector<size_t>({1, 1}));
+    EXPECT(fp.reference.vertices_beyond[1] == 1 && fp.reference.vertices_beyond[0] == (fr[0].distance > h / 2 ? 1u : 0u));
+    // Face centres: those of the tent's faces around the raised vertex are
+    // h / 3 above the flat surface, the others on it; the flat's centres
+    // under them lie less than h / 3 from the tent (and farther than 0).
+    size_t around = 0;
+    for (size_t f = 0; f < 8; ++f)
+        around += tent.indices[3 * f] == 4 || tent.indices[3 * f + 1] == 4 || tent.indices[3 * f + 2] == 4;
+    const auto &cm = fp.mesh.far_centres, &cr = fp.reference.far_centres;
+    EXPECT(cm.size() == 3 && cr.size() == 3);
+    EXPECT_NEAR(cm[0].distance, h / 3.0, 1e-7);
+    EXPECT(cm[0].vertex < 8 && cr[0].distance > 0 && cr[0].distance < h / 3.0);
+    EXPECT(fp.mesh.centres_beyond[1] == around && fp.reference.centres_beyond[1] == around);
+    EXPECT(srm::far_points(tent, flat, 100, {}).mesh.far_vertices.size() == 9);
+    EXPECT(srm::far_points(tent, flat, 100, {}).mesh.far_centres.size() == 8);
     EXPECT(contains(error_of([&] { srm::far_points(srm::Mesh(), flat, 1, {}); }), "no faces"));
     EXPECT(srm::bbox_diagonal(srm::Mesh()) == 0);
 }

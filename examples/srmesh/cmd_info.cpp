@@ -17,13 +17,13 @@ static const char kHelp[] =
     "segment. --input compares the full-rate mesh with the mesh it was made\n"
     "from: surface distance, faces facing against it, degenerate faces and\n"
     "topology. --worst N (with --input) says where the Hausdorff distance\n"
-    "comes from: how many vertices of each mesh lie farther from the other's\n"
-    "surface than 50, 55, 60 and 65 dB below the input's bounding-box\n"
-    "diagonal, and the N farthest of each (exact closest points), with their\n"
-    "positions; input vertices are numbered after cleaning (unused vertices\n"
-    "removed, duplicates welded), as the encoder saw them. These are vertices\n"
-    "only: the sampled Hausdorff distance above can be a little larger, where\n"
-    "the farthest point lies inside a face.\n";
+    "comes from: how many vertices, and how many face centres, of each mesh\n"
+    "lie farther from the other's surface than 50, 55, 60 and 65 dB below the\n"
+    "input's bounding-box diagonal, and the N farthest of each (exact closest\n"
+    "points), with their positions; input vertices and faces are numbered\n"
+    "after cleaning (unused vertices removed, duplicates welded), as the\n"
+    "encoder saw them. The sampled Hausdorff distance above can be a little\n"
+    "larger than both, where the farthest point lies elsewhere in a face.\n";
 
 int cmd_info(Args args) {
     if (args.has("--help") || args.has("-h")) {
@@ -122,17 +122,21 @@ int cmd_info(Args args) {
         if (worst >= 0) {
             const std::vector<double> db = {50, 55, 60, 65};
             const srm::FarPoints fp = srm::far_points(rebuilt, original, size_t(worst), db);
-            auto list = [&](const char *what, const std::vector<srm::FarPoint> &pts, const std::vector<size_t> &beyond,
-                            size_t n, const char *to) {
-                std::printf("far        %s vertices farther from the %s than 50 / 55 / 60 / 65 dB: %zu / %zu / %zu / %zu of "
+            auto list = [&](const char *what, const char *kind, const char *one, const std::vector<srm::FarPoint> &pts,
+                            const std::vector<size_t> &beyond, size_t n, const char *to) {
+                std::printf("far        %s %s farther from the %s than 50 / 55 / 60 / 65 dB: %zu / %zu / %zu / %zu of "
                             "%zu\n",
-                            what, to, beyond[0], beyond[1], beyond[2], beyond[3], n);
+                            what, kind, to, beyond[0], beyond[1], beyond[2], beyond[3], n);
                 for (const srm::FarPoint &f : pts)
-                    std::printf("             %6.1f dB  %s vertex %zu at (%g, %g, %g), %.4g away\n", f.psnr, what, f.vertex,
+                    std::printf("             %6.1f dB  %s %s %zu at (%g, %g, %g), %.4g away\n", f.psnr, what, one, f.vertex,
                                 f.position[0], f.position[1], f.position[2], f.distance);
             };
-            list("input", fp.reference, fp.reference_beyond, fp.reference_vertices, "rebuilt surface");
-            list("rebuilt", fp.mesh, fp.mesh_beyond, fp.mesh_vertices, "input surface");
+            for (int side = 0; side < 2; ++side) {
+                const srm::FarPoints::Side &s = side ? fp.mesh : fp.reference;
+                const char *what = side ? "rebuilt" : "input", *to = side ? "input surface" : "rebuilt surface";
+                list(what, "vertices", "vertex", s.far_vertices, s.vertices_beyond, s.vertices, to);
+                list(what, "face centres", "face", s.far_centres, s.centres_beyond, s.faces, to);
+            }
         }
     }
     return 0;

@@ -68,36 +68,53 @@ SurfaceComparison compare_surfaces(const Mesh &mesh, const Mesh &reference) {
 
 namespace {
 
-// Each used vertex of `from` at its distance to `to`'s surface; the count
-// farthest, and how many lie beyond each bound (distances, not PSNRs).
-void farthest(const Mesh &from, const SurfaceIndex &to, double diag, size_t count, const std::vector<double> &bounds,
-              std::vector<FarPoint> &out, std::vector<size_t> &beyond, size_t &vertices) {
-    std::vector<uint8_t> used(from.num_vertices(), 0);
-    for (uint32_t i : from.indices) used[i] = 1;
-    std::vector<std::pair<double, size_t>> d;
-    for (size_t v = 0; v < from.num_vertices(); ++v) {
-        if (!used[v]) continue;
-        const double p[3] = {from.positions[3 * v], from.positions[3 * v + 1], from.positions[3 * v + 2]};
-        d.push_back({std::sqrt(to.closest(p).dist2), v});
-    }
-    vertices = d.size();
+// Points (xyz, 3 each, with their ids) at their distance to `to`'s
+// surface; the count farthest, and how many lie beyond each bound
+// (distances, not PSNRs).
+void farthest(const std::vector<double> &xyz, const std::vector<size_t> &ids, const SurfaceIndex &to, double diag,
+              size_t count, const std::vector<double> &bounds, std::vector<FarPoint> &out, std::vector<size_t> &beyond) {
+    std::vector<std::pair<double, size_t>> d(ids.size());
+    for (size_t i = 0; i < ids.size(); ++i) d[i] = {std::sqrt(to.closest(&xyz[3 * i]).dist2), i};
     beyond.assign(bounds.size(), 0);
     for (const auto &x : d)
         for (size_t k = 0; k < bounds.size(); ++k) beyond[k] += x.first > bounds[k];
     const size_t n = std::min(count, d.size());
-    // Farthest first; ties by vertex number, so that the list is the same
-    // on every platform.
-    std::partial_sort(d.begin(), d.begin() + long(n), d.end(), [](const auto &a, const auto &b) {
-        return a.first != b.first ? a.first > b.first : a.second < b.second;
+    // Farthest first; ties by id, so that the list is the same on every
+    // platform.
+    std::partial_sort(d.begin(), d.begin() + long(n), d.end(), [&](const auto &a, const auto &b) {
+        return a.first != b.first ? a.first > b.first : ids[a.second] < ids[b.second];
     });
     out.clear();
     for (size_t i = 0; i < n; ++i) {
         FarPoint f;
-        for (int c = 0; c < 3; ++c) f.position[c] = from.positions[3 * d[i].second + size_t(c)];
+        for (int c = 0; c < 3; ++c) f.position[c] = xyz[3 * d[i].second + size_t(c)];
         f.distance = d[i].first;
         f.psnr = f.distance > 0 ? 20 * std::log10(diag / f.distance) : INFINITY;
-        f.vertex = d[i].second;
+        f.vertex = ids[d[i].second];
         out.push_back(f);
+    }
+}
+
+// Every vertex a face of m uses, with its number.
+void used_vertices(const Mesh &m, std::vector<double> &xyz, std::vector<size_t> &ids) {
+    std::vector<uint8_t> used(m.num_vertices(), 0);
+    for (uint32_t i : m.indices) used[i] = 1;
+    for (size_t v = 0; v < m.num_vertices(); ++v)
+        if (used[v]) {
+            for (int c = 0; c < 3; ++c) xyz.push_back(m.positions[3 * v + size_t(c)]);
+            ids.push_back(v);
+        }
+}
+
+// Every face's centroid (in double, from its float corners), with its number.
+void face_centres(const Mesh &m, std::vector<double> &xyz, std::vector<size_t> &ids) {
+    for (size_t f = 0; f < m.num_faces(); ++f) {
+        for (int c = 0; c < 3; ++c) {
+            double sum = 0;
+            for (int k = 0; k < 3; ++k) sum += m.positions[3 * size_t(m.indices[3 * f + size_t(k)]) + size_t(c)];
+            xyz.push_back(sum / 3);
+        }
+        ids.push_back(f);
     }
 }
 
@@ -111,8 +128,20 @@ FarPoints far_points(const Mesh &mesh, const Mesh &reference, size_t count, cons
     std::vector<double> bounds;
     for (double db : psnr_db) bounds.push_back(r.diagonal * std::pow(10.0, -db / 20.0));
     const SurfaceIndex to_mesh(mesh), to_ref(ref);
-    farthest(ref, to_mesh, r.diagonal, count, bounds, r.reference, r.reference_beyond, r.reference_vertices);
-    farthest(mesh, to_ref, r.diagonal, count, bounds, r.mesh, r.mesh_beyond, r.mesh_vertices);
+    auto both = [&](const Mesh &from, const SurfaceIndex &to, FarPoints::Side &side) {
+        std::vector<double> xyz;
+        std::vector<size_t> ids;
+        used_vertices(from, xyz, ids);
+        side.vertices = ids.size();
+        farthest(xyz, ids, to, r.diagonal, count, bounds, side.far_vertices, side.vertices_beyond);
+        xyz.clear();
+        ids.clear();
+        face_centres(from, xyz, ids);
+        side.faces = ids.size();
+        farthest(xyz, ids, to, r.diagonal, count, bounds, side.far_centres, side.centres_beyond);
+    };
+    both(ref, to_mesh, r.reference);
+    both(mesh, to_ref, r.mesh);
     return r;
 }
 
