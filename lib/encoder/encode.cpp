@@ -581,10 +581,11 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
         // The input's far points (reach_tips): farther than ten times the
         // RMS distance of the ceiling, 20 dB below it over the diagonal
         // (65 dB at the default 85).
-        fo.tip_tolerance = bbox_diagonal(mesh) * std::pow(10.0, -(o.ceiling_db - 20.0) / 20.0);
+        const double diag = bbox_diagonal(mesh);
+        fo.tip_tolerance = diag * std::pow(10.0, -(o.ceiling_db - 20.0) / 20.0);
         fo.threads = threads;
         // Half the RMS distance of the fidelity target.
-        fo.relax_tolerance = bbox_diagonal(mesh) * std::pow(10.0, -(o.fit_target_db + 6.0) / 20.0);
+        fo.relax_tolerance = diag * std::pow(10.0, -(o.fit_target_db + 6.0) / 20.0);
         // The placement's time left counts its vertices: level l has a
         // quarter of the vertices of level l + 1, and takes about that share.
         struct LevelProgress {

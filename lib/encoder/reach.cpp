@@ -41,16 +41,23 @@ void cross_of(const double a[3], const double b[3], const double c[3], double n[
     n[2] = e[0] * g[1] - e[1] * g[0];
 }
 
+// The positions i of `key` (each below n) grouped by key, in order:
+// members[start[k] .. start[k + 1]) are those with key k.
+void group_by(const std::vector<uint32_t> &key, size_t n, std::vector<uint32_t> &start, std::vector<uint32_t> &members) {
+    start.assign(n + 1, 0);
+    members.resize(key.size());
+    for (uint32_t k : key) ++start[k + 1];
+    for (size_t k = 0; k < n; ++k) start[k + 1] += start[k];
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < key.size(); ++i) members[fill[key[i]]++] = uint32_t(i);
+}
+
 // Faces around each vertex of `indices` (V vertices): around[start[v] ..
 // start[v + 1]).
 void faces_around(const std::vector<uint32_t> &indices, size_t V, std::vector<uint32_t> &start,
                   std::vector<uint32_t> &around) {
-    start.assign(V + 1, 0);
-    around.resize(indices.size());
-    for (uint32_t v : indices) ++start[v + 1];
-    for (size_t v = 0; v < V; ++v) start[v + 1] += start[v];
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for (size_t i = 0; i < indices.size(); ++i) around[fill[indices[i]]++] = uint32_t(i / 3);
+    group_by(indices, V, start, around);
+    for (uint32_t &a : around) a /= 3;  // corner to face
 }
 
 }  // namespace
@@ -254,13 +261,8 @@ size_t reach_tips(const Mesh &input, const SurfaceIndex &surface, const std::vec
         if (far.empty()) break;
         std::stable_sort(far.begin(), far.end(), [&](uint32_t a, uint32_t b) { return dist[a] > dist[b]; });
         // The input vertices by nearest face.
-        std::vector<uint32_t> by_start(F + 1, 0), by_face(NI);
-        for (size_t i = 0; i < NI; ++i) ++by_start[near_face[i] + 1];
-        for (size_t f = 0; f < F; ++f) by_start[f + 1] += by_start[f];
-        {
-            std::vector<uint32_t> fill(by_start.begin(), by_start.end() - 1);
-            for (size_t i = 0; i < NI; ++i) by_face[fill[near_face[i]]++] = uint32_t(i);
-        }
+        std::vector<uint32_t> by_start, by_face;
+        group_by(near_face, F, by_start, by_face);
         // A move in this pass changes the faces around the vertices it
         // moves: their corners are locked until the next pass's index sees
         // them.
