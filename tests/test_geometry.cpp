@@ -783,6 +783,29 @@ void distance_checks() {
     EXPECT(hd.samples == n_a + n_b);
     EXPECT_NEAR(hd.rms, hd.rms_ab * std::sqrt(n_a / (n_a + n_b)), 1e-12);
 
+    // By area alone: no vertex is a sample, so both sides count the same
+    // and rms pools them half and half; the parallel squares are still
+    // exactly their gap apart; DistanceFrom measures as surface_distance.
+    const srm::SurfaceDistance hd_area =
+        srm::surface_distance(sphere, holed, 5000, 4, 1, nullptr, srm::Sampling::area);
+    EXPECT(hd_area.samples == 2 * 5000 && hd_area.rms_ba == 0 && hd_area.rms_ab > 0.01);
+    EXPECT_NEAR(hd_area.rms, hd_area.rms_ab * std::sqrt(0.5), 1e-12);
+    const srm::SurfaceDistance sq_area = srm::surface_distance(lower, upper, 500, 2, 1, nullptr, srm::Sampling::area);
+    EXPECT(sq_area.samples == 2 * 500);
+    EXPECT_NEAR(sq_area.rms, gap, 1e-12);
+    const srm::SurfaceDistance hd_from = srm::DistanceFrom(sphere, 5000, 4, nullptr, srm::Sampling::area).to(holed);
+    EXPECT(hd_from.rms == hd_area.rms && hd_from.hausdorff == hd_area.hausdorff && hd_from.samples == hd_area.samples);
+    // The same points as the default's after its vertices: the area
+    // points are drawn alike, so the one-sided sums differ by the vertices'.
+    EXPECT(hd_area.rms_ab != hd.rms_ab);
+    // A surface with no area has its vertices as its samples, by area too.
+    srm::Mesh flat_line;
+    flat_line.positions = {0, 0, 0, 1, 0, 0, 2, 0, 0};
+    flat_line.indices = {0, 1, 2};
+    const srm::SurfaceDistance line_area =
+        srm::surface_distance(flat_line, lower, 100, 1, 1, nullptr, srm::Sampling::area);
+    EXPECT(line_area.samples == 3 + 100);
+
     // Uniform by area: a triangle x, y >= 0, x + y <= 1 at z = 0 against the
     // plane z = x, where a point is |x| / sqrt(2) away; over the triangle
     // the mean of x^2 is 1/6, so rms_ab is sqrt(1/12).

@@ -176,16 +176,25 @@ std::vector<size_t> slid_on_turned(const std::vector<uint32_t> &tris, const std:
 
 // The samples a side, and the seed, of every prefix and single-rate file
 // measured against the input: measured alike, their PSNRs compare (and a
-// prefix measured once, for one choice, serves the next).
-constexpr size_t kPrefixSamples = 50000;
+// prefix measured once, for one choice, serves the next). By area alone
+// (Sampling::area), the measure is an unbiased estimate of the RMS over
+// both surfaces whatever the meshes' vertex counts, and 20,000 points a
+// side put its standard deviation over seeds at 0.04 to 0.09 dB (horse,
+// rocker-arm, fandisk and Duck, prefixes at 0.5 to 8 bits per input
+// vertex; two files' prefixes share the input's points, so their
+// difference varies less). With every vertex as well, the rebuilt mesh's
+// vertices (four times as many a level) were most of the work, and the
+// weight of the input's own grew as the points were made fewer.
+constexpr size_t kPrefixSamples = 20000;
 constexpr uint32_t kPrefixSeed = 1;
+constexpr Sampling kPrefixSampling = Sampling::area;
 // The fit's measure and the report's.
 constexpr size_t kFitSamples = 200000;
 constexpr uint32_t kFitSeed = 1;
 
 // RMS surface PSNR against the input (`from`: DistanceFrom(input,
-// kPrefixSamples, kPrefixSeed)) of what the first `bytes` of a container
-// rebuild at level L, read front to back. The rebuilt mesh's index is
+// kPrefixSamples, kPrefixSeed, index, kPrefixSampling)) of what the first
+// `bytes` of a container rebuild at level L, read front to back. The rebuilt mesh's index is
 // *own refitted in place if that holds one (an index of another prefix of
 // the file at L: the same faces), else a copy of `like` refitted if that
 // is given, else built, and then kept in *own if that is given.
@@ -230,9 +239,9 @@ struct PrefixJob {
 constexpr size_t kLargeFaces = size_t(1) << 19;
 
 // prefix_psnr of every job against `from` (the input's, DistanceFrom(input,
-// kPrefixSamples, kPrefixSeed)), in job order. The jobs run at once on up to
-// `threads` threads (each its own decoder and measurement) or, for meshes
-// of more than kLargeFaces faces (`large`), one after the other, each
+// kPrefixSamples, kPrefixSeed, index, kPrefixSampling)), in job order. The
+// jobs run at once on up to `threads` threads (each its own decoder and
+// measurement) or, for meshes of more than kLargeFaces faces (`large`), one after the other, each
 // measuring on all of them. The prefixes of one file at one level share
 // their faces: the first one's surface index is built, and the others'
 // refitted from it (bunny's 397,312 faces: about 40 ms against 290 for a
@@ -349,12 +358,13 @@ struct InputContext {
     Mesh mesh;
     std::unique_ptr<SurfaceIndex> index;
     // The fit's measure, surface_distance(mesh, b, kFitSamples, kFitSeed),
-    // and prefix_psnr's, DistanceFrom(mesh, kPrefixSamples, kPrefixSeed).
+    // and prefix_psnr's, DistanceFrom(mesh, kPrefixSamples, kPrefixSeed,
+    // index, kPrefixSampling).
     std::unique_ptr<DistanceFrom> fit_from, prefix_from;
     explicit InputContext(const Mesh &input) : mesh(clean(input, nullptr)) {
         index = std::make_unique<SurfaceIndex>(mesh);
         fit_from = std::make_unique<DistanceFrom>(mesh, kFitSamples, kFitSeed, index.get());
-        prefix_from = std::make_unique<DistanceFrom>(mesh, kPrefixSamples, kPrefixSeed, index.get());
+        prefix_from = std::make_unique<DistanceFrom>(mesh, kPrefixSamples, kPrefixSeed, index.get(), kPrefixSampling);
     }
     InputContext(const InputContext &) = delete;  // the measures hold references to mesh and index
     InputContext &operator=(const InputContext &) = delete;

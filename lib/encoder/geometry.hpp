@@ -153,9 +153,17 @@ struct SurfaceDistance {
     double rms_ab = 0, rms_ba = 0, rms = 0, hausdorff = 0, diag = 0, psnr_rms = 0, psnr_hausdorff = 0;
     size_t samples = 0;  // on both meshes together
 };
-// Samples each mesh at every vertex a face uses plus `samples_per_mesh`
-// points spread uniformly by area (the same for the same seed on every
-// platform), and measures each sample's distance to the other surface.
+// What a measure samples on each surface: every vertex a face uses and
+// points spread uniformly by area, or those points alone. The vertices
+// weigh the detail where a mesh is dense (an input's features; the
+// rebuilt mesh's vertices, most of a dense one's samples, the faces its
+// area samples already cover); by area alone the RMS is an unbiased
+// estimate of the RMS over both surfaces, whatever the meshes' sampling.
+enum class Sampling { vertices_and_area, area };
+// Samples each mesh at every vertex a face uses (unless `sampling` is
+// area and the mesh has a face of non-zero area) plus `samples_per_mesh` points spread uniformly by area (the same
+// for the same seed on every platform), and measures each sample's
+// distance to the other surface.
 // Distances below 1e-12 of the largest coordinate magnitude are rounding in
 // the sampling and count as 0, so that a mesh is at distance 0 from itself.
 // rms = sqrt((sum_ab + sum_ba) / (n_a + n_b)); hausdorff is the larger
@@ -164,7 +172,8 @@ struct SurfaceDistance {
 // The queries run on up to `threads` threads; the result is the same for
 // any count. index_a, if given, must be SurfaceIndex(a) (saves building it).
 SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed,
-                                 int threads = 1, const SurfaceIndex *index_a = nullptr);
+                                 int threads = 1, const SurfaceIndex *index_a = nullptr,
+                                 Sampling sampling = Sampling::vertices_and_area);
 
 // surface_distance from one mesh `a` to many others (the encoder measures
 // every prefix it weighs against the input): a's samples, put in query
@@ -174,9 +183,10 @@ SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_pe
 class DistanceFrom {
 public:
     // Throws srm::Error on an out-of-range index in a.
-    DistanceFrom(const Mesh &a, size_t samples_per_mesh, uint32_t seed, const SurfaceIndex *index_a = nullptr);
+    DistanceFrom(const Mesh &a, size_t samples_per_mesh, uint32_t seed, const SurfaceIndex *index_a = nullptr,
+                 Sampling sampling = Sampling::vertices_and_area);
     ~DistanceFrom();
-    // surface_distance(a, b, samples_per_mesh, seed, threads), the same
+    // surface_distance(a, b, samples_per_mesh, seed, threads, nullptr, sampling), the same
     // value bit for bit; throws as it does.
     SurfaceDistance to(const Mesh &b, int threads = 1) const;
     // The same with index_b, an index of b (SurfaceIndex(b), or one
@@ -187,6 +197,7 @@ private:
     struct Samples;
     const Mesh &a_;
     size_t count_;
+    Sampling sampling_;
     std::unique_ptr<Samples> samples_;
     std::unique_ptr<SurfaceIndex> own_index_;
     const SurfaceIndex *index_ = nullptr;

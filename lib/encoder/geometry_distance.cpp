@@ -36,14 +36,10 @@ double uniform(std::mt19937 &rng) {
     return (a * 67108864.0 + b) / 9007199254740992.0;
 }
 
-// Every vertex a face uses, then `count` points uniform by area.
-std::vector<double> samples(const Mesh &m, size_t count, std::mt19937 &rng) {
-    std::vector<double> out;
-    std::vector<uint8_t> used(m.num_vertices(), 0);
-    for (uint32_t i : m.indices) used[i] = 1;
-    for (size_t v = 0; v < m.num_vertices(); ++v)
-        if (used[v]) out.insert(out.end(), &m.positions[3 * v], &m.positions[3 * v] + 3);
-
+// Every vertex a face uses (unless `sampling` is area and some face has
+// area: a surface of none has its vertices alone), then `count` points
+// uniform by area.
+std::vector<double> samples(const Mesh &m, size_t count, std::mt19937 &rng, Sampling sampling) {
     std::vector<double> cumulative(m.num_faces());
     double total = 0;
     for (size_t f = 0; f < m.num_faces(); ++f) {
@@ -57,6 +53,13 @@ std::vector<double> samples(const Mesh &m, size_t count, std::mt19937 &rng) {
         const double n0 = u[1] * w[2] - u[2] * w[1], n1 = u[2] * w[0] - u[0] * w[2], n2 = u[0] * w[1] - u[1] * w[0];
         total += std::sqrt(n0 * n0 + n1 * n1 + n2 * n2);
         cumulative[f] = total;
+    }
+    std::vector<double> out;
+    if (sampling == Sampling::vertices_and_area || !(total > 0)) {
+        std::vector<uint8_t> used(m.num_vertices(), 0);
+        for (uint32_t i : m.indices) used[i] = 1;
+        for (size_t v = 0; v < m.num_vertices(); ++v)
+            if (used[v]) out.insert(out.end(), &m.positions[3 * v], &m.positions[3 * v] + 3);
     }
     if (!(total > 0)) return out;  // nothing has area: the vertices are all there is
     out.reserve(out.size() + 3 * count);
@@ -181,12 +184,13 @@ struct DistanceFrom::Samples {
     std::mt19937 rng;  // as it is after drawing them
 };
 
-DistanceFrom::DistanceFrom(const Mesh &a, size_t samples_per_mesh, uint32_t seed, const SurfaceIndex *index_a)
-    : a_(a), count_(samples_per_mesh) {
+DistanceFrom::DistanceFrom(const Mesh &a, size_t samples_per_mesh, uint32_t seed, const SurfaceIndex *index_a,
+                           Sampling sampling)
+    : a_(a), count_(samples_per_mesh), sampling_(sampling) {
     geom::check_mesh(a, "surface distance, first mesh");
     samples_ = std::make_unique<Samples>();
     samples_->rng.seed(seed);
-    samples_->points = sorted_points(samples(a, samples_per_mesh, samples_->rng));
+    samples_->points = sorted_points(samples(a, samples_per_mesh, samples_->rng, sampling));
     if (!index_a) {
         own_index_ = std::make_unique<SurfaceIndex>(a);
         index_a = own_index_.get();
@@ -206,7 +210,7 @@ SurfaceDistance DistanceFrom::to(const Mesh &b, int threads) const {
 SurfaceDistance DistanceFrom::to(const Mesh &b, const SurfaceIndex &index_b, int threads) const {
     check_second(a_, b);
     std::mt19937 rng = samples_->rng;
-    const SortedPoints on_b = sorted_points(samples(b, count_, rng));
+    const SortedPoints on_b = sorted_points(samples(b, count_, rng, sampling_));
     // Samples are built in double from float corners and the closest point
     // is found in double again, so a sample on the other surface is
     // typically some 1e-16 of the coordinates off it. Distances that small
@@ -228,12 +232,12 @@ SurfaceDistance DistanceFrom::to(const Mesh &b, const SurfaceIndex &index_b, int
 }
 
 SurfaceDistance surface_distance(const Mesh &a, const Mesh &b, size_t samples_per_mesh, uint32_t seed, int threads,
-                                 const SurfaceIndex *index_a) {
+                                 const SurfaceIndex *index_a, Sampling sampling) {
     // Checked before a's samples are drawn, in the order the measurement
     // itself checks: a's indices, then b's, then that both have faces.
     geom::check_mesh(a, "surface distance, first mesh");
     check_second(a, b);
-    return DistanceFrom(a, samples_per_mesh, seed, index_a).to(b, threads);
+    return DistanceFrom(a, samples_per_mesh, seed, index_a, sampling).to(b, threads);
 }
 
 }  // namespace srm
