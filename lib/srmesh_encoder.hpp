@@ -251,7 +251,10 @@ struct EncodeReport {
     size_t flipped_faces = 0;      // semi-regular faces facing against the input surface
     size_t flipped_base = 0;       // ... against their base face
     size_t degenerate_faces = 0;   // ... of (almost) no area
-    // The fitted semi-regular mesh before coding (the above are the full-rate decode).
+    // The fitted semi-regular mesh before coding (the above are the
+    // full-rate decode, measured at every vertex and 200,000 points a side;
+    // these by the fit's measure: RMS over 50,000 points a side by area,
+    // Hausdorff distance over those and every vertex).
     double remesh_psnr = 0, remesh_psnr_hausdorff = 0;
     size_t remesh_flipped = 0, remesh_degenerate = 0;
     size_t fit_mapped = 0, fit_unmapped = 0;  // placed through the surface map, or not
@@ -259,8 +262,8 @@ struct EncodeReport {
     double seconds = 0;
     std::vector<int32_t> grid_positions;           // level-L vertices (keep_mesh only)
     // Prefixes of the file the encoder decoded and measured for its
-    // choices: (bytes, RMS surface PSNR to the input, 50,000 samples a side
-    // and every vertex), in the order measured.
+    // choices: (bytes, RMS surface PSNR to the input, 20,000 points a side
+    // uniform by area), in the order measured.
     std::vector<std::pair<size_t, double>> measured_prefixes;
     // single_rate_check: the input coded by libdraco at `bits`, its bytes
     // and RMS surface PSNR to the input, and the bytes the container's

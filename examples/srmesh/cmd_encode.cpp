@@ -118,7 +118,10 @@ int cmd_encode(Args args) {
     std::printf("base mesh    %zu vertices, %zu faces, %zu bytes\n", r.base_vertices, r.base_faces, r.base_bytes);
     if (r.crease_edges) std::printf("creases      %zu base edges\n", r.crease_edges);
     std::printf("semi-regular %zu levels: %zu vertices, %zu faces\n", r.levels, r.vertices, r.faces);
-    std::printf("fitted mesh  %.1f dB RMS, %.1f dB Hausdorff to the input; %zu faces flipped, %zu degenerate\n",
+    // Its Hausdorff distance from fewer points than the full rate's: a
+    // sampled maximum is at most the true one, so the PSNR at least.
+    std::printf("fitted mesh  %.1f dB RMS, Hausdorff %.1f dB or less (every vertex and 50,000 points a side); "
+                "%zu faces flipped, %zu degenerate\n",
                 r.remesh_psnr, r.remesh_psnr_hausdorff, r.remesh_flipped, r.remesh_degenerate);
     std::printf("placement    %zu vertices through the surface map, %zu outside it (%zu input vertices clamped)\n",
                 r.fit_mapped, r.fit_unmapped, r.map_clamped);

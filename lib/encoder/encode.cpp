@@ -188,9 +188,20 @@ std::vector<size_t> slid_on_turned(const std::vector<uint32_t> &tris, const std:
 constexpr size_t kPrefixSamples = 20000;
 constexpr uint32_t kPrefixSeed = 1;
 constexpr Sampling kPrefixSampling = Sampling::area;
-// The fit's measure and the report's.
-constexpr size_t kFitSamples = 200000;
+// The fit's measure, which weighs each fit against the target and the
+// fit of a level fewer (by 1.5 dB): its RMS by area too, where 50,000
+// points a side put the standard deviation over seeds at 0.01 to 0.07 dB
+// on the prefixes above; its Hausdorff distance over those and every
+// vertex (the fitted mesh's, queried against the input's small index, are
+// the cheap ones). About half the time the report's measure takes.
+constexpr size_t kFitSamples = 50000;
 constexpr uint32_t kFitSeed = 1;
+constexpr Sampling kFitSampling = Sampling::area_with_vertex_max;
+// The report's measure of the file kept, once: every vertex of both meshes
+// (where the farthest points mostly are) and 200,000 points a side, as
+// compare_surfaces and `make eval` measure.
+constexpr size_t kReportSamples = 200000;
+constexpr uint32_t kReportSeed = 1;
 
 // RMS surface PSNR against the input (`from`: DistanceFrom(input,
 // kPrefixSamples, kPrefixSeed, index, kPrefixSampling)) of what the first
@@ -357,13 +368,13 @@ bool has_creases(const Mesh &input) {
 struct InputContext {
     Mesh mesh;
     std::unique_ptr<SurfaceIndex> index;
-    // The fit's measure, surface_distance(mesh, b, kFitSamples, kFitSeed),
-    // and prefix_psnr's, DistanceFrom(mesh, kPrefixSamples, kPrefixSeed,
+    // The fit's measure, surface_distance(mesh, b, kFitSamples, kFitSeed,
+    // threads, index, kFitSampling), and prefix_psnr's, DistanceFrom(mesh, kPrefixSamples, kPrefixSeed,
     // index, kPrefixSampling).
     std::unique_ptr<DistanceFrom> fit_from, prefix_from;
     explicit InputContext(const Mesh &input) : mesh(clean(input, nullptr)) {
         index = std::make_unique<SurfaceIndex>(mesh);
-        fit_from = std::make_unique<DistanceFrom>(mesh, kFitSamples, kFitSeed, index.get());
+        fit_from = std::make_unique<DistanceFrom>(mesh, kFitSamples, kFitSeed, index.get(), kFitSampling);
         prefix_from = std::make_unique<DistanceFrom>(mesh, kPrefixSamples, kPrefixSeed, index.get(), kPrefixSampling);
     }
     InputContext(const InputContext &) = delete;  // the measures hold references to mesh and index
@@ -650,7 +661,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
                 fm.positions.assign(f.targets.begin(), f.targets.end());
                 const Mesh basef = basef_of(grid, dm);
                 fid = check_faces(fm, f.surface_normal, surface, mesh, size_t(tn) * tn, &basef);
-                d = in.fit_from->to(fm, threads);  // surface_distance(mesh, fm, kFitSamples, kFitSeed)
+                d = in.fit_from->to(fm, threads);
             }
             progress.say("fitted %u levels: %.1f dB RMS, %.1f dB Hausdorff, %zu faces flipped, %zu degenerate; "
                          "%zu vertices through the map, %zu outside it, %zu relaxation moves, %zu repair moves "
@@ -1337,7 +1348,8 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
     auto finish = [&]() {
         if (o.measure_fit) {
             progress.say("measuring the fit to the input");
-            const SurfaceDistance fit = in.fit_from->to(decode_full(fa, uint32_t(a.levels)), resolve_threads(o.threads));
+            const SurfaceDistance fit = DistanceFrom(mesh, kReportSamples, kReportSeed, in.index.get())
+                                            .to(decode_full(fa, uint32_t(a.levels)), resolve_threads(o.threads));
             a.fit_rms = fit.rms;
             a.fit_hausdorff = fit.hausdorff;
             a.fit_psnr = fit.psnr_rms;

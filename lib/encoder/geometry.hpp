@@ -151,15 +151,18 @@ Mesh clean(const Mesh &m, CleanReport *report);
 // Sampled symmetric distance between two surfaces.
 struct SurfaceDistance {
     double rms_ab = 0, rms_ba = 0, rms = 0, hausdorff = 0, diag = 0, psnr_rms = 0, psnr_hausdorff = 0;
-    size_t samples = 0;  // on both meshes together
+    size_t samples = 0;  // the RMS pools, on both meshes together
 };
 // What a measure samples on each surface: every vertex a face uses and
-// points spread uniformly by area, or those points alone. The vertices
-// weigh the detail where a mesh is dense (an input's features; the
-// rebuilt mesh's vertices, most of a dense one's samples, the faces its
-// area samples already cover); by area alone the RMS is an unbiased
-// estimate of the RMS over both surfaces, whatever the meshes' sampling.
-enum class Sampling { vertices_and_area, area };
+// points spread uniformly by area (vertices_and_area), those points alone
+// (area), or both with the RMS over the points alone and the maximum over
+// all (area_with_vertex_max). In an RMS the vertices weigh the detail
+// where a mesh is dense (an input's features; a finely subdivided mesh's
+// vertices, most of its samples, where its area samples are already);
+// by area alone the RMS is an unbiased estimate of the RMS over both
+// surfaces, whatever the meshes' sampling. The farthest points of one
+// surface from the other are mostly vertices.
+enum class Sampling { vertices_and_area, area, area_with_vertex_max };
 // Samples each mesh at every vertex a face uses (unless `sampling` is
 // area and the mesh has a face of non-zero area) plus `samples_per_mesh` points spread uniformly by area (the same
 // for the same seed on every platform), and measures each sample's

@@ -38,8 +38,9 @@ double uniform(std::mt19937 &rng) {
 
 // Every vertex a face uses (unless `sampling` is area and some face has
 // area: a surface of none has its vertices alone), then `count` points
-// uniform by area.
-std::vector<double> samples(const Mesh &m, size_t count, std::mt19937 &rng, Sampling sampling) {
+// uniform by area. *rms_from: the first the RMS pools (past the vertices
+// for area_with_vertex_max where there are area points, else 0).
+std::vector<double> samples(const Mesh &m, size_t count, std::mt19937 &rng, Sampling sampling, size_t *rms_from) {
     std::vector<double> cumulative(m.num_faces());
     double total = 0;
     for (size_t f = 0; f < m.num_faces(); ++f) {
@@ -55,12 +56,13 @@ std::vector<double> samples(const Mesh &m, size_t count, std::mt19937 &rng, Samp
         cumulative[f] = total;
     }
     std::vector<double> out;
-    if (sampling == Sampling::vertices_and_area || !(total > 0)) {
+    if (sampling != Sampling::area || !(total > 0)) {
         std::vector<uint8_t> used(m.num_vertices(), 0);
         for (uint32_t i : m.indices) used[i] = 1;
         for (size_t v = 0; v < m.num_vertices(); ++v)
             if (used[v]) out.insert(out.end(), &m.positions[3 * v], &m.positions[3 * v] + 3);
     }
+    *rms_from = sampling == Sampling::area_with_vertex_max && total > 0 ? out.size() / 3 : 0;
     if (!(total > 0)) return out;  // nothing has area: the vertices are all there is
     out.reserve(out.size() + 3 * count);
     for (size_t s = 0; s < count; ++s) {
@@ -125,10 +127,12 @@ std::vector<uint32_t> spatial_order(const std::vector<double> &points) {
 struct SortedPoints {
     std::vector<double> xyz;
     std::vector<uint32_t> order;
+    size_t rms_from = 0;  // in sample order, the first the RMS pools
 };
 
-SortedPoints sorted_points(const std::vector<double> &points) {
+SortedPoints sorted_points(const std::vector<double> &points, size_t rms_from) {
     SortedPoints s;
+    s.rms_from = rms_from;
     s.order = spatial_order(points);
     s.xyz.resize(points.size());
     for (size_t j = 0; j < s.order.size(); ++j) std::copy_n(&points[3 * size_t(s.order[j])], 3, &s.xyz[3 * j]);
@@ -137,21 +141,24 @@ SortedPoints sorted_points(const std::vector<double> &points) {
 
 // The closest-point queries run in blocks of that order on up to `threads`
 // threads; the sum is taken afterwards, in sample order, as on one thread.
+// The maximum is over every point, the sum and its count over those from
+// points.rms_from on.
 OneSided one_sided(const SortedPoints &points, const SurfaceIndex &to, double rounding, int threads) {
     OneSided r;
-    r.n = points.order.size();
-    std::vector<double> sorted_d2(r.n);
+    const size_t n = points.order.size();
+    std::vector<double> sorted_d2(n);
     constexpr size_t kBlock = 4096;
-    parallel_for(threads, (r.n + kBlock - 1) / kBlock, [&](size_t b) {
+    parallel_for(threads, (n + kBlock - 1) / kBlock, [&](size_t b) {
         uint32_t hint = 0;
-        for (size_t j = b * kBlock; j < std::min(r.n, (b + 1) * kBlock); ++j)
+        for (size_t j = b * kBlock; j < std::min(n, (b + 1) * kBlock); ++j)
             sorted_d2[j] = to.closest_dist2(&points.xyz[3 * j], &hint);
     });
-    std::vector<double> d2(r.n);
-    for (size_t j = 0; j < r.n; ++j) d2[points.order[j]] = sorted_d2[j];
-    for (size_t i = 0; i < r.n; ++i) {
+    std::vector<double> d2(n);
+    for (size_t j = 0; j < n; ++j) d2[points.order[j]] = sorted_d2[j];
+    r.n = n - points.rms_from;
+    for (size_t i = 0; i < n; ++i) {
         const double e = d2[i] < rounding * rounding ? 0 : d2[i];
-        r.sum2 += e;
+        if (i >= points.rms_from) r.sum2 += e;
         r.max = std::max(r.max, e);
     }
     r.max = std::sqrt(r.max);
@@ -190,7 +197,9 @@ DistanceFrom::DistanceFrom(const Mesh &a, size_t samples_per_mesh, uint32_t seed
     geom::check_mesh(a, "surface distance, first mesh");
     samples_ = std::make_unique<Samples>();
     samples_->rng.seed(seed);
-    samples_->points = sorted_points(samples(a, samples_per_mesh, samples_->rng, sampling));
+    size_t rms_from = 0;
+    const std::vector<double> points = samples(a, samples_per_mesh, samples_->rng, sampling, &rms_from);
+    samples_->points = sorted_points(points, rms_from);
     if (!index_a) {
         own_index_ = std::make_unique<SurfaceIndex>(a);
         index_a = own_index_.get();
@@ -210,7 +219,9 @@ SurfaceDistance DistanceFrom::to(const Mesh &b, int threads) const {
 SurfaceDistance DistanceFrom::to(const Mesh &b, const SurfaceIndex &index_b, int threads) const {
     check_second(a_, b);
     std::mt19937 rng = samples_->rng;
-    const SortedPoints on_b = sorted_points(samples(b, count_, rng, sampling_));
+    size_t rms_from = 0;
+    const std::vector<double> points = samples(b, count_, rng, sampling_, &rms_from);
+    const SortedPoints on_b = sorted_points(points, rms_from);
     // Samples are built in double from float corners and the closest point
     // is found in double again, so a sample on the other surface is
     // typically some 1e-16 of the coordinates off it. Distances that small
