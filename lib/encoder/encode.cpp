@@ -181,8 +181,11 @@ std::vector<size_t> slid_on_turned(const std::vector<uint32_t> &tris, const std:
 // both surfaces whatever the meshes' vertex counts, and 20,000 points a
 // side put its standard deviation over seeds at 0.04 to 0.09 dB (horse,
 // rocker-arm, fandisk and Duck, prefixes at 0.5 to 8 bits per input
-// vertex; two files' prefixes share the input's points, so their
-// difference varies less). With every vertex as well, the rebuilt mesh's
+// vertex) and 0.13 to 0.18 dB on whole files (rocker-arm, fandisk,
+// camelhead: there the error is in fewer, larger places); two files'
+// prefixes share the input's points, so their difference varies less.
+// 50,000 points took a sixth to a third more of the encode, for the same
+// files on those three. With every vertex as well, the rebuilt mesh's
 // vertices (four times as many a level) were most of the work, and the
 // weight of the input's own grew as the points were made fewer.
 constexpr size_t kPrefixSamples = 20000;
@@ -191,7 +194,7 @@ constexpr Sampling kPrefixSampling = Sampling::area;
 // The fit's measure, which weighs each fit against the target and the
 // fit of a level fewer (by 1.5 dB): its RMS by area too, where 50,000
 // points a side put the standard deviation over seeds at 0.01 to 0.07 dB
-// on the prefixes above; its Hausdorff distance over those and every
+// on the prefixes above and 0.06 to 0.12 on whole files; its Hausdorff distance over those and every
 // vertex (the fitted mesh's, queried against the input's small index, are
 // the cheap ones). About half the time the report's measure takes.
 constexpr size_t kFitSamples = 50000;
