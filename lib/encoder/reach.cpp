@@ -93,11 +93,16 @@ size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::ve
         cross_of(&x[3 * size_t(indices[3 * f])], &x[3 * size_t(indices[3 * f + 1])], &x[3 * size_t(indices[3 * f + 2])],
                  n);
     };
+    Mesh fitted;
+    fitted.indices = indices;
+    std::unique_ptr<SurfaceIndex> index;
     for (int pass = 0; pass < passes; ++pass) {
-        Mesh fitted;
+        // The mesh as the last pass left it: its index built once, then
+        // refitted (the faces stay).
         fitted.positions.assign(x.begin(), x.end());
-        fitted.indices = indices;
-        const SurfaceIndex here(fitted);
+        if (index) index->refit(fitted);
+        else index = std::make_unique<SurfaceIndex>(fitted);
+        const SurfaceIndex &here = *index;
         std::vector<double> num(3 * V, 0.0), den(V, 0.0), normal(3 * V, 0.0);
         for (size_t f = 0; f < indices.size() / 3; ++f) {
             double n[3];
