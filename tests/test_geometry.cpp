@@ -798,6 +798,13 @@ void distance_checks() {
     // The same points as the default's after its vertices: the area
     // points are drawn alike, so the one-sided sums differ by the vertices'.
     EXPECT(hd_area.rms_ab != hd.rms_ab);
+    // With the vertices in the maximum alone: the RMS is the area points'
+    // (the same points), the maximum that of every vertex and those points
+    // (here a vertex, farther than every area point).
+    const srm::SurfaceDistance hd_vmax =
+        srm::surface_distance(sphere, holed, 5000, 4, 1, nullptr, srm::Sampling::area_with_vertex_max);
+    EXPECT(hd_vmax.samples == 2 * 5000 && hd_vmax.rms == hd_area.rms && hd_vmax.rms_ab == hd_area.rms_ab);
+    EXPECT(hd_vmax.hausdorff == hd.hausdorff && hd_vmax.hausdorff > hd_area.hausdorff);
     // A surface with no area has its vertices as its samples, by area too.
     srm::Mesh flat_line;
     flat_line.positions = {0, 0, 0, 1, 0, 0, 2, 0, 0};

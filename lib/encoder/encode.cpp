@@ -194,24 +194,26 @@ constexpr Sampling kPrefixSampling = Sampling::area;
 // The fit's measure, which weighs each fit against the target and the
 // fit of a level fewer (by 1.5 dB): its RMS by area too, where 50,000
 // points a side put the standard deviation over seeds at 0.01 to 0.07 dB
-// on the prefixes above and 0.06 to 0.12 on whole files; its Hausdorff distance over those and every
-// vertex (the fitted mesh's, queried against the input's small index, are
-// the cheap ones). About half the time the report's measure takes.
+// on the prefixes above and 0.06 to 0.12 on whole files; its Hausdorff
+// distance over those and every vertex (the fitted mesh's, queried
+// against the input's small index, are the cheap ones). About half the
+// time the report's measure takes.
 constexpr size_t kFitSamples = 50000;
 constexpr uint32_t kFitSeed = 1;
 constexpr Sampling kFitSampling = Sampling::area_with_vertex_max;
 // The report's measure of the file kept, once: every vertex of both meshes
-// (where the farthest points mostly are) and 200,000 points a side, as
+// (where far points often are) and 200,000 points a side, as
 // compare_surfaces and `make eval` measure.
 constexpr size_t kReportSamples = 200000;
 constexpr uint32_t kReportSeed = 1;
 
 // RMS surface PSNR against the input (`from`: DistanceFrom(input,
 // kPrefixSamples, kPrefixSeed, index, kPrefixSampling)) of what the first
-// `bytes` of a container rebuild at level L, read front to back. The rebuilt mesh's index is
-// *own refitted in place if that holds one (an index of another prefix of
-// the file at L: the same faces), else a copy of `like` refitted if that
-// is given, else built, and then kept in *own if that is given.
+// `bytes` of a container rebuild at level L, read front to back. The
+// rebuilt mesh's index is *own refitted in place if that holds one (an
+// index of another prefix of the file at L: the same faces), else a copy
+// of `like` refitted if that is given, else built, and then kept in *own
+// if that is given.
 double prefix_psnr(const std::vector<uint8_t> &file, size_t bytes, uint32_t L, const DistanceFrom &from,
                    int threads, const SurfaceIndex *like, std::unique_ptr<SurfaceIndex> *own) {
     srm_info info;
@@ -255,8 +257,8 @@ constexpr size_t kLargeFaces = size_t(1) << 19;
 // prefix_psnr of every job against `from` (the input's, DistanceFrom(input,
 // kPrefixSamples, kPrefixSeed, index, kPrefixSampling)), in job order. The
 // jobs run at once on up to `threads` threads (each its own decoder and
-// measurement) or, for meshes of more than kLargeFaces faces (`large`), one after the other, each
-// measuring on all of them. The prefixes of one file at one level share
+// measurement) or, for meshes of more than kLargeFaces faces (`large`),
+// one after the other, each measuring on all of them. The prefixes of one file at one level share
 // their faces: the first one's surface index is built, and the others'
 // refitted from it (bunny's 397,312 faces: about 40 ms against 290 for a
 // build); for a large mesh, one file's jobs after the other's, refitting
@@ -372,8 +374,8 @@ struct InputContext {
     Mesh mesh;
     std::unique_ptr<SurfaceIndex> index;
     // The fit's measure, surface_distance(mesh, b, kFitSamples, kFitSeed,
-    // threads, index, kFitSampling), and prefix_psnr's, DistanceFrom(mesh, kPrefixSamples, kPrefixSeed,
-    // index, kPrefixSampling).
+    // threads, index, kFitSampling), and prefix_psnr's, DistanceFrom(mesh,
+    // kPrefixSamples, kPrefixSeed, index, kPrefixSampling).
     std::unique_ptr<DistanceFrom> fit_from, prefix_from;
     explicit InputContext(const Mesh &input) : mesh(clean(input, nullptr)) {
         index = std::make_unique<SurfaceIndex>(mesh);

@@ -160,17 +160,19 @@ struct SurfaceDistance {
 // where a mesh is dense (an input's features; a finely subdivided mesh's
 // vertices, most of its samples, where its area samples are already);
 // by area alone the RMS is an unbiased estimate of the RMS over both
-// surfaces, whatever the meshes' sampling. The farthest points of one
-// surface from the other are mostly vertices.
+// surfaces, whatever the meshes' sampling. Far points are often at
+// vertices (an input's tips, a fitted mesh's corners), so a maximum over
+// them as well comes nearer the Hausdorff distance.
 enum class Sampling { vertices_and_area, area, area_with_vertex_max };
 // Samples each mesh at every vertex a face uses (unless `sampling` is
-// area and the mesh has a face of non-zero area) plus `samples_per_mesh` points spread uniformly by area (the same
-// for the same seed on every platform), and measures each sample's
-// distance to the other surface.
+// area and the mesh has a face of non-zero area) plus `samples_per_mesh`
+// points spread uniformly by area (the same for the same seed on every
+// platform), and measures each sample's distance to the other surface.
 // Distances below 1e-12 of the largest coordinate magnitude are rounding in
 // the sampling and count as 0, so that a mesh is at distance 0 from itself.
-// rms = sqrt((sum_ab + sum_ba) / (n_a + n_b)); hausdorff is the larger
-// one-sided maximum; diag is bbox_diagonal(a); psnr_x = 20 log10(diag / x),
+// rms = sqrt((sum_ab + sum_ba) / (n_a + n_b)) over the samples the RMS
+// pools (for area_with_vertex_max, the area points); hausdorff is the
+// larger one-sided maximum, over every sample; diag is bbox_diagonal(a); psnr_x = 20 log10(diag / x),
 // +infinity when x is 0. Throws srm::Error when either mesh has no faces.
 // The queries run on up to `threads` threads; the result is the same for
 // any count. index_a, if given, must be SurfaceIndex(a) (saves building it).
