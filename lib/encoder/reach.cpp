@@ -60,6 +60,24 @@ void faces_around(const std::vector<uint32_t> &indices, size_t V, std::vector<ui
     for (uint32_t &a : around) a /= 3;  // corner to face
 }
 
+// The fitted mesh's surface index as the passes move its vertices over
+// faces that stay: built for the first pass, refitted for each after (a
+// refit costs a small part of a build).
+class PassIndex {
+public:
+    explicit PassIndex(const std::vector<uint32_t> &indices) { fitted_.indices = indices; }
+    const SurfaceIndex &at(const std::vector<double> &x) {
+        fitted_.positions.assign(x.begin(), x.end());
+        if (index_) index_->refit(fitted_);
+        else index_ = std::make_unique<SurfaceIndex>(fitted_);
+        return *index_;
+    }
+
+private:
+    Mesh fitted_;
+    std::unique_ptr<SurfaceIndex> index_;
+};
+
 }  // namespace
 
 size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::vector<uint32_t> &indices,
@@ -93,16 +111,9 @@ size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::ve
         cross_of(&x[3 * size_t(indices[3 * f])], &x[3 * size_t(indices[3 * f + 1])], &x[3 * size_t(indices[3 * f + 2])],
                  n);
     };
-    Mesh fitted;
-    fitted.indices = indices;
-    std::unique_ptr<SurfaceIndex> index;
+    PassIndex index(indices);
     for (int pass = 0; pass < passes; ++pass) {
-        // The mesh as the last pass left it: its index built once, then
-        // refitted (the faces stay).
-        fitted.positions.assign(x.begin(), x.end());
-        if (index) index->refit(fitted);
-        else index = std::make_unique<SurfaceIndex>(fitted);
-        const SurfaceIndex &here = *index;
+        const SurfaceIndex &here = index.at(x);  // the mesh as the last pass left it
         std::vector<double> num(3 * V, 0.0), den(V, 0.0), normal(3 * V, 0.0);
         for (size_t f = 0; f < indices.size() / 3; ++f) {
             double n[3];
@@ -227,16 +238,9 @@ size_t reach_tips(const Mesh &input, const SurfaceIndex &surface, const std::vec
     auto corner = [&](size_t f, int c) { return geom::load(&x[3 * size_t(indices[3 * f + size_t(c)])]); };
     auto in_point = [&](size_t i) { return geom::load(&input.positions[3 * i]); };
     size_t moved = 0;
-    Mesh fitted;
-    fitted.indices = indices;
-    std::unique_ptr<SurfaceIndex> index;
+    PassIndex index(indices);
     for (int pass = 0; pass < passes; ++pass) {
-        // The mesh as the moves left it: built once, then refitted (its
-        // faces stay; a refit costs a small part of a build).
-        fitted.positions.assign(x.begin(), x.end());
-        if (index) index->refit(fitted);
-        else index = std::make_unique<SurfaceIndex>(fitted);
-        const SurfaceIndex &here = *index;
+        const SurfaceIndex &here = index.at(x);  // the mesh as the moves left it
         // Every input vertex's nearest face and distance, on up to
         // `threads` threads (each query on its own).
         std::vector<uint32_t> near_face(NI);
