@@ -1146,13 +1146,17 @@ void test_ceiling_choice(void **) {
     // a hundredth of its height: 2.5 steps of it), the first file already
     // turns or flattens so many faces at full rate that four for each among
     // a level more's children would pass the guard's limit: the level more
-    // is not coded, and the file is the first one.
+    // is not coded, and the file is the one made without level choices
+    // (under the same ceiling, which also sets how far the fit reaches for
+    // the input's far points).
     srm::Mesh pressed = m;
     for (size_t i = 2; i < pressed.positions.size(); i += 3) pressed.positions[i] *= 0.01f;
     o.grid_bits = 8;
-    o.ceiling_db = 0;
+    o.ceiling_db = 400;
+    o.level_choice = false;
     srm::EncodeReport coarse, coarse_raised;
     const std::vector<uint8_t> a8 = srm::encode(pressed, o, &coarse);
+    o.level_choice = true;
     const size_t bad = coarse.flipped_faces + coarse.degenerate_faces;
     std::printf("  on an 8-bit grid: %zu of %zu faces turned or flattened at %zu levels\n", bad, coarse.faces,
                 coarse.levels);

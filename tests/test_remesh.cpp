@@ -250,19 +250,18 @@ srm::Mesh flat_grid(int n) {
     return m;
 }
 
-// Far points (reach_tips): an input spike narrower than anything the
-// least-squares steps would pull up, over a fitted mesh of finer flat
-// triangles, takes the fitted vertex under it onto its tip; no face turns
+// Far points (reach_tips): an input spike over a fitted mesh of much finer
+// flat triangles takes the fitted vertex under it onto its tip; no face turns
 // over, nothing away from the spike moves, a tolerance above the spike's
 // height moves nothing, and any thread count gives the same mesh. A
-// second, lower spike is not reached: of 1,681 input vertices one alone is
-// among the farthest thousandth.
+// second, lower spike is not reached: of 169 input vertices one alone is
+// among the farthest hundredth.
 void test_reach_tips(void **) {
     run([] {
-        srm::Mesh input = flat_grid(40);  // 1,681 vertices: one may be far (a thousandth)
-        const size_t tip = 20 * 41 + 20;  // (0.5, 0.5)
+        srm::Mesh input = flat_grid(12);  // 169 vertices: one may be far (a hundredth)
+        const size_t tip = 6 * 13 + 6;  // (0.5, 0.5)
         input.positions[3 * tip + 2] = 0.05f;
-        input.positions[3 * (10 * 41 + 10) + 2] = 0.04f;  // (0.25, 0.25)
+        input.positions[3 * (3 * 13 + 3) + 2] = 0.04f;  // (0.25, 0.25)
         const srm::SurfaceIndex surface(input);
         const srm::Mesh fitted = flat_grid(160);
         const size_t V = fitted.num_vertices(), F = fitted.num_faces();

@@ -253,14 +253,14 @@ size_t reach_tips(const Mesh &input, const SurfaceIndex &surface, const std::vec
                 dist[i] = std::sqrt(h.dist2);
             }
         });
-        // Far: beyond the tolerance, and among the farthest thousandth of
+        // Far: beyond the tolerance, and among the farthest hundredth of
         // the input's vertices (outliers: on a coarse input many of its
         // vertices lie off a finer lattice by about as much, corners its
         // triangles cut, and moving them all costs more bytes than it buys).
         // The first pass's distances set it for all.
         if (pass == 0) {
             std::vector<double> d = dist;
-            const size_t k = NI / 1000;  // the (k + 1)-th farthest bounds the far ones
+            const size_t k = NI / 100;  // the (k + 1)-th farthest bounds the far ones
             std::nth_element(d.begin(), d.begin() + ptrdiff_t(k), d.end(), std::greater<double>());
             tolerance = std::max(tolerance, d[k]);
         }

@@ -23,7 +23,7 @@ size_t reach_input(const Mesh &input, const SurfaceIndex &surface, const std::ve
 // The input's far points the least-squares steps leave out (a tip or a
 // spike narrower than the triangles around it, whose pull is averaged
 // away). Far: an input vertex farther from the mesh than `tolerance` and
-// than all but a thousandth of the input's vertices (outliers; on a coarse
+// than all but a hundredth of the input's vertices (outliers; on a coarse
 // input many vertices lie off a finer lattice by about as much, corners its
 // triangles cut, and moving them all costs more bytes than it buys). Each
 // far vertex, farthest first, takes a movable corner of its nearest face,

@@ -18,7 +18,7 @@ struct FitOptions {
     bool normal_placement = true;  // new vertices where the normal through their prediction meets the surface
     int reach_passes = 0;    // passes moving the last two levels' vertices across towards the input (reach.hpp)
     // Input vertices farther than this from the fitted mesh (and among its
-    // farthest thousandth) take one of those vertices onto them or towards
+    // farthest hundredth) take one of those vertices onto them or towards
     // them, where nothing around ends up farther (reach_tips); 0: none.
     double tip_tolerance = 0;
     // Relaxation moves a vertex only where the midpoints of its edges stay
