@@ -1,5 +1,4 @@
 /* spiht.c - set partitioning in hierarchical trees (see spiht.h). */
-#include <string.h>
 
 #include "spiht.h"
 
@@ -302,7 +301,13 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_forest *f, uint32_t max_dir_bits, sy
     int32_t top, plane;
     forest_view v;
     view_init(&v, f, coef);
-    memset(coef, 0, (size_t)count * sizeof *coef);
+    /* What the passes read of a coefficient before it is significant;
+     * make_significant() sets the rest. Two bytes a coefficient rather
+     * than all sixteen. */
+    for (t = 0; t < count; ++t) {
+        coef[t].sig = 0;
+        coef[t].sig_children = 0;
+    }
     for (t = 0; t < SRM_SPIHT_CONTEXTS; ++t) srm_ctx_init(&cx[t]);
     if ((top = symbol(ctx, SRM_SYM_TOP, 0, 0, 5, 0)) < 0) return SRM_OK;
     if (top > SRM_MAX_PLANE) return SRM_E_CORRUPT;

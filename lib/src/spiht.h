@@ -61,15 +61,18 @@ typedef struct srm_spiht_io {
     void *ctx;
 } srm_spiht_io;
 
+/* SPIHT fills a coefficient's fields when it turns significant: before
+ * that only sig (0) and sig_children are set, and the others are left as
+ * they were (see srm_spiht_run). */
 typedef struct srm_coef {
     uint32_t mag;   /* known bits of the scaled magnitude */
-    uint8_t plane;  /* lowest known bit plane (valid when significant) */
     uint8_t sig;    /* significant with sign and direction read */
+    uint8_t sig_children; /* children significant so far (a type-B set's context) */
+    uint8_t plane;  /* lowest known bit plane (valid when significant) */
     uint8_t neg;
     uint8_t bits;   /* direction bits per axis known so far */
-    uint16_t cx, cy;/* their codes: the leading `bits` bits of the full codes */
     uint8_t full;   /* direction bits per axis in all (B of section 6) */
-    uint8_t sig_children; /* children significant so far (a type-B set's context) */
+    uint16_t cx, cy;/* their codes: the leading `bits` bits of the full codes */
 } srm_coef;
 
 /* Direction bits per axis read with the significance; the rest come one
@@ -89,6 +92,9 @@ size_t srm_spiht_scratch_size(uint32_t num_trees, uint32_t stride);
 
 /* Runs SPIHT over the forest, filling coef (num_trees * stride entries):
  * vector coefficients, or with max_dir_bits 0 scalar ones (no direction).
+ * A coefficient that is not significant has sig 0; its fields but
+ * sig_children keep what the array held (a magnitude of 0 whatever they
+ * are: srm_coef_magnitude).
  * Returns SRM_E_CORRUPT for a top plane above SRM_MAX_PLANE, else SRM_OK,
  * also when the stream ends early (a prefix is a valid stream). */
 srm_error srm_spiht_run(const srm_forest *f, uint32_t max_dir_bits, const srm_spiht_io *io, srm_coef *coef,
