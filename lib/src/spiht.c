@@ -116,18 +116,22 @@ SRM_HOT int32_t read_fast(void *ctx, int kind, uint32_t node, uint32_t plane, ui
             mask = 0u - bit;
             r->code -= bound & mask;
             r->range = bound + ((r->range - 2u * bound) & mask);
+            srm_ctx_update(c, bit);
         } else if (r->code < bound) {
             /* Mostly one way: a branch, whose predicted path leaves the
-             * next decision less to wait for than masks would. */
+             * next decision less to wait for than masks would. Each side
+             * updates the context with its bit a constant, which leaves
+             * one of the update's two terms. */
             r->range = bound;
             bit = 0;
+            srm_ctx_update(c, 0);
         } else {
             r->code -= bound;
             r->range -= bound;
             bit = 1;
+            srm_ctx_update(c, 1);
         }
         fast_normalize(r);
-        srm_ctx_update(c, bit);
         return (int32_t)bit;
     }
     n = kind == SRM_SYM_TOP ? 5u : bits;
