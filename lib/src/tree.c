@@ -161,7 +161,7 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
         int32_t hd[3]; /* half the edge: (q - p) / 2 */
         int k;
         m.f = q[i].p.f;
-        for (k = 0; k < 3; ++k) {
+        SRM_UNROLL3 for (k = 0; k < 3; ++k) {
             hd[k] = (q[i].q.b[k] - q[i].p.b[k]) / 2;
             m.b[k] = q[i].p.b[k] + hd[k];
         }
@@ -183,7 +183,7 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
         q[tail].p.b[0] = e.p.b[0] - hd[1];
         q[tail].p.b[1] = e.p.b[1] - hd[2];
         q[tail].p.b[2] = e.p.b[2] - hd[0];
-        for (k = 0; k < 3; ++k) q[tail].q.b[k] = q[tail].p.b[k] + hd[k];
+        SRM_UNROLL3 for (k = 0; k < 3; ++k) q[tail].q.b[k] = q[tail].p.b[k] + hd[k];
         ++tail;
         if (s->num_children[i] == 4) {
             srm_pt *a = &q[tail].p, *b = &q[tail].q;
@@ -191,7 +191,7 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
             a->b[0] = e.p.b[0] - hd[2];
             a->b[1] = e.p.b[1] - hd[0];
             a->b[2] = e.p.b[2] - hd[1];
-            for (k = 0; k < 3; ++k) b->b[k] = a->b[k] + hd[k];
+            SRM_UNROLL3 for (k = 0; k < 3; ++k) b->b[k] = a->b[k] + hd[k];
             /* Only a point with a negative weight needs bringing across. */
             if (a->b[0] < 0 || a->b[1] < 0 || a->b[2] < 0) srm_pt_normalize(t, a);
             if (b->b[0] < 0 || b->b[1] < 0 || b->b[2] < 0) srm_pt_normalize(t, b);

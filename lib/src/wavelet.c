@@ -13,15 +13,6 @@
 #define SRM_INLINE static inline
 #endif
 
-/* The frame's loops over three components, unrolled in a build for speed:
- * their vectors then stay in registers rather than in arrays on the stack
- * (about a tenth of a frame's instructions). */
-#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
-#define SRM_UNROLL3 _Pragma("GCC unroll 3")
-#else
-#define SRM_UNROLL3
-#endif
-
 /* round(65536 * sqrt((5 * 4^d + 1) / 6)) for d = levels - level. */
 static const uint32_t kScale[8] = {65536, 122607, 240795, 479355, 957588,
                                                1914616, 3828952, 7657763};
