@@ -95,9 +95,10 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
             const srm_shape *fs = f.shapes[f.boundary[t]];
             const uint32_t *vnode = fs->vnode, *vids = d->vids;
             const uint8_t *level = fs->level;
-            for (i = 0; i < fs->count; ++i) {
+            const uint32_t nodes = fs->count; /* a local: the stores to w may alias fs->count */
+            for (i = 0; i < nodes; ++i) {
                 const uint32_t v = vnode[i] >> 2, c = vnode[i] & 3u, li = level[i];
-                int32_t *x;
+                int32_t *x, value;
                 if (v >= count || (only && !BIT(only, vids[v]))) continue;
                 x = &w[3 * (size_t)vids[v] + c];
                 /* Most coefficients are not significant, and stand for 0
@@ -106,8 +107,8 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
                     *x = 0;
                     continue;
                 }
-                *x = srm_coef_value_by(&coef[i], scale[li], inv[li], shift[li][c]);
-                if (energy) sum[li - 1] += (double)*x * *x;
+                *x = value = srm_coef_value_by(&coef[i], scale[li], inv[li], shift[li][c]);
+                if (energy) sum[li - 1] += (double)value * value;
             }
         }
     }

@@ -197,7 +197,9 @@ void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
     SRM_UNROLL3 for (c = 0; c < 3; ++c) axes[6 + c] = (int32_t)floor_pow2(t[c] + 16384, 15);
 }
 
-void srm_frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3])
+/* The two products of a frame, inlined into srm_frame_value(), which runs
+ * once a vertex. */
+SRM_INLINE void frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3])
 {
     int c;
     SRM_UNROLL3 for (c = 0; c < 3; ++c) {
@@ -207,7 +209,7 @@ void srm_frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3])
     }
 }
 
-void srm_frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3])
+SRM_INLINE void frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3])
 {
     int c;
     SRM_UNROLL3 for (c = 0; c < 3; ++c) {
@@ -216,16 +218,20 @@ void srm_frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3])
     }
 }
 
+void srm_frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3]) { frame_apply(axes, v, out); }
+
+void srm_frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3]) { frame_apply_normal(axes, v, out); }
+
 void srm_frame_value(const int32_t *pos, const uint32_t st[4], const int32_t v[3], int32_t out[3])
 {
     int32_t axes[9];
     int64_t es[3];
     if (v[1] | v[2]) {
         srm_frame_axes(pos, st, axes);
-        srm_frame_apply(axes, v, out);
+        frame_apply(axes, v, out);
     } else {
         /* Most values: the normal one alone, which needs neither tangent. */
         frame_normal(pos, st, axes, es);
-        srm_frame_apply_normal(axes, v[0], out);
+        frame_apply_normal(axes, v[0], out);
     }
 }
