@@ -132,9 +132,24 @@ srm_error srm_shape_build_frame(srm_shape *s, const srm_shape *v, srm_arena *ws)
     return SRM_OK;
 }
 
+/* An edge of the walk: one end and half the vector to the other, in the
+ * end's frame (its face holds the edge's left triangle). The midpoint is
+ * then one addition away, and the children's halves one halving. */
 typedef struct tedge {
-    srm_pt p, q; /* same frame, left triangle in it */
+    srm_pt p;
+    int32_t h[3];
 } tedge;
+
+static void set_edge(tedge *e, uint32_t f, int32_t p0, int32_t p1, int32_t p2, int32_t h0, int32_t h1, int32_t h2)
+{
+    e->p.f = f;
+    e->p.b[0] = p0;
+    e->p.b[1] = p1;
+    e->p.b[2] = p2;
+    e->h[0] = h0;
+    e->h[1] = h1;
+    e->h[2] = h2;
+}
 
 size_t srm_tree_scratch_size(const srm_shape *s, uint32_t out_level)
 {
@@ -146,56 +161,64 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
 {
     const uint32_t n = 1u << out_level, count = s->through[out_level];
     const uint32_t h = t->edge_he[tree], j = h % 3;
+    const uint8_t *level = s->level, *num_children = s->num_children;
+    /* srm_face_vid()'s numbering of the points inside a face, in locals: the
+     * stores to vids could otherwise alias the topology's counts. */
+    const uint32_t first_inner = t->num_vertices + t->num_edges * (n - 1), inner = (n - 1) * (n - 2) / 2;
     tedge *q = (tedge *)scratch;
     uint32_t i, tail = 1;
     /* The root: base edge `tree` in the frame of its first half-edge's face,
-     * which lies on the left of the edge's direction. */
-    q[0].p.f = q[0].q.f = h / 3;
+     * which lies on the left of the edge's direction, from corner j to
+     * corner j + 1. */
+    q[0].p.f = h / 3;
     q[0].p.b[0] = q[0].p.b[1] = q[0].p.b[2] = 0;
-    q[0].q = q[0].p;
+    q[0].h[0] = q[0].h[1] = q[0].h[2] = 0;
     q[0].p.b[j] = (int32_t)n;
-    q[0].q.b[(j + 1) % 3] = (int32_t)n;
+    q[0].h[j] = -(int32_t)(n / 2);
+    q[0].h[(j + 1) % 3] = (int32_t)(n / 2);
     for (i = 0; i < count; ++i) {
-        tedge e;
-        srm_pt m;
-        int32_t hd[3]; /* half the edge: (q - p) / 2 */
-        int k;
-        m.f = q[i].p.f;
-        SRM_UNROLL3 for (k = 0; k < 3; ++k) {
-            hd[k] = (q[i].q.b[k] - q[i].p.b[k]) / 2;
-            m.b[k] = q[i].p.b[k] + hd[k];
-        }
-        vids[i] = srm_face_vid(t, n, m.f, m.b[0], m.b[1], m.b[2]);
-        if (s->level[i] >= out_level || s->num_children[i] == 0) continue;
-        e = q[i]; /* a copy: the children are written through q, which the compiler cannot tell from q[i] */
+        /* The edge in locals: the children are written through q, which
+         * the compiler cannot tell from q[i]. */
+        const uint32_t f = q[i].p.f;
+        const int32_t p0 = q[i].p.b[0], p1 = q[i].p.b[1], p2 = q[i].p.b[2];
+        const int32_t h0 = q[i].h[0], h1 = q[i].h[1], h2 = q[i].h[2];
+        const int32_t m0 = p0 + h0, m1 = p1 + h1, m2 = p2 + h2;
+        int32_t g0, g1, g2; /* the children's half edges: a node with children has an even h */
+        vids[i] = m0 > 0 && m1 > 0 && m2 > 0 ? srm_inner_vid(first_inner, inner, n, f, (uint32_t)m1, (uint32_t)m2)
+                                             : srm_border_vid(t, n, f, m0, m1, m2);
+        if (level[i] >= out_level || num_children[i] == 0) continue;
+        g0 = h0 / 2;
+        g1 = h1 / 2;
+        g2 = h2 / 2;
         /* Halves. */
-        q[tail].p = e.p;
-        q[tail++].q = m;
-        q[tail].p = m;
-        q[tail++].q = e.q;
+        set_edge(&q[tail++], f, p0, p1, p2, g0, g1, g2);
+        set_edge(&q[tail++], f, m0, m1, m2, g0, g1, g2);
         /* Parallel edges: in the triangle (p, q, a) on the left, from the
          * midpoint of p-a to that of q-a, a half-length edge in the same
          * direction; then the same on the right, which for an edge on a base
          * edge lies in the next face. The step from p to the first is the
          * half edge turned 60 degrees counter-clockwise, (-h1, -h2, -h0)
          * (R_d to R_(d+1)), or clockwise, (-h2, -h0, -h1). */
-        q[tail].p.f = q[tail].q.f = e.p.f;
-        q[tail].p.b[0] = e.p.b[0] - hd[1];
-        q[tail].p.b[1] = e.p.b[1] - hd[2];
-        q[tail].p.b[2] = e.p.b[2] - hd[0];
-        SRM_UNROLL3 for (k = 0; k < 3; ++k) q[tail].q.b[k] = q[tail].p.b[k] + hd[k];
-        ++tail;
-        if (s->num_children[i] == 4) {
-            srm_pt *a = &q[tail].p, *b = &q[tail].q;
-            a->f = b->f = e.p.f;
-            a->b[0] = e.p.b[0] - hd[2];
-            a->b[1] = e.p.b[1] - hd[0];
-            a->b[2] = e.p.b[2] - hd[1];
-            SRM_UNROLL3 for (k = 0; k < 3; ++k) b->b[k] = a->b[k] + hd[k];
-            /* Only a point with a negative weight needs bringing across. */
-            if (a->b[0] < 0 || a->b[1] < 0 || a->b[2] < 0) srm_pt_normalize(t, a);
-            if (b->b[0] < 0 || b->b[1] < 0 || b->b[2] < 0) srm_pt_normalize(t, b);
-            ++tail;
+        set_edge(&q[tail++], f, p0 - h1, p1 - h2, p2 - h0, g0, g1, g2);
+        if (num_children[i] == 4) {
+            srm_pt a, b;
+            a.f = b.f = f;
+            a.b[0] = p0 - h2;
+            a.b[1] = p1 - h0;
+            a.b[2] = p2 - h1;
+            b.b[0] = a.b[0] + h0;
+            b.b[1] = a.b[1] + h1;
+            b.b[2] = a.b[2] + h2;
+            /* Only a point with a negative weight needs bringing across;
+             * the half edge is then taken again in the frame it came to. */
+            if (a.b[0] < 0 || a.b[1] < 0 || a.b[2] < 0 || b.b[0] < 0 || b.b[1] < 0 || b.b[2] < 0) {
+                if (a.b[0] < 0 || a.b[1] < 0 || a.b[2] < 0) srm_pt_normalize(t, &a);
+                if (b.b[0] < 0 || b.b[1] < 0 || b.b[2] < 0) srm_pt_normalize(t, &b);
+                set_edge(&q[tail++], a.f, a.b[0], a.b[1], a.b[2], (b.b[0] - a.b[0]) / 2, (b.b[1] - a.b[1]) / 2,
+                         (b.b[2] - a.b[2]) / 2);
+            } else {
+                set_edge(&q[tail++], f, a.b[0], a.b[1], a.b[2], g0, g1, g2);
+            }
         }
     }
 }
