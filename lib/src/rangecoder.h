@@ -54,15 +54,20 @@ static inline void srm_ctx_init(srm_ctx *c)
  * then 1/32. */
 static inline void srm_ctx_update(srm_ctx *c, uint32_t bit)
 {
-    /* By seen: the rate's shift, and seen + 1 up to SRM_CTX_SEEN_MAX (a
-     * look-up, cheaper in the decoder's hot loops than the comparison). */
-    static const uint8_t shift_of[SRM_CTX_SEEN_MAX + 1] = {1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5};
-    static const uint8_t next_seen[SRM_CTX_SEEN_MAX + 1] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 15};
-    const uint32_t n = c->seen, shift = shift_of[n], p = c->p, mask = 0u - bit;
+    /* By seen: the rate's shift in the low byte, and seen + 1 up to
+     * SRM_CTX_SEEN_MAX in the high one (a look-up, cheaper in the decoder's
+     * hot loops than the comparison; one table, one load). */
+#define SRM_RATE(shift, next) ((shift) | (next) << 8)
+    static const uint16_t rate[SRM_CTX_SEEN_MAX + 1] = {
+        SRM_RATE(1, 1),  SRM_RATE(2, 2),  SRM_RATE(2, 3),  SRM_RATE(3, 4),  SRM_RATE(3, 5),  SRM_RATE(3, 6),
+        SRM_RATE(3, 7),  SRM_RATE(4, 8),  SRM_RATE(4, 9),  SRM_RATE(4, 10), SRM_RATE(4, 11), SRM_RATE(4, 12),
+        SRM_RATE(4, 13), SRM_RATE(4, 14), SRM_RATE(4, 15), SRM_RATE(5, 15)};
+#undef SRM_RATE
+    const uint32_t r = rate[c->seen], shift = r & 0xFFu, p = c->p, mask = 0u - bit;
     /* bit ? p - (p >> shift) : p + ((SRM_CTX_ONE - p) >> shift), without a
      * branch the predictor would miss on every unlikely bit. */
     c->p = (uint16_t)(p + (((SRM_CTX_ONE - p) >> shift) & ~mask) - ((p >> shift) & mask));
-    c->seen = next_seen[n];
+    c->seen = (uint16_t)(r >> 8);
 }
 
 /* A byte string in pieces. */
