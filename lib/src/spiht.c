@@ -41,14 +41,15 @@ void srm_coef_wavelet(const srm_coef *c, uint32_t scale_q16, int32_t out[3])
 #endif
 
 /* srm_spiht_decode's range decoder, split for the passes' loops: what
- * every decision touches (range, code, the current piece's bytes) in a
- * struct whose address never escapes, so that the compiler keeps it in
- * registers; the rest (the pieces after this one, the bytes read past the
- * end) in the srm_rc it was started as, which only a used-up piece and the
- * `past` test reach. */
+ * every decision touches (range, code, the current piece's bytes, a copy
+ * of the count of bytes read past the end) in a struct whose address never
+ * escapes, so that the compiler keeps it in registers; the rest (the
+ * pieces after this one, that count) in the srm_rc it was started as,
+ * which only a used-up piece reaches. */
 typedef struct fast_rc {
     uint32_t range, code;
     const uint8_t *p, *end;
+    uint32_t past; /* rest->past, copied when a used-up piece can change it */
     srm_rc *rest;
 } fast_rc;
 
@@ -83,6 +84,7 @@ SRM_HOT void fast_normalize(fast_rc *r)
             b = rest_byte(r->rest);
             r->p = r->rest->p;
             r->end = r->rest->end;
+            r->past = r->rest->past;
         }
         r->range <<= 8;
         r->code = r->code << 8 | b;
@@ -92,7 +94,7 @@ SRM_HOT void fast_normalize(fast_rc *r)
 /* srm_rc_decided() of the code against bound. */
 SRM_HOT int fast_decided(const fast_rc *r, uint32_t bound)
 {
-    const uint32_t past = r->rest->past;
+    const uint32_t past = r->past;
     const uint32_t unknown = past >= 4u ? 0xFFFFFFFFu : (1u << (8u * past)) - 1u;
     return r->code >= bound || bound - r->code > unknown;
 }
@@ -107,7 +109,7 @@ SRM_HOT int32_t read_fast(void *ctx, int kind, uint32_t node, uint32_t plane, ui
     if (c) {
         const uint32_t bound = (r->range >> SRM_CTX_BITS) * c->p;
         uint32_t bit, mask;
-        if (r->rest->past && !fast_decided(r, bound)) return -1;
+        if (r->past && !fast_decided(r, bound)) return -1;
         if (kind == SRM_SYM_REFINE || kind == SRM_SYM_SIGN) {
             /* About a coin toss, which a branch would miss half the time:
              * masks instead (1: code and range lose bound; 0: range
@@ -136,7 +138,7 @@ SRM_HOT int32_t read_fast(void *ctx, int kind, uint32_t node, uint32_t plane, ui
     }
     n = kind == SRM_SYM_TOP ? 5u : bits;
     while (n--) {
-        if (r->rest->past && !fast_decided(r, r->range >> 1)) return -1;
+        if (r->past && !fast_decided(r, r->range >> 1)) return -1;
         r->range >>= 1;
         v <<= 1;
         if (r->code >= r->range) {
@@ -160,6 +162,7 @@ int32_t srm_spiht_rc_symbol(void *ctx, int kind, uint32_t node, uint32_t plane, 
     r.code = rc->code;
     r.p = rc->p;
     r.end = rc->end;
+    r.past = rc->past;
     r.rest = rc;
     v = read_fast(&r, kind, node, plane, bits, c);
     rc->range = r.range;
@@ -218,8 +221,10 @@ SRM_ALWAYS_INLINE int make_significant(symbol_fn symbol, void *ctx, const forest
     const uint32_t bits = full < SRM_DIR_FIRST_BITS ? full : SRM_DIR_FIRST_BITS;
     srm_coef *c = NODE_COEF(v, node);
     /* The parent's sign, if known (section 7.1). */
+    /* By class: 3 (class mod 3), a look-up rather than a division. */
+    static const uint8_t sign_base[SRM_KLASSES] = {0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6};
     const uint32_t sc = pc && pc->sig ? 1u + pc->neg : 0u;
-    srm_ctx *k = &cx[SRM_CTX_SIGN + 3u * (v->klass[b][SRM_NODE_INDEX(node)] % 3u) + sc];
+    srm_ctx *k = &cx[SRM_CTX_SIGN + sign_base[v->klass[b][SRM_NODE_INDEX(node)]] + sc];
     int32_t sign, x, y;
     if ((sign = symbol(ctx, SRM_SYM_SIGN, node, plane, 1, k)) < 0) return 0;
     x = y = 0;
@@ -400,6 +405,7 @@ srm_error srm_spiht_decode(const srm_forest *f, uint32_t max_dir_bits, const srm
     r.code = rc.code;
     r.p = rc.p;
     r.end = rc.end;
+    r.past = rc.past;
     r.rest = &rc;
     return spiht(f, max_dir_bits, read_fast, &r, coef, scratch);
 }
