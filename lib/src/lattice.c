@@ -686,7 +686,7 @@ static void predict_edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
                           *xb = pos + 3 * (size_t)b, *x2 = pos + 3 * (size_t)p2, *x4 = pos + 3 * (size_t)p4,
                           *y2 = pos + 3 * (size_t)q2, *y4 = pos + 3 * (size_t)q4;
             const uint32_t st[4] = {vp, vq, a, b};
-            SRM_UNROLL3 for (c = 0; c < 3; ++c) {
+            SRM_UNROLL(3) for (c = 0; c < 3; ++c) {
                 const int64_t v = 8 * ((int64_t)xp[c] + xq[c]) + 2 * ((int64_t)xa[c] + xb[c]) -
                                   ((int64_t)x2[c] + x4[c] + y2[c] + y4[c]);
                 pred[c] = floor_shift(v + 8, 4);
@@ -708,7 +708,7 @@ static void predict_edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
             acc_add(acc, pos, b, 8192);
         }
     }
-    SRM_UNROLL3 for (c = 0; c < 3; ++c) pred[c] = floor_shift(acc[c] + ((int64_t)1 << (shift - 1)), shift);
+    SRM_UNROLL(3) for (c = 0; c < 3; ++c) pred[c] = floor_shift(acc[c] + ((int64_t)1 << (shift - 1)), shift);
     {
         const uint32_t st[4] = {vp, vq, a, b};
         L->fn(L->ctx, vid, pred, st);
@@ -741,7 +741,7 @@ static inline int predict_regular(const level_ctx *L, uint32_t vid, int32_t ip, 
         const uint32_t st[4] = {vp, vq, a, b};
         int32_t pred[3];
         int c;
-        SRM_UNROLL3 for (c = 0; c < 3; ++c) {
+        SRM_UNROLL(3) for (c = 0; c < 3; ++c) {
             const int64_t v = 8 * ((int64_t)xp[c] + xq[c]) + 2 * ((int64_t)xa[c] + xb[c]) -
                               ((int64_t)x2[c] + x4[c] + y2[c] + y4[c]);
             pred[c] = floor_shift(v + 8, 4);

@@ -12,18 +12,10 @@
 #define SRM_LATTICE_H
 
 #include "topology.h"
+#include "unroll.h"
 
 #define SRM_MAX_VALENCE 16 /* largest valence with a tabled butterfly rule */
 
-/* Loops over a vertex's three coordinates in the per-vertex steps,
- * unrolled in a build for speed (gcc and clang read GCC unroll), so that
- * their values stay in registers rather than in arrays on the stack; left
- * to the compiler in a build for size. */
-#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
-#define SRM_UNROLL3 _Pragma("GCC unroll 3")
-#else
-#define SRM_UNROLL3
-#endif
 
 typedef struct srm_pt {
     uint32_t f;   /* base face whose frame b is in */

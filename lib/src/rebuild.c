@@ -146,7 +146,7 @@ static void rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3], const
         const int32_t v[3] = {x[0], x[1], x[2]};
         srm_frame_value(d->positions, stencil, v, x);
     }
-    SRM_UNROLL3 for (c = 0; c < 3; ++c) x[c] = clamp_position((int64_t)pred[c] + x[c]);
+    SRM_UNROLL(3) for (c = 0; c < 3; ++c) x[c] = clamp_position((int64_t)pred[c] + x[c]);
 }
 
 /* A midpoint whose prediction reads a dirty vertex is dirty, and so is

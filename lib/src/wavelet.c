@@ -117,7 +117,7 @@ SRM_INLINE int scale15(const int64_t v[3], int64_t out[3])
 {
     int64_t m = 0;
     int c, b;
-    SRM_UNROLL3 for (c = 0; c < 3; ++c) {
+    SRM_UNROLL(3) for (c = 0; c < 3; ++c) {
         const int64_t a = v[c] < 0 ? -v[c] : v[c];
         if (a > m) m = a;
     }
@@ -127,10 +127,10 @@ SRM_INLINE int scale15(const int64_t v[3], int64_t out[3])
         /* div_round by 2^(b - 15), in shifts. */
         const int k = b - 15;
         const int64_t half = (int64_t)1 << (k - 1);
-        SRM_UNROLL3 for (c = 0; c < 3; ++c) out[c] = v[c] >= 0 ? (v[c] + half) >> k : -((-v[c] + half) >> k);
+        SRM_UNROLL(3) for (c = 0; c < 3; ++c) out[c] = v[c] >= 0 ? (v[c] + half) >> k : -((-v[c] + half) >> k);
         return 1;
     }
-    SRM_UNROLL3 for (c = 0; c < 3; ++c) out[c] = v[c] * ((int64_t)1 << (15 - b));
+    SRM_UNROLL(3) for (c = 0; c < 3; ++c) out[c] = v[c] * ((int64_t)1 << (15 - b));
     return 1;
 }
 
@@ -143,7 +143,7 @@ SRM_INLINE int unit15(const int64_t v[3], int32_t out[3])
     int c;
     if (len == 0) return 0;
     inv = (int64_t)(((uint64_t)1 << 47) / len);
-    SRM_UNROLL3 for (c = 0; c < 3; ++c) out[c] = (int32_t)floor_pow2(v[c] * inv + ((int64_t)1 << 31), 32);
+    SRM_UNROLL(3) for (c = 0; c < 3; ++c) out[c] = (int32_t)floor_pow2(v[c] * inv + ((int64_t)1 << 31), 32);
     return 1;
 }
 
@@ -156,7 +156,7 @@ SRM_INLINE int frame_normal(const int32_t *pos, const uint32_t st[4], int32_t ax
     int c, sides = 1;
     if (st[2] != SRM_NO_VERTEX && st[3] != SRM_NO_VERTEX) { /* most edges */
         const int32_t *l = pos + 3 * (size_t)st[2], *r = pos + 3 * (size_t)st[3];
-        SRM_UNROLL3 for (c = 0; c < 3; ++c) {
+        SRM_UNROLL(3) for (c = 0; c < 3; ++c) {
             e[c] = (int64_t)q[c] - p[c];
             f[c] = (int64_t)l[c] - r[c];
         }
@@ -165,7 +165,7 @@ SRM_INLINE int frame_normal(const int32_t *pos, const uint32_t st[4], int32_t ax
          * midpoint: l - r = 2 l - (p + q), or (p + q) - 2 r. */
         const int32_t *o = pos + 3 * (size_t)(st[2] != SRM_NO_VERTEX ? st[2] : st[3]);
         const int64_t sign = st[2] != SRM_NO_VERTEX ? 1 : -1;
-        SRM_UNROLL3 for (c = 0; c < 3; ++c) {
+        SRM_UNROLL(3) for (c = 0; c < 3; ++c) {
             e[c] = (int64_t)q[c] - p[c];
             f[c] = sign * (2 * (int64_t)o[c] - ((int64_t)p[c] + q[c]));
         }
@@ -194,7 +194,7 @@ void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
     t[0] = (int64_t)axes[1] * axes[5] - (int64_t)axes[2] * axes[4];
     t[1] = (int64_t)axes[2] * axes[3] - (int64_t)axes[0] * axes[5];
     t[2] = (int64_t)axes[0] * axes[4] - (int64_t)axes[1] * axes[3];
-    SRM_UNROLL3 for (c = 0; c < 3; ++c) axes[6 + c] = (int32_t)floor_pow2(t[c] + 16384, 15);
+    SRM_UNROLL(3) for (c = 0; c < 3; ++c) axes[6 + c] = (int32_t)floor_pow2(t[c] + 16384, 15);
 }
 
 /* The two products of a frame, inlined into srm_frame_value(), which runs
@@ -202,7 +202,7 @@ void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
 SRM_INLINE void frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3])
 {
     int c;
-    SRM_UNROLL3 for (c = 0; c < 3; ++c) {
+    SRM_UNROLL(3) for (c = 0; c < 3; ++c) {
         const int64_t s = (int64_t)v[0] * axes[0 + c] + (int64_t)v[1] * axes[3 + c] + (int64_t)v[2] * axes[6 + c];
         const int64_t w = floor_pow2(s + 16384, 15);
         out[c] = (int32_t)(w > 0x7FFFFFFF ? 0x7FFFFFFF : w < -0x7FFFFFFF ? -0x7FFFFFFF : w);
@@ -212,7 +212,7 @@ SRM_INLINE void frame_apply(const int32_t axes[9], const int32_t v[3], int32_t o
 SRM_INLINE void frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3])
 {
     int c;
-    SRM_UNROLL3 for (c = 0; c < 3; ++c) {
+    SRM_UNROLL(3) for (c = 0; c < 3; ++c) {
         const int64_t w = floor_pow2((int64_t)v * axes[c] + 16384, 15);
         out[c] = (int32_t)(w > 0x7FFFFFFF ? 0x7FFFFFFF : w < -0x7FFFFFFF ? -0x7FFFFFFF : w);
     }
