@@ -575,7 +575,7 @@ typedef struct level_ctx {
     const uint32_t *rv; /* per ring entry: the vertex at distance S along it */
     const uint32_t *g;  /* the face's table */
     int32_t dr[12];     /* R_(k mod 6) in table steps, k < 12 */
-    uint32_t f;
+    uint32_t f, face_first; /* the face walked and srm_face_first() of it */
     int32_t m, S;
     const uint8_t *dirty; /* srm_level_mask's, or null */
     srm_mark_fn mark;
@@ -758,9 +758,12 @@ static inline void edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
     const int32_t m = L->m, S = L->S, W = m + 3, half = (int32_t)((uint32_t)S >> 1);
     /* The midpoint in the level-n lattice; S is even and 2 p + R_d >= 0 in
      * every loop, so no rounding is involved. */
-    const int32_t mi = (2 * pi + kDir[d][1]) * half, mj = (2 * pj + kDir[d][2]) * half;
+    const int32_t mi = (2 * pi + kDir[d][1]) * half, mj = (2 * pj + kDir[d][2]) * half, m0 = m * S - mi - mj;
     if (!L->dirty &&
-        predict_regular(L, srm_face_vid(L->t, L->n, L->f, m * S - mi - mj, mi, mj), (pi + 1) * W + pj + 1, d))
+        predict_regular(L,
+                        m0 > 0 && mi > 0 && mj > 0 ? srm_inner_vid(L->face_first, L->n, (uint32_t)mi, (uint32_t)mj)
+                                                   : srm_border_vid(L->t, L->n, L->f, m0, mi, mj),
+                        (pi + 1) * W + pj + 1, d))
         return;
     predict_edge(L, pi, pj, d);
 }
@@ -802,6 +805,7 @@ void srm_predict_level_masked(const srm_topo *t, uint32_t n, uint32_t spacing, c
         int32_t i, j, c;
         if (mask && mask->faces && !mask->faces[f]) continue;
         L.f = f;
+        L.face_first = srm_face_first(t, n, f);
         face_table(t, n, f, m, S, g);
         /* The loops of srm_for_each_edge(), in units of S. */
         for (j = 0; j < m; ++j)

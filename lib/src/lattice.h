@@ -42,20 +42,22 @@ uint32_t srm_pt_vid(const srm_topo *t, uint32_t n, const srm_pt *p);
  * inline (the callers' loops hoist the invariant parts); those on its
  * border (base vertices and edge points) through srm_border_vid(). */
 uint32_t srm_border_vid(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2);
-/* The point (n - i - j, i, j) of face f inside it (i, j > 0, i + j < n):
- * after the vertices and edge points (first_inner = num_vertices +
- * num_edges (n - 1)), `inner` = (n - 1) (n - 2) / 2 a face, column by
- * column. */
-static inline uint32_t srm_inner_vid(uint32_t first_inner, uint32_t inner, uint32_t n, uint32_t f, uint32_t i,
-                                     uint32_t j)
+/* The point (n - i - j, i, j) of a face inside it (i, j > 0, i + j < n),
+ * from the number of the face's first such point, face_first =
+ * num_vertices + num_edges (n - 1) + f (n - 1) (n - 2) / 2 (the vertices,
+ * then the edge points, then each face's inner points column by column):
+ * for the hot loops, which keep face_first in a local. */
+static inline uint32_t srm_face_first(const srm_topo *t, uint32_t n, uint32_t f)
 {
-    return first_inner + f * inner + (i - 1) * (n - 1) - (i - 1) * i / 2 + (j - 1);
+    return t->num_vertices + t->num_edges * (n - 1) + f * ((n - 1) * (n - 2) / 2);
+}
+static inline uint32_t srm_inner_vid(uint32_t face_first, uint32_t n, uint32_t i, uint32_t j)
+{
+    return face_first + (i - 1) * (n - 1) - (i - 1) * i / 2 + (j - 1);
 }
 static inline uint32_t srm_face_vid(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2)
 {
-    if (b0 > 0 && b1 > 0 && b2 > 0)
-        return srm_inner_vid(t->num_vertices + t->num_edges * (n - 1), (n - 1) * (n - 2) / 2, n, f, (uint32_t)b1,
-                             (uint32_t)b2);
+    if (b0 > 0 && b1 > 0 && b2 > 0) return srm_inner_vid(srm_face_first(t, n, f), n, (uint32_t)b1, (uint32_t)b2);
     return srm_border_vid(t, n, f, b0, b1, b2);
 }
 
