@@ -96,10 +96,11 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
             const uint32_t *vnode = fs->vnode, *vids = d->vids;
             const uint8_t *level = fs->level;
             const uint32_t nodes = fs->count; /* a local: the stores to w may alias fs->count */
+            const int every = !only && count == sh->count; /* each node's vertex is rebuilt */
             for (i = 0; i < nodes; ++i) {
                 const uint32_t v = vnode[i] >> 2, c = vnode[i] & 3u, li = level[i];
                 int32_t *x, value;
-                if (v >= count || (only && !BIT(only, vids[v]))) continue;
+                if (!every && (v >= count || (only && !BIT(only, vids[v])))) continue;
                 x = &w[3 * (size_t)vids[v] + c];
                 /* Most coefficients are not significant, and stand for 0
                  * (srm_coef_value_by's value for them), without energy. */
