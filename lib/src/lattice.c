@@ -457,8 +457,9 @@ static void face_across(const srm_topo *t, uint32_t f, across out[3])
 }
 
 /* The vertex of a point with b[k] < 0 (and the others >= 0): through the
- * face across edge k, as pred_normalize() brings it there. */
-static uint32_t across_vertex(const srm_topo *t, uint32_t n, const across *x, int k, const int32_t b[3])
+ * face across edge k, as pred_normalize() brings it there. Inline, so that
+ * each of face_table()'s calls has its k a constant. */
+static inline uint32_t across_vertex(const srm_topo *t, uint32_t n, const across *x, int k, const int32_t b[3])
 {
     int32_t nb[3];
     if (!x->open) return NO_VERTEX;
