@@ -99,35 +99,6 @@ uint32_t srm_lattice_vertex_count(const srm_topo *t, uint32_t n)
     return v > 0x7FFFFFFFu ? 0 : (uint32_t)v;
 }
 
-/* srm_face_vid() of a point on the face's border: a base vertex or an
- * edge point. */
-uint32_t srm_border_vid(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2)
-{
-    /* Two weights 0: the corner of the third, a base vertex. One weight 0,
-     * say b_k: a point on the edge opposite corner k, half-edge
-     * h = 3f + (k + 1) % 3, at weight `along` of h's head. */
-    uint32_t h, along, e, idx;
-    if (b0 == 0) {
-        if (b1 == 0) return t->faces[3 * f + 2];
-        if (b2 == 0) return t->faces[3 * f + 1];
-        h = 3 * f + 1;
-        along = (uint32_t)b2;
-    } else if (b1 == 0) {
-        if (b2 == 0) return t->faces[3 * f];
-        h = 3 * f + 2;
-        along = (uint32_t)b0;
-    } else if (b2 == 0) {
-        h = 3 * f;
-        along = (uint32_t)b1;
-    } else { /* no weight 0 (callers pass border points): as before, the edge opposite corner 0 */
-        h = 3 * f + 1;
-        along = (uint32_t)b2;
-    }
-    e = t->edge_of[h];
-    idx = t->edge_he[e] == h ? along : n - along;
-    return t->num_vertices + e * (n - 1) + idx - 1;
-}
-
 uint32_t srm_pt_vid(const srm_topo *t, uint32_t n, const srm_pt *p)
 {
     return srm_face_vid(t, n, p->f, p->b[0], p->b[1], p->b[2]);

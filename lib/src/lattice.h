@@ -38,10 +38,41 @@ int srm_pt_normalize(const srm_topo *t, srm_pt *p);
 uint32_t srm_pt_vid(const srm_topo *t, uint32_t n, const srm_pt *p);
 
 /* srm_pt_vid() of the point (b0, b1, b2) of face f (non-negative weights
- * summing to n), for the hot loops: points inside the face, most of them,
- * inline (the callers' loops hoist the invariant parts); those on its
- * border (base vertices and edge points) through srm_border_vid(). */
-uint32_t srm_border_vid(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2);
+ * summing to n), for the hot loops, inline: points inside the face, most
+ * of them, through srm_inner_vid() (the callers' loops hoist the invariant
+ * parts); those on its border (base vertices and edge points) through
+ * srm_border_vid(), which is inline too, so that a caller's weights known
+ * to be 0 leave its tests out. */
+
+/* srm_face_vid() of a point on the face's border: a base vertex or an
+ * edge point. */
+static inline uint32_t srm_border_vid(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2)
+{
+    /* Two weights 0: the corner of the third, a base vertex. One weight 0,
+     * say b_k: a point on the edge opposite corner k, half-edge
+     * h = 3f + (k + 1) % 3, at weight `along` of h's head. */
+    uint32_t h, along, e, idx;
+    if (b0 == 0) {
+        if (b1 == 0) return t->faces[3 * f + 2];
+        if (b2 == 0) return t->faces[3 * f + 1];
+        h = 3 * f + 1;
+        along = (uint32_t)b2;
+    } else if (b1 == 0) {
+        if (b2 == 0) return t->faces[3 * f];
+        h = 3 * f + 2;
+        along = (uint32_t)b0;
+    } else if (b2 == 0) {
+        h = 3 * f;
+        along = (uint32_t)b1;
+    } else { /* no weight 0 (callers pass border points): as before, the edge opposite corner 0 */
+        h = 3 * f + 1;
+        along = (uint32_t)b2;
+    }
+    e = t->edge_of[h];
+    idx = t->edge_he[e] == h ? along : n - along;
+    return t->num_vertices + e * (n - 1) + idx - 1;
+}
+
 /* The point (n - i - j, i, j) of a face inside it (i, j > 0, i + j < n),
  * from the number of the face's first such point, face_first =
  * num_vertices + num_edges (n - 1) + f (n - 1) (n - 2) / 2 (the vertices,
