@@ -54,8 +54,9 @@ int srm_pt_dir(const srm_pt *p, const srm_pt *q, int32_t s)
 }
 
 /* srm_pt_normalize(); with cut, a crease edge is not crossed either (the
- * predictions see the surface as ending there, 4.4). */
-static int cross_edge(const srm_topo *t, srm_pt *p, int cut)
+ * predictions see the surface as ending there, 4.4). Inline into its two
+ * wrappers, each with cut a constant. */
+static inline int cross_edge(const srm_topo *t, srm_pt *p, int cut)
 {
     int k, neg = -1, count = 0;
     int32_t twin, a, c, nb[3];
