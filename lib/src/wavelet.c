@@ -182,7 +182,7 @@ SRM_INLINE int frame_normal(const int32_t *pos, const uint32_t st[4], int32_t ax
     return 0;
 }
 
-void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
+SRM_INLINE void frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
 {
     int64_t es[3], t[3];
     int c;
@@ -197,8 +197,11 @@ void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9])
     SRM_UNROLL(3) for (c = 0; c < 3; ++c) axes[6 + c] = (int32_t)floor_pow2(t[c] + 16384, 15);
 }
 
-/* The two products of a frame, inlined into srm_frame_value(), which runs
- * once a vertex. */
+void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9]) { frame_axes(pos, st, axes); }
+
+/* The axes and the two products of a frame are inlined into
+ * srm_frame_value(), which runs once a vertex; the exported functions wrap
+ * them. */
 SRM_INLINE void frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3])
 {
     int c;
@@ -227,7 +230,7 @@ void srm_frame_value(const int32_t *pos, const uint32_t st[4], const int32_t v[3
     int32_t axes[9];
     int64_t es[3];
     if (v[1] | v[2]) {
-        srm_frame_axes(pos, st, axes);
+        frame_axes(pos, st, axes);
         frame_apply(axes, v, out);
     } else {
         /* Most values: the normal one alone, which needs neither tangent. */
