@@ -549,6 +549,7 @@ typedef struct level_ctx {
     const uint32_t *g;  /* the face's table */
     int32_t dr[12];     /* R_(k mod 6) in table steps, k < 12 */
     uint32_t f, face_first; /* the face walked and srm_face_first() of it */
+    uint32_t num_vertices;  /* t->num_vertices, held here: the callbacks' stores could alias t's */
     int32_t m, S;
     const uint8_t *dirty; /* srm_level_mask's, or null */
     srm_mark_fn mark;
@@ -701,7 +702,7 @@ static inline int predict_regular(const level_ctx *L, uint32_t vid, int32_t ip, 
     const uint32_t vp = g[0], vq = h[0], a = g[dr[d + 1]], b = g[dr[d + 5]];
     const uint32_t p2 = g[dr[d + 2]], p3 = g[dr[d + 3]], p4 = g[dr[d + 4]];
     const uint32_t q2 = h[dr[d + 5]], q3 = h[dr[d]], q4 = h[dr[d + 1]];
-    const uint32_t nv = L->t->num_vertices;
+    const uint32_t nv = L->num_vertices;
     if (vp < nv || vq < nv) return 0;
     /* Vertex numbers are below 2^31 (srm_lattice_vertex_count()), so the
      * top bit is set in NO_VERTEX alone: one test for all eight. */
@@ -762,6 +763,7 @@ void srm_predict_level_masked(const srm_topo *t, uint32_t n, uint32_t spacing, c
     }
     g = (uint32_t *)((uint8_t *)scratch + srm_ws_array(entries ? entries : 1, sizeof(uint32_t)));
     L.t = t;
+    L.num_vertices = t->num_vertices;
     L.n = n;
     L.pos = pos;
     L.fn = fn;
