@@ -312,8 +312,8 @@ SRM_ALWAYS_INLINE srm_error spiht(const srm_forest *f, uint32_t max_dir_bits, sy
     view_init(&v, f, coef);
     /* What the passes read of a coefficient before it is significant;
      * make_significant() sets the rest. Two bytes a coefficient rather
-     * than all sixteen. */
-    for (t = 0; t < count; ++t) {
+     * than all sixteen, four coefficients a step in a build for speed. */
+    SRM_UNROLL(4) for (t = 0; t < count; ++t) {
         coef[t].sig = 0;
         coef[t].sig_children = 0;
     }
