@@ -4,7 +4,8 @@
  * parts as the plan asks, a front-to-back read that stops inside a chunk,
  * the rest of the file) and rebuilt after some of them; each rebuild must
  * give, bit for bit, the positions (grid and float), faces and wavelet
- * energies a fresh decoder fed the same bytes gives on its first rebuild.
+ * energies a fresh decoder fed the same bytes gives on its first rebuild,
+ * in a workspace that held other bytes.
  * Over the containers of spec/vectors/container (vector and frame
  * wavelets, boundaries, creases, one segment and many), at the finest level,
  * one coarser and level 0.
@@ -179,6 +180,10 @@ static void one_run(const char *name, const uint8_t *file, size_t size, uint32_t
     assert_non_null(r.target);
     assert_non_null(r.ranges);
     assert_non_null(r.log);
+    /* Workspaces that held different bytes: what a decoder rebuilds may not
+     * depend on them (SPIHT, for one, clears only what it reads). */
+    memset(r.ws, 0xA5, r.ws_size);
+    memset(r.ws2, 0x5A, r.ws_size);
     assert_int_equal(srm_decoder_init(&r.dec, r.ws, r.ws_size, file, (size_t)r.info.head_size, level), SRM_OK);
     for (step = 0; step < 40; ++step) {
         const uint32_t what = rnd(10);
