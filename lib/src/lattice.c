@@ -734,10 +734,7 @@ static inline void edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
      * every loop, so no rounding is involved. */
     const int32_t mi = (2 * pi + kDir[d][1]) * half, mj = (2 * pj + kDir[d][2]) * half, m0 = m * S - mi - mj;
     if (!L->dirty &&
-        predict_regular(L,
-                        m0 > 0 && mi > 0 && mj > 0 ? srm_inner_vid(L->face_first, L->n, (uint32_t)mi, (uint32_t)mj)
-                                                   : srm_border_vid(L->t, L->n, L->f, m0, mi, mj),
-                        (pi + 1) * W + pj + 1, d))
+        predict_regular(L, srm_face_vid_at(L->t, L->n, L->f, L->face_first, m0, mi, mj), (pi + 1) * W + pj + 1, d))
         return;
     predict_edge(L, pi, pj, d);
 }

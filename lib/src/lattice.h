@@ -16,7 +16,6 @@
 
 #define SRM_MAX_VALENCE 16 /* largest valence with a tabled butterfly rule */
 
-
 typedef struct srm_pt {
     uint32_t f;   /* base face whose frame b is in */
     int32_t b[3]; /* barycentric lattice coordinates, sum n */
@@ -36,13 +35,6 @@ int srm_pt_normalize(const srm_topo *t, srm_pt *p);
 
 /* Vertex number of a point of the level-n lattice (inside its face). */
 uint32_t srm_pt_vid(const srm_topo *t, uint32_t n, const srm_pt *p);
-
-/* srm_pt_vid() of the point (b0, b1, b2) of face f (non-negative weights
- * summing to n), for the hot loops, inline: points inside the face, most
- * of them, through srm_inner_vid() (the callers' loops hoist the invariant
- * parts); those on its border (base vertices and edge points) through
- * srm_border_vid(), which is inline too, so that a caller's weights known
- * to be 0 leave its tests out. */
 
 /* srm_face_vid() of a point on the face's border: a base vertex or an
  * edge point. */
@@ -86,10 +78,22 @@ static inline uint32_t srm_inner_vid(uint32_t face_first, uint32_t n, uint32_t i
 {
     return face_first + (i - 1) * (n - 1) - (i - 1) * i / 2 + (j - 1);
 }
+
+/* srm_pt_vid() of the point (b0, b1, b2) of face f (non-negative weights
+ * summing to n), for the hot loops, inline: points inside the face, most
+ * of them, through srm_inner_vid(); those on its border (base vertices and
+ * edge points) through srm_border_vid(), inline too, so that a caller's
+ * weights known to be 0 leave its tests out. srm_face_vid_at() takes
+ * srm_face_first() of f from a caller's loop, which keeps it in a local. */
+static inline uint32_t srm_face_vid_at(const srm_topo *t, uint32_t n, uint32_t f, uint32_t face_first, int32_t b0,
+                                       int32_t b1, int32_t b2)
+{
+    if (b0 > 0 && b1 > 0 && b2 > 0) return srm_inner_vid(face_first, n, (uint32_t)b1, (uint32_t)b2);
+    return srm_border_vid(t, n, f, b0, b1, b2);
+}
 static inline uint32_t srm_face_vid(const srm_topo *t, uint32_t n, uint32_t f, int32_t b0, int32_t b1, int32_t b2)
 {
-    if (b0 > 0 && b1 > 0 && b2 > 0) return srm_inner_vid(srm_face_first(t, n, f), n, (uint32_t)b1, (uint32_t)b2);
-    return srm_border_vid(t, n, f, b0, b1, b2);
+    return srm_face_vid_at(t, n, f, srm_face_first(t, n, f), b0, b1, b2);
 }
 
 /* Vertices of the semi-regular mesh at level log2(n); 0 if > 2^31. */

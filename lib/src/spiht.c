@@ -220,9 +220,9 @@ SRM_ALWAYS_INLINE int make_significant(symbol_fn symbol, void *ctx, const forest
 {
     const uint32_t bits = full < SRM_DIR_FIRST_BITS ? full : SRM_DIR_FIRST_BITS;
     srm_coef *c = NODE_COEF(v, node);
-    /* The parent's sign, if known (section 7.1). */
     /* By class: 3 (class mod 3), a look-up rather than a division. */
     static const uint8_t sign_base[SRM_KLASSES] = {0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6};
+    /* The parent's sign, if known (section 7.1). */
     const uint32_t sc = pc && pc->sig ? 1u + pc->neg : 0u;
     srm_ctx *k = &cx[SRM_CTX_SIGN + sign_base[v->klass[b][SRM_NODE_INDEX(node)]] + sc];
     int32_t sign, x, y;

@@ -184,8 +184,7 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
         const int32_t h0 = q[i].h[0], h1 = q[i].h[1], h2 = q[i].h[2];
         const int32_t m0 = p0 + h0, m1 = p1 + h1, m2 = p2 + h2;
         int32_t g0, g1, g2; /* the children's half edges: a node with children has an even h */
-        vids[i] = m0 > 0 && m1 > 0 && m2 > 0 ? srm_inner_vid(first_inner + f * inner, n, (uint32_t)m1, (uint32_t)m2)
-                                             : srm_border_vid(t, n, f, m0, m1, m2);
+        vids[i] = srm_face_vid_at(t, n, f, first_inner + f * inner, m0, m1, m2);
         if (level[i] >= out_level || num_children[i] == 0) continue;
         g0 = h0 / 2;
         g1 = h1 / 2;
