@@ -191,8 +191,9 @@ struct EncodeOptions {
     // Automatic base: also code bases of twice the faces, up to input faces
     // / 32 (within 64..512), while each needs fewer bytes than the one
     // before for the same distances to the input, on average from the lower
-    // head's to the lower best of the two, and keep the last one ahead
-    // (false: the base from the head's budget alone).
+    // head's to the lower best of the two, and keep the last one ahead; a
+    // base ahead by under 1 % is kept but ends the doubling (false: the
+    // base from the head's budget alone).
     bool base_choice = true;
     // Also code the input itself single-rate with libdraco (edgebreaker,
     // 8 to 16 bits) and report, for each of those files, what the

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <initializer_list>
 #include <map>
@@ -1266,16 +1267,39 @@ void test_rate_curve(void **) {
 
 // With the base left to the encoder, a larger base is kept only where its
 // prefixes need fewer bytes for the same distance to the input, measured
-// here on the test's own decodes (another sampling than the encoder's).
+// here on the test's own decodes (another sampling than the encoder's);
+// and no larger one is coded after a base that gained under 1 % (Duck's
+// 32 faces against 16, -0.4 % at this writing).
 void test_base_choice(void **) {
-    for (const NamedMesh &c : choice_meshes(4)) {
+    std::vector<NamedMesh> cases = choice_meshes(4);
+    if (!kUnderSanitizers && have_shared()) cases.push_back({"Duck", srm::load_mesh(std::string(kShared) + "/Duck.glb")});
+    for (const NamedMesh &c : cases) {
         srm::EncodeOptions o;
-        o.ceiling_db = 0;  // the ceiling's level more has its own test
+        // The ceiling's level more has its own test; Duck's is not coded at
+        // the default ceiling (it would pass 16 times the input's faces),
+        // which also sets how far the fit reaches for far points.
+        if (std::strcmp(c.name, "Duck") != 0) o.ceiling_db = 0;
         srm::EncodeReport rule, chosen;
         o.base_choice = false;
         const std::vector<uint8_t> a = srm::encode(c.m, o, &rule);
         o.base_choice = true;
+        std::vector<std::string> lines;
+        o.progress = [](void *ctx, const char *line) { static_cast<std::vector<std::string> *>(ctx)->push_back(line); };
+        o.progress_ctx = &lines;
         const std::vector<uint8_t> b = srm::encode(c.m, o, &chosen);
+        // Each base's comparison with the one before, in order: only the
+        // last may have gained under 1 % (or lost).
+        std::vector<double> gains;
+        for (const std::string &l : lines) {
+            const size_t at = l.find(" faces against ");
+            if (at == std::string::npos) continue;
+            const size_t colon = l.find(": ", at);
+            assert_true(colon != std::string::npos);
+            gains.push_back(std::atof(l.c_str() + colon + 2));
+        }
+        for (size_t i = 0; i + 1 < gains.size(); ++i) assert_true(gains[i] < -0.95);
+        if (!gains.empty() && gains.back() < 0 && gains.back() >= -0.95)
+            std::printf("  %-12s a base gaining %.1f %%: no larger one coded\n", c.name, gains.back());
         std::printf("  %-12s base of %zu faces (head %zu bytes) -> %zu faces (head %zu bytes)", c.name,
                     rule.base_faces, rule.head_bytes, chosen.base_faces, chosen.head_bytes);
         if (chosen.base_faces == rule.base_faces) {

@@ -1325,6 +1325,16 @@ static EncodeOptions as_chosen(const EncodeOptions &o, const EncodeReport &a) {
     return o2;
 }
 
+// A base whose gain over the one before is under 1 % is kept, but no larger
+// one is coded: each doubling has gained less than the one before on the
+// shared meshes (fandisk -19.3 % then +11.2, spot -28.9 then +12.5,
+// rocker-arm -0.5 then +12.4, Duck -0.4 then +1.4), so where the last
+// gained about nothing the next is expected to lose, and a gain of 1 % is
+// about the spread of the measure itself (prefixes' PSNRs vary by 0.04 to
+// 0.09 dB over seeds, where a doubling of the bytes gives 5 to 9 dB). On
+// rocker-arm that spares the 264-face base, about a sixth of its encode.
+constexpr double kLeastBaseGain = -0.0145;  // log2(0.99)
+
 // The head's budget fixes the base, but a larger base can follow more of
 // the shape with its own edges (a CAD part's many creases, where the
 // wavelets over a coarse one only round them off) and give more per byte
@@ -1336,7 +1346,7 @@ static EncodeOptions as_chosen(const EncodeOptions &o, const EncodeReport &a) {
 // the prefixes at the head, every doubling of the bits per input vertex
 // from a quarter, and the whole file). A larger head costs its bytes at
 // every quality below the one it gives alone, so the low rates it gives up
-// count against it.
+// count against it. The doubling stops after a base that gains under 1 % (kLeastBaseGain).
 std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeReport *report) {
     const auto t0 = std::chrono::steady_clock::now();
     const Progress progress{o};
@@ -1400,6 +1410,10 @@ std::vector<uint8_t> encode(const Mesh &input, const EncodeOptions &o, EncodeRep
             a = std::move(b);
             fa = std::move(fb);
             ca = std::move(cb);
+            if (r > kLeastBaseGain) {
+                progress.say("a gain under 1 %%: no larger base");
+                break;
+            }
         }
     }
     // A higher ceiling: the levels were added to reach the fit target, not
