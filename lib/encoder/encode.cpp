@@ -1303,6 +1303,18 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
     }
     if (a.crease_edges > 0) {
         Progress progress{o};
+        // The file without creases takes the form of the wavelets that the
+        // file with them chose, as the larger bases and a level fewer do,
+        // rather than coding and measuring both forms again. One coded at
+        // once in the other form is coded again in this one (on the shared
+        // meshes, fandisk's, both choose local frames).
+        if (o.wavelets == EncodeOptions::Wavelets::best) {
+            oi.wavelets = a.frame ? EncodeOptions::Wavelets::frame : EncodeOptions::Wavelets::vector;
+            if (have_b && b.frame != a.frame) {
+                progress.say("the file without creases in the other form of the wavelets: again in the form with them");
+                have_b = false;
+            }
+        }
         if (!have_b) {
             progress.say("%zu base edges on creases: again without them", a.crease_edges);
             fb = encode_levels(input, oi, &b, memos);
