@@ -95,11 +95,6 @@ inline geom::OnTriangle nearest_on(const Triangle &t, const Vec &q) {
     return t.proper ? geom::ericson(q, a, b, c) : geom::closest_on_thin(q, a, b, c);
 }
 
-double half_area(const double lo[3], const double hi[3]) {
-    const double dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
-    return dx * dy + dy * dz + dz * dx;
-}
-
 // A face as the build reads it: its box, exact in float since its corners
 // are the mesh's floats (the fourth lane is padding), and its centroid, in
 // double as the bins need it. One record a face, so that a node's pass
@@ -128,6 +123,15 @@ struct Box4 {
         _mm_storeu_ps(b, hi);
         for (int k = 0; k < 3; ++k) l[k] = a[k], h[k] = b[k];
     }
+    // The half area (xy + yz + zx) of get()'s box, the same value: the
+    // extents in double from the floats, two a lane.
+    double half_area() const {
+        const __m128d e01 = _mm_sub_pd(_mm_cvtps_pd(hi), _mm_cvtps_pd(lo));
+        const __m128d e2 =
+            _mm_sub_sd(_mm_cvtss_sd(_mm_setzero_pd(), _mm_movehl_ps(hi, hi)), _mm_cvtss_sd(_mm_setzero_pd(), _mm_movehl_ps(lo, lo)));
+        const double dx = _mm_cvtsd_f64(e01), dy = _mm_cvtsd_f64(_mm_unpackhi_pd(e01, e01)), dz = _mm_cvtsd_f64(e2);
+        return dx * dy + dy * dz + dz * dx;
+    }
 #else
     float lo[4] = {kInfF, kInfF, kInfF, kInfF}, hi[4] = {-kInfF, -kInfF, -kInfF, -kInfF};
     void add(const BuildFace &f) {
@@ -138,6 +142,10 @@ struct Box4 {
     }
     void get(double l[3], double h[3]) const {
         for (int k = 0; k < 3; ++k) l[k] = lo[k], h[k] = hi[k];
+    }
+    double half_area() const {
+        const double dx = double(hi[0]) - lo[0], dy = double(hi[1]) - lo[1], dz = double(hi[2]) - lo[2];
+        return dx * dy + dy * dz + dz * dx;
     }
 #endif
 };
@@ -174,27 +182,34 @@ uint32_t sah_split(std::vector<uint32_t> &ids, uint32_t begin, uint32_t end, con
         if (!active[axis]) continue;
         // Sweep from the right for the cost of every right side, then from
         // the left; a boundary after bin b puts bins 0..b on the left.
+        // An empty bin changes neither side: its right side's area is the
+        // one after it, and the boundary after it costs what the boundary
+        // before it does, which comes first and so wins the tie. Skipping
+        // them gives the same split; most bins of the small nodes near the
+        // leaves are empty.
         double right_area[kBins];
         uint32_t right_count[kBins];
         Box4 side;
         uint32_t n = 0;
         for (int b = kBins - 1; b > 0; --b) {
+            if (count[axis][b] == 0 && b + 1 < kBins) {
+                right_count[b] = right_count[b + 1];
+                right_area[b] = right_area[b + 1];
+                continue;
+            }
             side.add(bin[axis][b]);
             n += count[axis][b];
             right_count[b] = n;
-            double l[3], h[3];
-            side.get(l, h);
-            right_area[b] = n ? half_area(l, h) : 0;
+            right_area[b] = n ? side.half_area() : 0;
         }
         side = Box4();
         n = 0;
         for (int b = 0; b + 1 < kBins; ++b) {
+            if (count[axis][b] == 0) continue;
             side.add(bin[axis][b]);
             n += count[axis][b];
-            if (n == 0 || right_count[b + 1] == 0) continue;
-            double l[3], h[3];
-            side.get(l, h);
-            const double cost = n * half_area(l, h) + right_count[b + 1] * right_area[b + 1];
+            if (right_count[b + 1] == 0) continue;
+            const double cost = n * side.half_area() + right_count[b + 1] * right_area[b + 1];
             if (cost < best_cost) {
                 best_cost = cost;
                 best_axis = axis;
@@ -375,13 +390,38 @@ SurfaceIndex::SurfaceIndex(const Mesh &m) {
 
 // The triangle's own box, grown as the nodes' are, bounds its distance from
 // below just as theirs do, at a third of the work of the distance.
+// In SSE2, two axes a lane and the third alone, the same value as the
+// scalar form: each lane does its operations in its order, the sum is the
+// scalar's ((0 + x^2) + y^2) + z^2, and a zero of either sign that the
+// minimum or maximum picks gives the same corner once the pad is added.
+// The fourth float of a corner's load is the next corner's (or `proper`)
+// and is never converted (a denormal would cost a microcode assist).
 inline double SurfaceIndex::triangle_box_dist2(const Triangle &t, const double p[3]) const {
+#if defined(__SSE2__)
+    const __m128 a = _mm_loadu_ps(t.v[0]), b = _mm_loadu_ps(t.v[1]), c = _mm_loadu_ps(t.v[2]);
+    const __m128 lo = _mm_min_ps(_mm_min_ps(a, b), c), hi = _mm_max_ps(_mm_max_ps(a, b), c);
+    const __m128d pad = _mm_set1_pd(pad_), zero = _mm_setzero_pd();
+    // Axes 0 and 1.
+    const __m128d q01 = _mm_loadu_pd(p);
+    const __m128d below01 = _mm_sub_pd(_mm_sub_pd(_mm_cvtps_pd(lo), pad), q01),
+                  above01 = _mm_sub_pd(q01, _mm_add_pd(_mm_cvtps_pd(hi), pad));
+    const __m128d d01 = _mm_max_pd(_mm_max_pd(below01, above01), zero);
+    const __m128d sq01 = _mm_mul_pd(d01, d01);
+    // Axis 2.
+    const __m128d q2 = _mm_load_sd(p + 2);
+    const __m128d below2 = _mm_sub_sd(_mm_sub_sd(_mm_cvtss_sd(zero, _mm_movehl_ps(lo, lo)), pad), q2),
+                  above2 = _mm_sub_sd(q2, _mm_add_sd(_mm_cvtss_sd(zero, _mm_movehl_ps(hi, hi)), pad));
+    const __m128d d2 = _mm_max_sd(_mm_max_sd(below2, above2), zero);
+    const __m128d sum = _mm_add_sd(_mm_add_sd(sq01, _mm_unpackhi_pd(sq01, sq01)), _mm_mul_sd(d2, d2));
+    return _mm_cvtsd_f64(sum);
+#else
     double lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
         lo[k] = double(std::min({t.v[0][k], t.v[1][k], t.v[2][k]})) - pad_;
         hi[k] = double(std::max({t.v[0][k], t.v[1][k], t.v[2][k]})) + pad_;
     }
     return box_dist2(lo, hi, p);
+#endif
 }
 
 // The nearest-first walk the closest-point queries share: a box is
