@@ -489,10 +489,9 @@ struct Simplifier {
                     near(x1, n1);
                     near(x2, n2);
                     bool common = false;
-                    for (uint32_t w : n0)
-                        if (std::find(n1.begin(), n1.end(), w) != n1.end() &&
-                            std::find(n2.begin(), n2.end(), w) != n2.end())
-                            common = true;
+                    for (size_t i = 0; i < n0.size() && !common; ++i)
+                        common = std::find(n1.begin(), n1.end(), n0[i]) != n1.end() &&
+                                 std::find(n2.begin(), n2.end(), n0[i]) != n2.end();
                     if (!common) return false;
                 }
                 V2 k[3];
