@@ -1395,7 +1395,22 @@ void test_creases(void **) {
     o.creases = srm::EncodeOptions::Creases::ignore;
     const std::vector<uint8_t> b = srm::encode(box, o, &ignored);
     o.creases = srm::EncodeOptions::Creases::best;
+    // On one thread the file without creases is coded after the one with
+    // them and takes its form of the wavelets: only the first weighs both.
+    std::vector<std::string> lines;
+    o.threads = 1;
+    o.progress = [](void *ctx, const char *line) { static_cast<std::vector<std::string> *>(ctx)->push_back(line); };
+    o.progress_ctx = &lines;
     const std::vector<uint8_t> c = srm::encode(box, o, &best);
+    o.progress = nullptr;
+    int forms_weighed = 0;
+    bool without = false;
+    for (const std::string &l : lines) {
+        forms_weighed += l.find("against vectors") != std::string::npos;
+        without = without || l.find("again without them") != std::string::npos;
+    }
+    assert_true(without);
+    assert_int_equal(forms_weighed, 1);
     srm_info ia, ib;
     assert_int_equal(srm_read_header(a.data(), a.size(), &ia), SRM_OK);
     assert_int_equal(srm_read_header(b.data(), b.size(), &ib), SRM_OK);
