@@ -75,6 +75,7 @@ std::vector<uint32_t> face_counts(const srm::Mesh &m) {
 // One run's maps at several targets are the maps of runs to each: the
 // same base, map and counters (the encoder's larger bases take them so).
 // Targets one above a count the run passes, at it, and past the end too.
+// Its logged collapses made again give them too (replay_with_maps).
 void test_maps_on_the_way(void **) {
     run([] {
         for (const Generated &g : generated()) {
@@ -82,8 +83,31 @@ void test_maps_on_the_way(void **) {
             srm::MapOptions o;
             o.target_faces = g.target;
             const std::vector<size_t> targets{4 * g.target, g.target, 2 * g.target - 1, 2 * g.target, 8};
-            const std::vector<srm::SurfaceMap> maps = srm::simplify_with_maps(in, o, targets);
+            srm::SimplifyLog log;
+            const std::vector<srm::SurfaceMap> maps = srm::simplify_with_maps(in, o, targets, &log);
             EXPECT(maps.size() == targets.size());
+            // The logged collapses made again give the same maps.
+            const std::vector<srm::SurfaceMap> again = srm::replay_with_maps(in, o, log, targets);
+            EXPECT(again.size() == targets.size());
+            for (size_t i = 0; i < targets.size() && i < again.size(); ++i) {
+                EXPECT(again[i].base.positions == maps[i].base.positions && again[i].base.indices == maps[i].base.indices);
+                EXPECT(again[i].base_input == maps[i].base_input && again[i].base_vertex == maps[i].base_vertex);
+                EXPECT(again[i].face == maps[i].face && again[i].bary == maps[i].bary);
+                EXPECT(again[i].crease_edges == maps[i].crease_edges && again[i].stage == maps[i].stage);
+                EXPECT(again[i].clamped == maps[i].clamped && again[i].refused_folds == maps[i].refused_folds);
+            }
+            // A run that reached its target says nothing of the collapses
+            // past it: replaying below its end is refused.
+            srm::SimplifyLog part;
+            srm::simplify_with_maps(in, o, {2 * g.target}, &part);
+            EXPECT(!part.ran_out && part.end_faces <= 2 * g.target);
+            bool refused = false;
+            try {
+                srm::replay_with_maps(in, o, part, {g.target});
+            } catch (const srm::Error &) {
+                refused = true;
+            }
+            EXPECT(refused);
             for (size_t i = 0; i < targets.size(); ++i) {
                 o.target_faces = targets[i];
                 const srm::SurfaceMap one = srm::simplify_with_map(in, o);

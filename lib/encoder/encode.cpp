@@ -352,6 +352,10 @@ struct BaseMemo {
 struct EncodeMemos;
 struct EncodeMemo {
     std::vector<BaseMemo> bases;
+    // The collapses of the last simplification run (have_log): a base it
+    // passed without keeping its map is had again from them.
+    SimplifyLog log;
+    bool have_log = false;
     EncodeMemos *owner = nullptr;  // which holds the input's context
 };
 
@@ -544,7 +548,19 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             for (size_t k = 2; want_base > 1 && k * (want_base - 1) <= std::min(base_cap, mesh.num_faces()); k *= 2)
                 for (size_t t : {k * want_base, k * (want_base - 1)})
                     if (t <= std::min(base_cap, mesh.num_faces())) targets.push_back(t);
-            std::vector<SurfaceMap> maps = simplify_with_maps(mesh, mo, targets);
+            // A base the last run passed (one that stopped short, its
+            // collapses run out, asked for a base of twice its faces:
+            // fandisk's 124 after 62) comes from its collapses made again
+            // without the search for them, the same map (0.03 of fandisk's
+            // 0.4 s a run).
+            std::vector<SurfaceMap> maps;
+            if (memo->have_log && (memo->log.ran_out || want_base >= memo->log.end_faces)) {
+                progress.say("simplifying: the collapses of the run before, made again (to %zu faces)", want_base);
+                maps = replay_with_maps(mesh, mo, memo->log, targets);
+            } else {
+                maps = simplify_with_maps(mesh, mo, targets, &memo->log);
+                memo->have_log = true;
+            }
             A->map = maps[0];
             for (size_t i = 0; i < maps.size(); ++i) memo->bases.push_back({targets[i], std::move(maps[i]), {}, {}});
         }

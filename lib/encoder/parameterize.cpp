@@ -508,12 +508,15 @@ struct Simplifier {
     }
 
     // Collapses v into u; false (and nothing changed) if the map would fold.
-    bool collapse(uint32_t v, uint32_t u) {
+    // A collapse a run made before on this state (replay_with_maps) is not
+    // checked again: false if u is not v's neighbour.
+    bool collapse(uint32_t v, uint32_t u, bool checked = true) {
         Star s;
-        star_of(v, s);
+        if (!alive[v] || !star_of(v, s)) return false;
         const size_t nr = s.ring.size();
         size_t j = 0;
-        while (s.ring[j] != u) ++j;
+        while (j < nr && s.ring[j] != u) ++j;
+        if (j == nr) return false;
         std::vector<Moving> moving;
         gather(v, s, moving);
         // What the collapse changes, to undo it.
@@ -589,7 +592,7 @@ struct Simplifier {
             }
             crease[v].clear();
         }
-        if (map_holds(u)) return true;
+        if (!checked || map_holds(u)) return true;
         if (!crease_v.empty()) {
             for (uint32_t x : {u, w}) {
                 std::replace(crease[x].begin(), crease[x].end(), x == u ? w : u, v);
@@ -616,9 +619,9 @@ struct Simplifier {
     }
 
     // Collapses down to `target` faces; `at_count()` runs before the first
-    // and after each collapse.
+    // and after each collapse, which goes into log if given.
     template <class AtCount>
-    void run(size_t target, const MapOptions &o, AtCount &&at_count) {
+    void run(size_t target, const MapOptions &o, AtCount &&at_count, SimplifyLog *log) {
         size_t next_report = live_faces;
         at_count();
         for (int st = 0; st < int(sizeof kStages / sizeof kStages[0]) && live_faces > target; ++st) {
@@ -647,6 +650,7 @@ struct Simplifier {
                     update(top.v, false);
                     continue;
                 }
+                if (log) log->steps.push_back({top.v, top.u, stage, folds});
                 at_count();
                 vs.assign(1, top.u);
                 Star su;
@@ -701,26 +705,77 @@ SurfaceMap map_of(const Simplifier &s) {
 
 }  // namespace
 
-std::vector<SurfaceMap> simplify_with_maps(const Mesh &input, const MapOptions &o, const std::vector<size_t> &targets) {
-    std::vector<SurfaceMap> out(targets.size());
-    if (targets.empty()) return out;
+namespace {
+
+// The maps at `targets` as a simplifier goes down: at each count (at()),
+// the state's map for every target the count has reached (one map for all
+// of them); at the end (finish()), the end's for those the collapses left
+// above it.
+struct MapTaker {
+    const Simplifier &s;
+    const std::vector<size_t> &targets;
+    std::vector<size_t> order;  // largest target first: a run passes each on its way down
+    size_t next = 0;
+    std::vector<SurfaceMap> out;
+    MapTaker(const Simplifier &s_, const std::vector<size_t> &t) : s(s_), targets(t), order(t.size()), out(t.size()) {
+        for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+        std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return targets[a] > targets[b]; });
+    }
+    bool done() const { return next == order.size(); }
+    void at() {
+        for (size_t first = next; next < order.size() && s.live_faces <= targets[order[next]]; ++next)
+            out[order[next]] = next == first ? map_of(s) : out[order[first]];
+    }
+    std::vector<SurfaceMap> finish() {
+        for (size_t first = next; next < order.size(); ++next)
+            out[order[next]] = next == first ? map_of(s) : out[order[first]];
+        return std::move(out);
+    }
+};
+
+}  // namespace
+
+std::vector<SurfaceMap> simplify_with_maps(const Mesh &input, const MapOptions &o, const std::vector<size_t> &targets,
+                                           SimplifyLog *log) {
+    if (targets.empty()) return {};
     Simplifier s(input, o.creases);
     TaskPool pool(o.threads);
     s.pool = &pool;
-    // Largest target first: the run passes each on its way down.
-    std::vector<size_t> order(targets.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return targets[a] > targets[b]; });
-    size_t next = 0;
-    s.run(targets[order.back()], o, [&] {
-        // Targets the count has reached now: one map for all of them.
-        for (size_t first = next; next < order.size() && s.live_faces <= targets[order[next]]; ++next)
-            out[order[next]] = next == first ? map_of(s) : out[order[first]];
-    });
-    // Targets the collapses ran out above: the end's map.
-    for (size_t first = next; next < order.size(); ++next)
-        out[order[next]] = next == first ? map_of(s) : out[order[first]];
-    return out;
+    if (log) *log = SimplifyLog();
+    MapTaker take(s, targets);
+    const size_t least = *std::min_element(targets.begin(), targets.end());
+    s.run(least, o, [&] { take.at(); }, log);
+    if (log) {
+        log->end_faces = s.live_faces;
+        log->ran_out = s.live_faces > least;
+        log->end_stage = s.stage;
+        log->end_folds = s.folds;
+    }
+    return take.finish();
+}
+
+std::vector<SurfaceMap> replay_with_maps(const Mesh &input, const MapOptions &o, const SimplifyLog &log,
+                                         const std::vector<size_t> &targets) {
+    if (targets.empty()) return {};
+    for (size_t t : targets)
+        if (t < log.end_faces && !log.ran_out)
+            throw Error("internal: a simplification replayed past where its run stopped");
+    Simplifier s(input, o.creases);
+    MapTaker take(s, targets);
+    take.at();
+    for (size_t i = 0; i < log.steps.size() && !take.done(); ++i) {
+        const SimplifyLog::Step &st = log.steps[i];
+        if (!s.collapse(st.v, st.u, false)) throw Error("internal: a replayed collapse does not apply");
+        s.stage = st.stage;
+        s.folds = st.folds;
+        take.at();
+    }
+    if (!take.done()) {  // the whole log: the state its run ended in
+        if (s.live_faces != log.end_faces) throw Error("internal: a replayed simplification ends elsewhere");
+        s.stage = log.end_stage;
+        s.folds = log.end_folds;
+    }
+    return take.finish();
 }
 
 SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o) {

@@ -60,7 +60,32 @@ SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o);
 // target only stops them at the first count at or below it, so each map is
 // the run's state at that count (or at its end, where the collapses run
 // out above it).
-std::vector<SurfaceMap> simplify_with_maps(const Mesh &input, const MapOptions &o, const std::vector<size_t> &targets);
+// The collapses a run made, in order (what simplify_with_maps fills in if
+// asked): a run to any target from where this one ended up makes the same
+// collapses until its count first reaches the target, and one that ran out
+// (`ran_out`: no collapse left at the loosest limits) ends where this one
+// did, whatever its target below that.
+struct SimplifyLog {
+    struct Step {
+        uint32_t v, u;  // v collapsed into u
+        int stage;      // the limits' stage it was made at
+        size_t folds;   // collapses refused until then (SurfaceMap::refused_folds)
+    };
+    std::vector<Step> steps;
+    size_t end_faces = 0;  // the count it ended at
+    bool ran_out = false;
+    int end_stage = 0;     // and the stage and refusals it ended with
+    size_t end_folds = 0;
+};
+std::vector<SurfaceMap> simplify_with_maps(const Mesh &input, const MapOptions &o, const std::vector<size_t> &targets,
+                                           SimplifyLog *log = nullptr);
+// simplify_with_maps(input, o, targets)'s maps, the same in every field,
+// by making the logged collapses again without the search for them (a
+// small part of a run's time). `log` is of a run over the same input and
+// creases; each target is at least its end count, or it ran out. Throws
+// srm::Error otherwise, or where a logged collapse does not apply.
+std::vector<SurfaceMap> replay_with_maps(const Mesh &input, const MapOptions &o, const SimplifyLog &log,
+                                         const std::vector<size_t> &targets);
 
 // A point of the base mesh: a face and barycentric weights on its corners.
 struct MapPoint {
