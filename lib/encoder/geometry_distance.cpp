@@ -65,11 +65,26 @@ std::vector<double> samples(const Mesh &m, size_t count, std::mt19937 &rng, Samp
     *rms_from = sampling == Sampling::area_with_vertex_max && total > 0 ? out.size() / 3 : 0;
     if (!(total > 0)) return out;  // nothing has area: the vertices are all there is
     out.reserve(out.size() + 3 * count);
+    // The face of a pick is the first whose cumulative area exceeds it
+    // (upper_bound), searched among those of its bucket of the range and
+    // the buckets either side: the pick lies between the bounds of those
+    // three whatever the rounding of its bucket's number, so the face is
+    // the one a search of every face finds, without its mispredicted
+    // branches (two thirds of the sampling's time).
+    const size_t nf = cumulative.size(), buckets = nf;
+    const double scale = double(buckets) / total;
+    std::vector<uint32_t> first_above(buckets + 1);  // upper_bound of each bucket's lower bound
+    for (size_t b = 0, f = 0; b <= buckets; ++b) {
+        const double edge = double(b) / scale;
+        while (f < nf && cumulative[f] <= edge) ++f;
+        first_above[b] = uint32_t(f);
+    }
     for (size_t s = 0; s < count; ++s) {
         const double pick = uniform(rng) * total;
-        const size_t f = std::min(static_cast<size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), pick) -
-                                                      cumulative.begin()),
-                                  cumulative.size() - 1);
+        const size_t b = std::min(buckets - 1, static_cast<size_t>(pick * scale));
+        const auto lo = cumulative.begin() + first_above[b > 0 ? b - 1 : 0],
+                   hi = cumulative.begin() + first_above[std::min(buckets, b + 2)];
+        const size_t f = std::min(static_cast<size_t>(std::upper_bound(lo, hi, pick) - cumulative.begin()), nf - 1);
         // sqrt makes the point uniform over the triangle, not bunched at a corner.
         const double r = std::sqrt(uniform(rng)), t = uniform(rng);
         const double wa = 1 - r, wb = r * (1 - t), wc = r * t;
