@@ -726,15 +726,21 @@ static inline int predict_regular(const level_ctx *L, uint32_t vid, int32_t ip, 
 }
 
 /* Edge (pi, pj) -> (pi, pj) + R_d: the 8-point butterfly at once where it
- * applies, else predict_edge(). */
-static inline void edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
+ * applies, else predict_edge(). inner: whether the midpoint lies inside the
+ * face, which each family's loops know from their outer index (its one
+ * weight that can be 0 is 0 on the face's edge alone), so that the
+ * midpoint's number needs no test per edge. */
+static inline void edge(const level_ctx *L, int32_t pi, int32_t pj, int d, int inner)
 {
     const int32_t m = L->m, S = L->S, W = m + 3, half = (int32_t)((uint32_t)S >> 1);
     /* The midpoint in the level-n lattice; S is even and 2 p + R_d >= 0 in
      * every loop, so no rounding is involved. */
     const int32_t mi = (2 * pi + kDir[d][1]) * half, mj = (2 * pj + kDir[d][2]) * half, m0 = m * S - mi - mj;
     if (!L->dirty &&
-        predict_regular(L, srm_face_vid_at(L->t, L->n, L->f, L->face_first, m0, mi, mj), (pi + 1) * W + pj + 1, d))
+        predict_regular(L,
+                        inner ? srm_inner_vid(L->face_first, L->n, (uint32_t)mi, (uint32_t)mj)
+                              : srm_border_vid(L->t, L->n, L->f, m0, mi, mj),
+                        (pi + 1) * W + pj + 1, d))
         return;
     predict_edge(L, pi, pj, d);
 }
@@ -774,27 +780,24 @@ void srm_predict_level_masked(const srm_topo *t, uint32_t n, uint32_t spacing, c
     /* R_k in table steps: b1 and b2 change by kDir[k][1], kDir[k][2]. */
     for (k = 0; k < 12; ++k) L.dr[k] = kDir[k % 6][1] * W + kDir[k % 6][2];
     for (f = 0; f < t->num_faces; ++f) {
-        int32_t i, j, c;
+        int32_t i, j, c, j0, c1, i0;
         if (mask && mask->faces && !mask->faces[f]) continue;
         L.f = f;
         L.face_first = srm_face_first(t, n, f);
         face_table(t, n, f, m, S, g);
-        /* The loops of srm_for_each_edge(), in units of S. */
-        for (j = 0; j < m; ++j)
-            for (i = 0; i < m - j; ++i) {
-                if (j == 0 && t->edge_he[t->edge_of[3 * f]] != 3 * f) continue;
-                edge(&L, i, j, 0);
-            }
-        for (c = 1; c <= m; ++c)
-            for (i = 1; i <= c; ++i) {
-                if (c == m && t->edge_he[t->edge_of[3 * f + 1]] != 3 * f + 1) continue;
-                edge(&L, i, c - i, 2);
-            }
-        for (i = 0; i < m; ++i)
-            for (j = 1; j <= m - i; ++j) {
-                if (i == 0 && t->edge_he[t->edge_of[3 * f + 2]] != 3 * f + 2) continue;
-                edge(&L, i, j, 4);
-            }
+        /* The loops of srm_for_each_edge(), in units of S. A family's
+         * edges on the base edge (its first or last row) are the face's to
+         * walk when it holds the edge's first half-edge: that test once a
+         * face, as the row the loop starts or ends at. */
+        j0 = t->edge_he[t->edge_of[3 * f]] != 3 * f;
+        c1 = m - (t->edge_he[t->edge_of[3 * f + 1]] != 3 * f + 1);
+        i0 = t->edge_he[t->edge_of[3 * f + 2]] != 3 * f + 2;
+        for (j = j0; j < m; ++j)
+            for (i = 0; i < m - j; ++i) edge(&L, i, j, 0, j > 0);
+        for (c = 1; c <= c1; ++c)
+            for (i = 1; i <= c; ++i) edge(&L, i, c - i, 2, c < m);
+        for (i = i0; i < m; ++i)
+            for (j = 1; j <= m - i; ++j) edge(&L, i, j, 4, i > 0);
     }
 }
 
