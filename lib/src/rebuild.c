@@ -97,6 +97,29 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
             const uint8_t *level = fs->level;
             const uint32_t nodes = fs->count; /* a local: the stores to w may alias fs->count */
             const int every = !only && count == sh->count; /* each node's vertex is rebuilt */
+            if (every) {
+                /* Most coefficients are not significant and stand for 0;
+                 * which are is about as likely as not to be mispredicted
+                 * node by node. So every value is set to 0 and the
+                 * significant nodes listed, without a branch (in SPIHT's
+                 * scratch, free once the stream is decoded), then only
+                 * those computed: in node order still, so that the
+                 * energies sum the same terms in the same order (a 0 adds
+                 * nothing). */
+                uint32_t *sig = (uint32_t *)d->spiht_scratch, k = 0, j;
+                for (i = 0; i < nodes; ++i) {
+                    w[3 * (size_t)vids[vnode[i] >> 2] + (vnode[i] & 3u)] = 0;
+                    sig[k] = i;
+                    k += coef[i].sig;
+                }
+                for (j = 0; j < k; ++j) {
+                    const uint32_t n = sig[j], c = vnode[n] & 3u, li = level[n];
+                    const int32_t value = srm_coef_value_by(&coef[n], scale[li], inv[li], shift[li][c]);
+                    w[3 * (size_t)vids[vnode[n] >> 2] + c] = value;
+                    if (energy) sum[li - 1] += (double)value * value;
+                }
+                continue;
+            }
             for (i = 0; i < nodes; ++i) {
                 const uint32_t v = vnode[i] >> 2, c = vnode[i] & 3u, li = level[i];
                 int32_t *x, value;
