@@ -222,8 +222,10 @@ SRM_ALWAYS_INLINE int make_significant(symbol_fn symbol, void *ctx, const forest
     srm_coef *c = NODE_COEF(v, node);
     /* By class: 3 (class mod 3), a look-up rather than a division. */
     static const uint8_t sign_base[SRM_KLASSES] = {0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6, 0, 3, 6};
-    /* The parent's sign, if known (section 7.1). */
-    const uint32_t sc = pc && pc->sig ? 1u + pc->neg : 0u;
+    /* The parent's sign, if known (section 7.1): 1 + neg when significant,
+     * without a branch on it (neg is 0 or 1 then, and masked out by sig,
+     * 0, when it holds what the array held). */
+    const uint32_t sc = pc ? (uint32_t)pc->sig + ((uint32_t)pc->sig & pc->neg) : 0u;
     srm_ctx *k = &cx[SRM_CTX_SIGN + sign_base[v->klass[b][SRM_NODE_INDEX(node)]] + sc];
     int32_t sign, x, y;
     if ((sign = symbol(ctx, SRM_SYM_SIGN, node, plane, 1, k)) < 0) return 0;
