@@ -270,8 +270,33 @@ SRM_ALWAYS_INLINE int lip_pass(symbol_fn symbol, void *ctx, const forest_view *v
     return 1;
 }
 
+/* One child of a set found significant, with sib its siblings' part of its
+ * context: tested, then moved to the LSP or the LIP. Returns 0 when the
+ * stream ended. */
+SRM_ALWAYS_INLINE int split_child(symbol_fn symbol, void *ctx, const forest_view *v, srm_ctx *cx, uint32_t node,
+                                  uint32_t b, srm_coef *pc, uint32_t kbase, uint32_t sib, uint32_t *lip,
+                                  uint32_t *nlip, uint32_t *lsp, uint32_t *nlsp, uint32_t p, uint32_t full,
+                                  uint32_t *found)
+{
+    const int32_t bit = symbol(ctx, SRM_SYM_COEF, node, p, 1, &cx[kbase + sib]);
+    if (bit < 0) return 0;
+    if (bit) {
+        if (!make_significant(symbol, ctx, v, cx, node, b, pc, p, full)) return 0;
+        lsp[(*nlsp)++] = node;
+        ++*found;
+    } else {
+        lip[(*nlip)++] = node;
+    }
+    return 1;
+}
+
 /* The children of a type-A set found significant: each tested, then moved
- * to the LSP or the LIP. Returns 0 when the stream ended. */
+ * to the LSP or the LIP. A set has two children or more, so the last two
+ * are taken on their own, after a loop over the others, rather than
+ * testing every child for the last: the loop then runs 0 to 4 times,
+ * the same for most sets of a level, which a predictor learns. The
+ * last child of a set with none found yet is likely the one that made the
+ * set significant. Returns 0 when the stream ended. */
 SRM_ALWAYS_INLINE int split_children(symbol_fn symbol, void *ctx, const forest_view *v, srm_ctx *cx, uint32_t i,
                                      uint32_t b, uint32_t isig, uint32_t *lip, uint32_t *nlip, uint32_t *lsp,
                                      uint32_t *nlsp, uint32_t p, uint32_t full)
@@ -279,25 +304,27 @@ SRM_ALWAYS_INLINE int split_children(symbol_fn symbol, void *ctx, const forest_v
     const uint32_t tree = i & ~0xFFFFu, ii = SRM_NODE_INDEX(i);
     const uint32_t c0 = v->first_child[b][ii], last = c0 + v->num_children[b][ii] - 1u;
     const uint8_t *klass = v->klass[b];
+    const uint32_t base = SRM_CTX_CHILD + 4u * isig;
     srm_coef *pc = NODE_COEF(v, i);
     uint32_t c, found = 0; /* significant children so far */
-    int32_t bit;
-    for (c = c0; c <= last; ++c) {
-        const uint32_t node = tree | c;
-        /* The last child of a set with none found yet is likely the one
-         * that made the set significant. */
-        const uint32_t sib = found == 0 && c == last ? 3u : found != 0;
-        srm_ctx *k = &cx[SRM_CTX_CHILD + 8u * klass[c] + 4u * isig + sib];
-        if ((bit = symbol(ctx, SRM_SYM_COEF, node, p, 1, k)) < 0) return 0;
-        if (bit) {
-            if (!make_significant(symbol, ctx, v, cx, node, b, pc, p, full)) return 0;
-            lsp[(*nlsp)++] = node;
-            ++found;
-        } else {
-            lip[(*nlip)++] = node;
-        }
-    }
+#if defined(__OPTIMIZE_SIZE__)
+    /* A build for size: one child's code, in a loop over all. */
+    for (c = c0; c <= last; ++c)
+        if (!split_child(symbol, ctx, v, cx, tree | c, b, pc, base + 8u * klass[c],
+                         found == 0 && c == last ? 3u : found != 0, lip, nlip, lsp, nlsp, p, full, &found))
+            return 0;
     return 1;
+#else
+    for (c = c0; c + 1u < last; ++c)
+        if (!split_child(symbol, ctx, v, cx, tree | c, b, pc, base + 8u * klass[c], found != 0, lip, nlip, lsp,
+                         nlsp, p, full, &found))
+            return 0;
+    if (!split_child(symbol, ctx, v, cx, tree | c, b, pc, base + 8u * klass[c], found != 0, lip, nlip, lsp, nlsp,
+                     p, full, &found))
+        return 0;
+    return split_child(symbol, ctx, v, cx, tree | last, b, pc, base + 8u * klass[last], found == 0 ? 3u : 1u, lip,
+                       nlip, lsp, nlsp, p, full, &found);
+#endif
 }
 
 /* The one implementation of the passes; inlined into both entry points, so
