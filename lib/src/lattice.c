@@ -444,27 +444,33 @@ static inline uint32_t across_vertex(const srm_topo *t, uint32_t n, const across
 
 /* The table of face f at spacing S (m = n / S steps): entry (i + 1) W + j + 1,
  * W = m + 3, is the vertex of the point S (m - i - j, i, j), for
- * -1 <= i, j and -1 <= m - i - j <= m + 1. The points inside the face are
- * numbered column by column (4.2), so those come by steps of S. */
+ * -1 <= i, j and -1 <= m - i - j <= m + 1. Filled by kind of point rather
+ * than by a test of each (which the rows' lengths kept mispredicting): the
+ * points inside the face, numbered column by column (4.2), so by steps of
+ * S; those on its edges (a weight 0); those one step beyond an edge (a
+ * weight -S, the only negative one). */
 static void face_table(const srm_topo *t, uint32_t n, uint32_t f, int32_t m, int32_t S, uint32_t *g)
 {
     const int32_t W = m + 3;
+    uint32_t *e = g + W + 1; /* the entry of (0, 0) */
     across x[3];
     int32_t i, j;
     face_across(t, f, x);
-    for (i = -1; i <= m + 1; ++i) {
-        /* Row i holds j from max(-1, -1 - i) to min(m + 1, m + 1 - i). */
-        const int32_t j0 = i < 0 ? -1 - i : -1, j1 = i < 0 ? m + 1 : m + 1 - i;
-        const uint32_t col = i > 0 && i < m - 1 ? srm_face_vid(t, n, f, (m - i - 1) * S, i * S, S) : 0;
-        for (j = j0; j <= j1; ++j) {
-            const int32_t b[3] = {(m - i - j) * S, i * S, j * S};
-            uint32_t *e = &g[(i + 1) * W + j + 1];
-            if (b[0] > 0 && b[1] > 0 && b[2] > 0) *e = col + (uint32_t)((j - 1) * S);
-            else if (b[0] < 0) *e = across_vertex(t, n, &x[0], 0, b);
-            else if (b[1] < 0) *e = across_vertex(t, n, &x[1], 1, b);
-            else if (b[2] < 0) *e = across_vertex(t, n, &x[2], 2, b);
-            else *e = srm_border_vid(t, n, f, b[0], b[1], b[2]);
-        }
+    for (i = 1; i < m - 1; ++i) {
+        const uint32_t col = srm_face_vid(t, n, f, (m - i - 1) * S, i * S, S);
+        for (j = 1; j < m - i; ++j) e[i * W + j] = col + (uint32_t)((j - 1) * S);
+    }
+    for (j = 0; j <= m; ++j) e[j] = srm_border_vid(t, n, f, (m - j) * S, 0, j * S);
+    for (i = 1; i <= m; ++i) e[i * W] = srm_border_vid(t, n, f, (m - i) * S, i * S, 0);
+    for (i = 1; i < m; ++i) e[i * W + m - i] = srm_border_vid(t, n, f, 0, i * S, (m - i) * S);
+    for (j = 0; j <= m + 1; ++j) {
+        const int32_t b[3] = {(m + 1 - j) * S, -S, j * S};
+        e[-W + j] = across_vertex(t, n, &x[1], 1, b);
+    }
+    for (i = 0; i <= m + 1; ++i) {
+        const int32_t b2[3] = {(m + 1 - i) * S, i * S, -S}, b0[3] = {-S, i * S, (m + 1 - i) * S};
+        e[i * W - 1] = across_vertex(t, n, &x[2], 2, b2);
+        e[i * W + m + 1 - i] = across_vertex(t, n, &x[0], 0, b0);
     }
 }
 
