@@ -132,6 +132,13 @@ srm_error srm_shape_build_frame(srm_shape *s, const srm_shape *v, srm_arena *ws)
     return SRM_OK;
 }
 
+/* Set in a walked edge's face number for an edge on the base edge (the
+ * root, and the halves of such edges): its midpoint is a point of the base
+ * edge. Every other node's midpoint lies inside a face (inside a lattice
+ * triangle of it), so the walk numbers each from what it is, without a
+ * test of its weights (face numbers are below 2^31: srm_topo_build). */
+#define ON_EDGE 0x80000000u
+
 /* An edge of the walk: one end and half the vector to the other, in the
  * end's frame (its face holds the edge's left triangle). The midpoint is
  * then one addition away, and the children's halves one halving. */
@@ -165,12 +172,15 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
     /* srm_face_vid()'s numbering of the points inside a face, in locals: the
      * stores to vids could otherwise alias the topology's counts. */
     const uint32_t first_inner = srm_face_first(t, n, 0), inner = (n - 1) * (n - 2) / 2;
+    /* A point of the base edge: its number from its weight at the edge's
+     * head (the edge is numbered from its first half-edge, 3 f0 + j). */
+    const uint32_t edge_first = t->num_vertices + tree * (n - 1) - 1;
     tedge *q = (tedge *)scratch;
     uint32_t i, tail = 1;
     /* The root: base edge `tree` in the frame of its first half-edge's face,
      * which lies on the left of the edge's direction, from corner j to
      * corner j + 1. */
-    q[0].p.f = h / 3;
+    q[0].p.f = h / 3 | ON_EDGE;
     q[0].p.b[0] = q[0].p.b[1] = q[0].p.b[2] = 0;
     q[0].h[0] = q[0].h[1] = q[0].h[2] = 0;
     q[0].p.b[j] = (int32_t)n;
@@ -179,19 +189,23 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
     for (i = 0; i < count; ++i) {
         /* The edge in locals: the children are written through q, which
          * the compiler cannot tell from q[i]. */
-        const uint32_t f = q[i].p.f;
+        const uint32_t on = q[i].p.f & ON_EDGE, f = q[i].p.f & ~ON_EDGE;
         const int32_t p0 = q[i].p.b[0], p1 = q[i].p.b[1], p2 = q[i].p.b[2];
         const int32_t h0 = q[i].h[0], h1 = q[i].h[1], h2 = q[i].h[2];
         const int32_t m0 = p0 + h0, m1 = p1 + h1, m2 = p2 + h2;
+        const int32_t mh = j == 0 ? m1 : j == 1 ? m2 : m0; /* the weight at the edge's head, corner j + 1 */
+        const uint32_t vin = srm_inner_vid(first_inner + f * inner, n, (uint32_t)m1, (uint32_t)m2);
         int32_t g0, g1, g2; /* the children's half edges: a node with children has an even h */
-        vids[i] = srm_face_vid_at(t, n, f, first_inner + f * inner, m0, m1, m2);
+        /* on ? the base edge's point : the face's, by a mask (vin is
+         * meaningless, and unused, for a point on the edge). */
+        vids[i] = vin ^ ((vin ^ (edge_first + (uint32_t)mh)) & (0u - (on >> 31)));
         if (level[i] >= out_level || num_children[i] == 0) continue;
         g0 = h0 / 2;
         g1 = h1 / 2;
         g2 = h2 / 2;
         /* Halves. */
-        set_edge(&q[tail++], f, p0, p1, p2, g0, g1, g2);
-        set_edge(&q[tail++], f, m0, m1, m2, g0, g1, g2);
+        set_edge(&q[tail++], f | on, p0, p1, p2, g0, g1, g2);
+        set_edge(&q[tail++], f | on, m0, m1, m2, g0, g1, g2);
         /* Parallel edges: in the triangle (p, q, a) on the left, from the
          * midpoint of p-a to that of q-a, a half-length edge in the same
          * direction; then the same on the right, which for an edge on a base
