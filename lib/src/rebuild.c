@@ -9,7 +9,6 @@
 #include "container.h"
 #include "decoder.h"
 
-#define POSITION_LIMIT (1 << 29) /* reconstructed coordinates are clamped here */
 
 srm_forest srm_segment_forest(const srm_decoder *d, uint32_t s)
 {
@@ -154,25 +153,6 @@ srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
     return SRM_OK;
 }
 
-static int32_t clamp_position(int64_t v)
-{
-    return (int32_t)(v > POSITION_LIMIT ? POSITION_LIMIT : v < -POSITION_LIMIT ? -POSITION_LIMIT : v);
-}
-
-/* 8.3: a new vertex is its prediction plus its wavelet (stored there). */
-static void rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3], const uint32_t stencil[4])
-{
-    srm_decoder *d = (srm_decoder *)ctx;
-    int32_t *x = d->positions + 3 * (size_t)vid;
-    int c;
-    if (d->comps == 3 && (x[0] | x[1] | x[2])) {
-        /* Values in the frame of the coarse positions around the edge. */
-        const int32_t v[3] = {x[0], x[1], x[2]};
-        srm_frame_value(d->positions, stencil, v, x);
-    }
-    SRM_UNROLL(3) for (c = 0; c < 3; ++c) x[c] = clamp_position((int64_t)pred[c] + x[c]);
-}
-
 /* A midpoint whose prediction reads a dirty vertex is dirty, and so is
  * the lattice of every face it lies in. */
 static void mark_vertex(void *ctx, uint32_t vid, uint32_t face, int edge)
@@ -236,6 +216,7 @@ static srm_error rebuild_changed(srm_decoder *d, const uint32_t *scale)
 {
     const uint32_t G = d->info.segment_trees, L = d->level ? d->level : 1u;
     srm_level_mask mask;
+    srm_rebuild rb;
     uint32_t s, l, i;
     srm_error e;
     memset(d->dirty, 0, ((size_t)d->num_vertices + 7u) / 8u);
@@ -271,8 +252,10 @@ static srm_error rebuild_changed(srm_decoder *d, const uint32_t *scale)
     }
     mask.mark = 0;
     faces_to_walk(d);
+    rb.positions = d->positions;
+    rb.frame = d->comps == 3;
     for (l = 1; l <= d->level; ++l)
-        srm_predict_level_masked(&d->topo, d->n, 1u << (d->level - l + 1), d->positions, rebuild_vertex, d,
+        srm_predict_level_masked(&d->topo, d->n, 1u << (d->level - l + 1), d->positions, srm_rebuild_vertex, &rb,
                                  d->predict_scratch, &mask);
     for (i = 0; i < (d->num_vertices + 7u) / 8u; ++i) {
         uint32_t b;
@@ -289,13 +272,16 @@ static srm_error rebuild_changed(srm_decoder *d, const uint32_t *scale)
 static srm_error rebuild_all(srm_decoder *d, const uint32_t *scale)
 {
     const uint32_t L = d->level ? d->level : 1u;
+    srm_rebuild rb;
     uint32_t s, l;
     for (s = 0; s < d->S; ++s) {
         const srm_error e = segment_wavelets(d, s, scale, d->positions, 0, d->seg_energy + (size_t)s * L);
         if (e != SRM_OK) return e;
     }
+    rb.positions = d->positions;
+    rb.frame = d->comps == 3;
     for (l = 1; l <= d->level; ++l)
-        srm_predict_level(&d->topo, d->n, 1u << (d->level - l + 1), d->positions, rebuild_vertex, d,
+        srm_predict_level(&d->topo, d->n, 1u << (d->level - l + 1), d->positions, srm_rebuild_vertex, &rb,
                           d->predict_scratch);
     srm_grid_to_float(&d->info.grid, d->positions, d->num_vertices, d->floats);
     srm_lattice_triangles(&d->topo, d->n, d->indices);

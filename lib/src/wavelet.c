@@ -200,8 +200,8 @@ SRM_INLINE void frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axe
 void srm_frame_axes(const int32_t *pos, const uint32_t st[4], int32_t axes[9]) { frame_axes(pos, st, axes); }
 
 /* The axes and the two products of a frame are inlined into
- * srm_frame_value(), which runs once a vertex; the exported functions wrap
- * them. */
+ * srm_rebuild_vertex(), which runs once a vertex; the exported functions
+ * wrap them. */
 SRM_INLINE void frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3])
 {
     int c;
@@ -225,16 +225,28 @@ void srm_frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3]) 
 
 void srm_frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3]) { frame_apply_normal(axes, v, out); }
 
-void srm_frame_value(const int32_t *pos, const uint32_t st[4], const int32_t v[3], int32_t out[3])
+SRM_INLINE int32_t clamp_position(int64_t v)
 {
-    int32_t axes[9];
-    int64_t es[3];
-    if (v[1] | v[2]) {
-        frame_axes(pos, st, axes);
-        frame_apply(axes, v, out);
-    } else {
-        /* Most values: the normal one alone, which needs neither tangent. */
-        frame_normal(pos, st, axes, es);
-        frame_apply_normal(axes, v[0], out);
+    return (int32_t)(v > SRM_POSITION_LIMIT ? SRM_POSITION_LIMIT : v < -SRM_POSITION_LIMIT ? -SRM_POSITION_LIMIT : v);
+}
+
+void srm_rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3], const uint32_t st[4])
+{
+    const srm_rebuild *r = (const srm_rebuild *)ctx;
+    int32_t *x = r->positions + 3 * (size_t)vid;
+    int c;
+    if (r->frame && (x[0] | x[1] | x[2])) {
+        const int32_t v[3] = {x[0], x[1], x[2]};
+        int32_t axes[9];
+        int64_t es[3];
+        if (v[1] | v[2]) {
+            frame_axes(r->positions, st, axes);
+            frame_apply(axes, v, x);
+        } else {
+            /* Most values: the normal one alone, which needs neither tangent. */
+            frame_normal(r->positions, st, axes, es);
+            frame_apply_normal(axes, v[0], x);
+        }
     }
+    SRM_UNROLL(3) for (c = 0; c < 3; ++c) x[c] = clamp_position((int64_t)pred[c] + x[c]);
 }

@@ -48,10 +48,21 @@ void srm_frame_apply(const int32_t axes[9], const int32_t v[3], int32_t out[3]);
 /* srm_frame_apply of (v, 0, 0): the normal axis alone. */
 void srm_frame_apply_normal(const int32_t axes[3], int32_t v, int32_t out[3]);
 
-/* The vector of the frame values v (normal, along, across) of the edge of
- * stencil st: srm_frame_axes() and srm_frame_apply(), or for a value with
- * no along-surface part (most) the normal axis alone and
- * srm_frame_apply_normal(), which give the same without either tangent. */
-void srm_frame_value(const int32_t *pos, const uint32_t st[4], const int32_t v[3], int32_t out[3]);
+/* Section 8.3's new vertex, as the level walk's callback (an srm_pred_fn,
+ * ctx an srm_rebuild): the vertex's wavelet, held at its place in the
+ * positions, plus its prediction, clamped to within 2^29 of the origin. In
+ * a local frame the wavelet is the frame values (normal, along, across) of
+ * the edge of stencil st, from the coarse positions around it:
+ * srm_frame_axes() and srm_frame_apply(), or for a value with no
+ * along-surface part (most) the normal axis alone and
+ * srm_frame_apply_normal(), which give the same without either tangent.
+ * One function with the frame's steps inlined, so that a vertex costs one
+ * call. */
+#define SRM_POSITION_LIMIT (1 << 29)
+typedef struct srm_rebuild {
+    int32_t *positions;
+    int frame; /* the wavelets are in local frames */
+} srm_rebuild;
+void srm_rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3], const uint32_t st[4]);
 
 #endif
