@@ -49,7 +49,9 @@ SRM_INLINE uint64_t isqrt64(uint64_t v)
     double y;
     if (v < 2) return v;
     y = sqrt((double)v);
-    r = y >= 4294967295.0 ? 0xFFFFFFFFu : (uint64_t)y;
+    /* Below 2^32 a signed conversion gives the same, without the steps of
+     * an unsigned one. */
+    r = y >= 4294967295.0 ? 0xFFFFFFFFu : (uint64_t)(int64_t)y;
     while (r * r > v) --r;
     while (r < 0xFFFFFFFFu && (r + 1) * (r + 1) <= v) ++r;
     return r;
@@ -124,10 +126,12 @@ SRM_INLINE int scale15(const int64_t v[3], int64_t out[3])
     if (m == 0) return 0;
     b = bit_length((uint64_t)m);
     if (b > 15) {
-        /* div_round by 2^(b - 15), in shifts. */
+        /* div_round by 2^(b - 15), in shifts: halves away from zero is
+         * floor((v + half) / 2^k) for v >= 0 and floor((v + half - 1) / 2^k)
+         * below, without a branch on the sign. */
         const int k = b - 15;
         const int64_t half = (int64_t)1 << (k - 1);
-        SRM_UNROLL(3) for (c = 0; c < 3; ++c) out[c] = v[c] >= 0 ? (v[c] + half) >> k : -((-v[c] + half) >> k);
+        SRM_UNROLL(3) for (c = 0; c < 3; ++c) out[c] = floor_pow2(v[c] + half - (v[c] < 0), k);
         return 1;
     }
     SRM_UNROLL(3) for (c = 0; c < 3; ++c) out[c] = v[c] * ((int64_t)1 << (15 - b));
