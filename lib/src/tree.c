@@ -163,20 +163,52 @@ size_t srm_tree_scratch_size(const srm_shape *s, uint32_t out_level)
     return srm_ws_array(s->through[out_level], sizeof(tedge));
 }
 
+/* A walk's numbering (srm_face_vid()'s): of the points inside a face, and
+ * of the base edge's (from the weight at the edge's head, corner j + 1:
+ * the edge is numbered from its first half-edge, 3 f0 + j). In a local,
+ * which the stores to vids cannot alias. */
+typedef struct walk {
+    uint32_t n, j, first_inner, inner, edge_first;
+} walk;
+
+/* The vertex of a node's midpoint m: the base edge's point (on) or the
+ * face's, by a mask (the face's number is meaningless, and unused, for a
+ * point on the edge). */
+static inline uint32_t node_vid(const walk *w, uint32_t f, uint32_t on, int32_t m0, int32_t m1, int32_t m2)
+{
+    const int32_t mh = w->j == 0 ? m1 : w->j == 1 ? m2 : m0;
+    const uint32_t vin = srm_inner_vid(w->first_inner + f * w->inner, w->n, (uint32_t)m1, (uint32_t)m2);
+    return vin ^ ((vin ^ (w->edge_first + (uint32_t)mh)) & (0u - (on >> 31)));
+}
+
+/* Node k, the edge from p by 2 h: its vertex, and its edge queued when the
+ * walk goes on to its children. */
+static inline void walk_child(const walk *w, tedge *q, uint32_t *vids, uint32_t k, int queue, uint32_t f, uint32_t on,
+                              int32_t p0, int32_t p1, int32_t p2, int32_t h0, int32_t h1, int32_t h2)
+{
+    vids[k] = node_vid(w, f, on, p0 + h0, p1 + h1, p2 + h2);
+    if (queue) set_edge(&q[k], f | on, p0, p1, p2, h0, h1, h2);
+}
+
 void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_t out_level,
                    void *scratch, uint32_t *vids)
 {
     const uint32_t n = 1u << out_level, count = s->through[out_level];
+    /* Nodes whose children the walk numbers: those above the output
+     * level, the first ones breadth first. Each numbers its children as it
+     * makes them, and queues only those with children of their own. */
+    const uint32_t parents = out_level ? s->through[out_level - 1] : 0;
     const uint32_t h = t->edge_he[tree], j = h % 3;
     const uint8_t *level = s->level, *num_children = s->num_children;
-    /* srm_face_vid()'s numbering of the points inside a face, in locals: the
-     * stores to vids could otherwise alias the topology's counts. */
-    const uint32_t first_inner = srm_face_first(t, n, 0), inner = (n - 1) * (n - 2) / 2;
-    /* A point of the base edge: its number from its weight at the edge's
-     * head (the edge is numbered from its first half-edge, 3 f0 + j). */
-    const uint32_t edge_first = t->num_vertices + tree * (n - 1) - 1;
     tedge *q = (tedge *)scratch;
     uint32_t i, tail = 1;
+    walk w;
+    w.n = n;
+    w.j = j;
+    w.first_inner = srm_face_first(t, n, 0);
+    w.inner = (n - 1) * (n - 2) / 2;
+    w.edge_first = t->num_vertices + tree * (n - 1) - 1;
+    if (count == 0) return;
     /* The root: base edge `tree` in the frame of its first half-edge's face,
      * which lies on the left of the edge's direction, from corner j to
      * corner j + 1. */
@@ -186,33 +218,30 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
     q[0].p.b[j] = (int32_t)n;
     q[0].h[j] = -(int32_t)(n / 2);
     q[0].h[(j + 1) % 3] = (int32_t)(n / 2);
-    for (i = 0; i < count; ++i) {
+    vids[0] = node_vid(&w, h / 3, ON_EDGE, q[0].p.b[0] + q[0].h[0], q[0].p.b[1] + q[0].h[1], q[0].p.b[2] + q[0].h[2]);
+    for (i = 0; i < parents; ++i) {
         /* The edge in locals: the children are written through q, which
          * the compiler cannot tell from q[i]. */
         const uint32_t on = q[i].p.f & ON_EDGE, f = q[i].p.f & ~ON_EDGE;
         const int32_t p0 = q[i].p.b[0], p1 = q[i].p.b[1], p2 = q[i].p.b[2];
         const int32_t h0 = q[i].h[0], h1 = q[i].h[1], h2 = q[i].h[2];
         const int32_t m0 = p0 + h0, m1 = p1 + h1, m2 = p2 + h2;
-        const int32_t mh = j == 0 ? m1 : j == 1 ? m2 : m0; /* the weight at the edge's head, corner j + 1 */
-        const uint32_t vin = srm_inner_vid(first_inner + f * inner, n, (uint32_t)m1, (uint32_t)m2);
+        const int queue = level[i] + 1u < out_level;
         int32_t g0, g1, g2; /* the children's half edges: a node with children has an even h */
-        /* on ? the base edge's point : the face's, by a mask (vin is
-         * meaningless, and unused, for a point on the edge). */
-        vids[i] = vin ^ ((vin ^ (edge_first + (uint32_t)mh)) & (0u - (on >> 31)));
-        if (level[i] >= out_level || num_children[i] == 0) continue;
+        if (num_children[i] == 0) continue;
         g0 = h0 / 2;
         g1 = h1 / 2;
         g2 = h2 / 2;
         /* Halves. */
-        set_edge(&q[tail++], f | on, p0, p1, p2, g0, g1, g2);
-        set_edge(&q[tail++], f | on, m0, m1, m2, g0, g1, g2);
+        walk_child(&w, q, vids, tail++, queue, f, on, p0, p1, p2, g0, g1, g2);
+        walk_child(&w, q, vids, tail++, queue, f, on, m0, m1, m2, g0, g1, g2);
         /* Parallel edges: in the triangle (p, q, a) on the left, from the
          * midpoint of p-a to that of q-a, a half-length edge in the same
          * direction; then the same on the right, which for an edge on a base
          * edge lies in the next face. The step from p to the first is the
          * half edge turned 60 degrees counter-clockwise, (-h1, -h2, -h0)
          * (R_d to R_(d+1)), or clockwise, (-h2, -h0, -h1). */
-        set_edge(&q[tail++], f, p0 - h1, p1 - h2, p2 - h0, g0, g1, g2);
+        walk_child(&w, q, vids, tail++, queue, f, 0, p0 - h1, p1 - h2, p2 - h0, g0, g1, g2);
         if (num_children[i] == 4) {
             srm_pt a, b;
             a.f = b.f = f;
@@ -227,10 +256,10 @@ void srm_tree_vids(const srm_topo *t, uint32_t tree, const srm_shape *s, uint32_
             if (a.b[0] < 0 || a.b[1] < 0 || a.b[2] < 0 || b.b[0] < 0 || b.b[1] < 0 || b.b[2] < 0) {
                 if (a.b[0] < 0 || a.b[1] < 0 || a.b[2] < 0) srm_pt_normalize(t, &a);
                 if (b.b[0] < 0 || b.b[1] < 0 || b.b[2] < 0) srm_pt_normalize(t, &b);
-                set_edge(&q[tail++], a.f, a.b[0], a.b[1], a.b[2], (b.b[0] - a.b[0]) / 2, (b.b[1] - a.b[1]) / 2,
-                         (b.b[2] - a.b[2]) / 2);
+                walk_child(&w, q, vids, tail++, queue, a.f, 0, a.b[0], a.b[1], a.b[2], (b.b[0] - a.b[0]) / 2,
+                           (b.b[1] - a.b[1]) / 2, (b.b[2] - a.b[2]) / 2);
             } else {
-                set_edge(&q[tail++], f, a.b[0], a.b[1], a.b[2], g0, g1, g2);
+                walk_child(&w, q, vids, tail++, queue, f, 0, a.b[0], a.b[1], a.b[2], g0, g1, g2);
             }
         }
     }
