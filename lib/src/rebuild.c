@@ -55,9 +55,10 @@ static void wavelet_scales(const srm_decoder *d, uint32_t *scale)
  * vertices in w (vectors, or in a local frame the three values (normal,
  * along, across) that 8.3 turns into one); with `only`, at the vertices
  * whose bit is set alone. energy (or null): per level 1..d->level, the
- * sum of the squares of the values (kept in single precision). */
+ * sum of the squares of the values (kept in single precision). zeroed: w
+ * holds 0 at every node's value already. */
 static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *scale, int32_t *w, const uint8_t *only,
-                                  float *energy)
+                                  float *energy, int zeroed)
 {
     const uint32_t G = d->info.segment_trees, C = d->comps, k0 = s * G;
     const srm_forest f = srm_segment_forest(d, s);
@@ -99,17 +100,24 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
             if (every) {
                 /* Most coefficients are not significant and stand for 0;
                  * which are is about as likely as not to be mispredicted
-                 * node by node. So every value is set to 0 and the
-                 * significant nodes listed, without a branch (in SPIHT's
-                 * scratch, free once the stream is decoded), then only
-                 * those computed: in node order still, so that the
-                 * energies sum the same terms in the same order (a 0 adds
-                 * nothing). */
+                 * node by node. So every value is set to 0 (unless zeroed:
+                 * the caller did) and the significant nodes listed,
+                 * without a branch (in SPIHT's scratch, free once the
+                 * stream is decoded), then only those computed: in node
+                 * order still, so that the energies sum the same terms in
+                 * the same order (a 0 adds nothing). */
                 uint32_t *sig = (uint32_t *)d->spiht_scratch, k = 0, j;
-                for (i = 0; i < nodes; ++i) {
-                    w[3 * (size_t)vids[vnode[i] >> 2] + (vnode[i] & 3u)] = 0;
-                    sig[k] = i;
-                    k += coef[i].sig;
+                if (zeroed) {
+                    for (i = 0; i < nodes; ++i) {
+                        sig[k] = i;
+                        k += coef[i].sig;
+                    }
+                } else {
+                    for (i = 0; i < nodes; ++i) {
+                        w[3 * (size_t)vids[vnode[i] >> 2] + (vnode[i] & 3u)] = 0;
+                        sig[k] = i;
+                        k += coef[i].sig;
+                    }
                 }
                 for (j = 0; j < k; ++j) {
                     const uint32_t n = sig[j], c = vnode[n] & 3u, li = level[n];
@@ -147,7 +155,7 @@ srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
     uint32_t s, scale[SRM_MAX_LEVELS + 1];
     wavelet_scales(d, scale);
     for (s = 0; s < d->S; ++s) {
-        const srm_error e = segment_wavelets(d, s, scale, w, 0, 0);
+        const srm_error e = segment_wavelets(d, s, scale, w, 0, 0, 0);
         if (e != SRM_OK) return e;
     }
     return SRM_OK;
@@ -245,8 +253,8 @@ static srm_error rebuild_changed(srm_decoder *d, const uint32_t *scale)
     }
     /* Their wavelets: the streams of the segments they lie in. */
     for (s = 0; s < d->S; ++s) {
-        if (d->seg_new[s]) e = segment_wavelets(d, s, scale, d->positions, 0, d->seg_energy + (size_t)s * L);
-        else if (segment_touched(d, s)) e = segment_wavelets(d, s, scale, d->positions, d->dirty, 0);
+        if (d->seg_new[s]) e = segment_wavelets(d, s, scale, d->positions, 0, d->seg_energy + (size_t)s * L, 0);
+        else if (segment_touched(d, s)) e = segment_wavelets(d, s, scale, d->positions, d->dirty, 0, 0);
         else continue;
         if (e != SRM_OK) return e;
     }
@@ -272,10 +280,17 @@ static srm_error rebuild_changed(srm_decoder *d, const uint32_t *scale)
 static srm_error rebuild_all(srm_decoder *d, const uint32_t *scale)
 {
     const uint32_t L = d->level ? d->level : 1u;
+    /* At the finest level every vertex but the base ones is a node of a
+     * tree: in local frames, all their values set to 0 at once, in order,
+     * so that the segments write their significant ones alone. */
+    const int zeroed = d->level == d->info.levels && d->comps == 3;
     srm_rebuild rb;
     uint32_t s, l;
+    if (zeroed)
+        memset(d->positions + 3 * (size_t)d->info.num_base_vertices, 0,
+               3 * sizeof(int32_t) * ((size_t)d->num_vertices - d->info.num_base_vertices));
     for (s = 0; s < d->S; ++s) {
-        const srm_error e = segment_wavelets(d, s, scale, d->positions, 0, d->seg_energy + (size_t)s * L);
+        const srm_error e = segment_wavelets(d, s, scale, d->positions, 0, d->seg_energy + (size_t)s * L, zeroed);
         if (e != SRM_OK) return e;
     }
     rb.positions = d->positions;
