@@ -428,18 +428,37 @@ static void face_across(const srm_topo *t, uint32_t f, across out[3])
     }
 }
 
-/* The vertex of a point with b[k] < 0 (and the others >= 0): through the
- * face across edge k, as pred_normalize() brings it there. Inline, so that
- * each of face_table()'s calls has its k a constant. */
-static inline uint32_t across_vertex(const srm_topo *t, uint32_t n, const across *x, int k, const int32_t b[3])
+/* The vertices of the m + 2 points one step beyond edge k of a face (x:
+ * across that edge), b_k = -S, at b_(k+1) = (a0 + u da) S for u = 0 ..
+ * m + 1, into out[0], out[stride], ...: through the face across the edge,
+ * as pred_normalize() brings them there, where the twin runs from corner
+ * k + 2 to corner k + 1 and a point's weights are b_(k+1) - S at its head,
+ * b_(k+2) - S at its tail and S at its far corner. So u = 0 and m + 1 lie
+ * beyond the twin too (none), u = 1 and m on its edges, and the others
+ * inside it, numbered from weights linear in u. */
+static void across_row(const srm_topo *t, uint32_t n, const across *x, int32_t m, int32_t S, int32_t a0, int32_t da,
+                       uint32_t *out, int32_t stride)
 {
-    int32_t nb[3];
-    if (!x->open) return NO_VERTEX;
-    nb[x->head] = b[(k + 1) % 3] + b[k];
-    nb[x->tail] = b[(k + 2) % 3] + b[k];
-    nb[x->far] = -b[k];
-    if (nb[0] < 0 || nb[1] < 0 || nb[2] < 0) return NO_VERTEX;
-    return srm_face_vid(t, n, x->g, nb[0], nb[1], nb[2]);
+    int32_t base[3], step[3], u, c;
+    uint32_t first;
+    out[0] = out[(m + 1) * stride] = NO_VERTEX;
+    if (!x->open) {
+        for (u = 1; u <= m; ++u) out[u * stride] = NO_VERTEX;
+        return;
+    }
+    /* b_(k+2) = (m + 1) S - b_(k+1). */
+    base[x->head] = (a0 - 1) * S;
+    step[x->head] = da * S;
+    base[x->tail] = (m - a0) * S;
+    step[x->tail] = -da * S;
+    base[x->far] = S;
+    step[x->far] = 0;
+    first = srm_face_first(t, n, x->g);
+    for (c = 1; c <= m; c += m > 1 ? m - 1 : 1)
+        out[c * stride] = srm_face_vid_at(t, n, x->g, first, base[0] + c * step[0], base[1] + c * step[1],
+                                          base[2] + c * step[2]);
+    for (u = 2; u < m; ++u)
+        out[u * stride] = srm_inner_vid(first, n, (uint32_t)(base[1] + u * step[1]), (uint32_t)(base[2] + u * step[2]));
 }
 
 /* The table of face f at spacing S (m = n / S steps): entry (i + 1) W + j + 1,
@@ -463,15 +482,9 @@ static void face_table(const srm_topo *t, uint32_t n, uint32_t f, int32_t m, int
     for (j = 0; j <= m; ++j) e[j] = srm_border_vid(t, n, f, (m - j) * S, 0, j * S);
     for (i = 1; i <= m; ++i) e[i * W] = srm_border_vid(t, n, f, (m - i) * S, i * S, 0);
     for (i = 1; i < m; ++i) e[i * W + m - i] = srm_border_vid(t, n, f, 0, i * S, (m - i) * S);
-    for (j = 0; j <= m + 1; ++j) {
-        const int32_t b[3] = {(m + 1 - j) * S, -S, j * S};
-        e[-W + j] = across_vertex(t, n, &x[1], 1, b);
-    }
-    for (i = 0; i <= m + 1; ++i) {
-        const int32_t b2[3] = {(m + 1 - i) * S, i * S, -S}, b0[3] = {-S, i * S, (m + 1 - i) * S};
-        e[i * W - 1] = across_vertex(t, n, &x[2], 2, b2);
-        e[i * W + m + 1 - i] = across_vertex(t, n, &x[0], 0, b0);
-    }
+    across_row(t, n, &x[1], m, S, 0, 1, e - W, 1);
+    across_row(t, n, &x[2], m, S, m + 1, -1, e - 1, W);
+    across_row(t, n, &x[0], m, S, 0, 1, e + m + 1, W - 1);
 }
 
 static void acc_add(int64_t acc[3], const int32_t *pos, uint32_t vid, int64_t w)
