@@ -428,44 +428,63 @@ static void face_across(const srm_topo *t, uint32_t f, across out[3])
     }
 }
 
-/* The vertex of a point with b[k] < 0 (and the others >= 0): through the
- * face across edge k, as pred_normalize() brings it there. Inline, so that
- * each of face_table()'s calls has its k a constant. */
-static inline uint32_t across_vertex(const srm_topo *t, uint32_t n, const across *x, int k, const int32_t b[3])
+/* The vertices of the m + 2 points one step beyond edge k of a face (x:
+ * across that edge), b_k = -S, at b_(k+1) = (a0 + u da) S for u = 0 ..
+ * m + 1, into out[0], out[stride], ...: through the face across the edge,
+ * as pred_normalize() brings them there, where the twin runs from corner
+ * k + 2 to corner k + 1 and a point's weights are b_(k+1) - S at its head,
+ * b_(k+2) - S at its tail and S at its far corner. So u = 0 and m + 1 lie
+ * beyond the twin too (none), u = 1 and m on its edges, and the others
+ * inside it, numbered from weights linear in u. */
+static void across_row(const srm_topo *t, uint32_t n, const across *x, int32_t m, int32_t S, int32_t a0, int32_t da,
+                       uint32_t *out, int32_t stride)
 {
-    int32_t nb[3];
-    if (!x->open) return NO_VERTEX;
-    nb[x->head] = b[(k + 1) % 3] + b[k];
-    nb[x->tail] = b[(k + 2) % 3] + b[k];
-    nb[x->far] = -b[k];
-    if (nb[0] < 0 || nb[1] < 0 || nb[2] < 0) return NO_VERTEX;
-    return srm_face_vid(t, n, x->g, nb[0], nb[1], nb[2]);
+    int32_t base[3], step[3], u, c;
+    uint32_t first;
+    out[0] = out[(m + 1) * stride] = NO_VERTEX;
+    if (!x->open) {
+        for (u = 1; u <= m; ++u) out[u * stride] = NO_VERTEX;
+        return;
+    }
+    /* b_(k+2) = (m + 1) S - b_(k+1). */
+    base[x->head] = (a0 - 1) * S;
+    step[x->head] = da * S;
+    base[x->tail] = (m - a0) * S;
+    step[x->tail] = -da * S;
+    base[x->far] = S;
+    step[x->far] = 0;
+    first = srm_face_first(t, n, x->g);
+    for (c = 1; c <= m; c += m > 1 ? m - 1 : 1)
+        out[c * stride] = srm_face_vid_at(t, n, x->g, first, base[0] + c * step[0], base[1] + c * step[1],
+                                          base[2] + c * step[2]);
+    for (u = 2; u < m; ++u)
+        out[u * stride] = srm_inner_vid(first, n, (uint32_t)(base[1] + u * step[1]), (uint32_t)(base[2] + u * step[2]));
 }
 
 /* The table of face f at spacing S (m = n / S steps): entry (i + 1) W + j + 1,
  * W = m + 3, is the vertex of the point S (m - i - j, i, j), for
- * -1 <= i, j and -1 <= m - i - j <= m + 1. The points inside the face are
- * numbered column by column (4.2), so those come by steps of S. */
+ * -1 <= i, j and -1 <= m - i - j <= m + 1. Filled by kind of point rather
+ * than by a test of each (which the rows' lengths kept mispredicting): the
+ * points inside the face, numbered column by column (4.2), so by steps of
+ * S; those on its edges (a weight 0); those one step beyond an edge (a
+ * weight -S, the only negative one). */
 static void face_table(const srm_topo *t, uint32_t n, uint32_t f, int32_t m, int32_t S, uint32_t *g)
 {
     const int32_t W = m + 3;
+    uint32_t *e = g + W + 1; /* the entry of (0, 0) */
     across x[3];
     int32_t i, j;
     face_across(t, f, x);
-    for (i = -1; i <= m + 1; ++i) {
-        /* Row i holds j from max(-1, -1 - i) to min(m + 1, m + 1 - i). */
-        const int32_t j0 = i < 0 ? -1 - i : -1, j1 = i < 0 ? m + 1 : m + 1 - i;
-        const uint32_t col = i > 0 && i < m - 1 ? srm_face_vid(t, n, f, (m - i - 1) * S, i * S, S) : 0;
-        for (j = j0; j <= j1; ++j) {
-            const int32_t b[3] = {(m - i - j) * S, i * S, j * S};
-            uint32_t *e = &g[(i + 1) * W + j + 1];
-            if (b[0] > 0 && b[1] > 0 && b[2] > 0) *e = col + (uint32_t)((j - 1) * S);
-            else if (b[0] < 0) *e = across_vertex(t, n, &x[0], 0, b);
-            else if (b[1] < 0) *e = across_vertex(t, n, &x[1], 1, b);
-            else if (b[2] < 0) *e = across_vertex(t, n, &x[2], 2, b);
-            else *e = srm_border_vid(t, n, f, b[0], b[1], b[2]);
-        }
+    for (i = 1; i < m - 1; ++i) {
+        const uint32_t col = srm_face_vid(t, n, f, (m - i - 1) * S, i * S, S);
+        for (j = 1; j < m - i; ++j) e[i * W + j] = col + (uint32_t)((j - 1) * S);
     }
+    for (j = 0; j <= m; ++j) e[j] = srm_border_vid(t, n, f, (m - j) * S, 0, j * S);
+    for (i = 1; i <= m; ++i) e[i * W] = srm_border_vid(t, n, f, (m - i) * S, i * S, 0);
+    for (i = 1; i < m; ++i) e[i * W + m - i] = srm_border_vid(t, n, f, 0, i * S, (m - i) * S);
+    across_row(t, n, &x[1], m, S, 0, 1, e - W, 1);
+    across_row(t, n, &x[2], m, S, m + 1, -1, e - 1, W);
+    across_row(t, n, &x[0], m, S, 0, 1, e + m + 1, W - 1);
 }
 
 static void acc_add(int64_t acc[3], const int32_t *pos, uint32_t vid, int64_t w)
@@ -726,15 +745,21 @@ static inline int predict_regular(const level_ctx *L, uint32_t vid, int32_t ip, 
 }
 
 /* Edge (pi, pj) -> (pi, pj) + R_d: the 8-point butterfly at once where it
- * applies, else predict_edge(). */
-static inline void edge(const level_ctx *L, int32_t pi, int32_t pj, int d)
+ * applies, else predict_edge(). inner: whether the midpoint lies inside the
+ * face, which each family's loops know from their outer index (its one
+ * weight that can be 0 is 0 on the face's edge alone), so that the
+ * midpoint's number needs no test per edge. */
+static inline void edge(const level_ctx *L, int32_t pi, int32_t pj, int d, int inner)
 {
     const int32_t m = L->m, S = L->S, W = m + 3, half = (int32_t)((uint32_t)S >> 1);
     /* The midpoint in the level-n lattice; S is even and 2 p + R_d >= 0 in
      * every loop, so no rounding is involved. */
     const int32_t mi = (2 * pi + kDir[d][1]) * half, mj = (2 * pj + kDir[d][2]) * half, m0 = m * S - mi - mj;
     if (!L->dirty &&
-        predict_regular(L, srm_face_vid_at(L->t, L->n, L->f, L->face_first, m0, mi, mj), (pi + 1) * W + pj + 1, d))
+        predict_regular(L,
+                        inner ? srm_inner_vid(L->face_first, L->n, (uint32_t)mi, (uint32_t)mj)
+                              : srm_border_vid(L->t, L->n, L->f, m0, mi, mj),
+                        (pi + 1) * W + pj + 1, d))
         return;
     predict_edge(L, pi, pj, d);
 }
@@ -774,27 +799,24 @@ void srm_predict_level_masked(const srm_topo *t, uint32_t n, uint32_t spacing, c
     /* R_k in table steps: b1 and b2 change by kDir[k][1], kDir[k][2]. */
     for (k = 0; k < 12; ++k) L.dr[k] = kDir[k % 6][1] * W + kDir[k % 6][2];
     for (f = 0; f < t->num_faces; ++f) {
-        int32_t i, j, c;
+        int32_t i, j, c, j0, c1, i0;
         if (mask && mask->faces && !mask->faces[f]) continue;
         L.f = f;
         L.face_first = srm_face_first(t, n, f);
         face_table(t, n, f, m, S, g);
-        /* The loops of srm_for_each_edge(), in units of S. */
-        for (j = 0; j < m; ++j)
-            for (i = 0; i < m - j; ++i) {
-                if (j == 0 && t->edge_he[t->edge_of[3 * f]] != 3 * f) continue;
-                edge(&L, i, j, 0);
-            }
-        for (c = 1; c <= m; ++c)
-            for (i = 1; i <= c; ++i) {
-                if (c == m && t->edge_he[t->edge_of[3 * f + 1]] != 3 * f + 1) continue;
-                edge(&L, i, c - i, 2);
-            }
-        for (i = 0; i < m; ++i)
-            for (j = 1; j <= m - i; ++j) {
-                if (i == 0 && t->edge_he[t->edge_of[3 * f + 2]] != 3 * f + 2) continue;
-                edge(&L, i, j, 4);
-            }
+        /* The loops of srm_for_each_edge(), in units of S. A family's
+         * edges on the base edge (its first or last row) are the face's to
+         * walk when it holds the edge's first half-edge: that test once a
+         * face, as the row the loop starts or ends at. */
+        j0 = t->edge_he[t->edge_of[3 * f]] != 3 * f;
+        c1 = m - (t->edge_he[t->edge_of[3 * f + 1]] != 3 * f + 1);
+        i0 = t->edge_he[t->edge_of[3 * f + 2]] != 3 * f + 2;
+        for (j = j0; j < m; ++j)
+            for (i = 0; i < m - j; ++i) edge(&L, i, j, 0, j > 0);
+        for (c = 1; c <= c1; ++c)
+            for (i = 1; i <= c; ++i) edge(&L, i, c - i, 2, c < m);
+        for (i = i0; i < m; ++i)
+            for (j = 1; j <= m - i; ++j) edge(&L, i, j, 4, i > 0);
     }
 }
 

@@ -9,7 +9,6 @@
 #include "container.h"
 #include "decoder.h"
 
-#define POSITION_LIMIT (1 << 29) /* reconstructed coordinates are clamped here */
 
 srm_forest srm_segment_forest(const srm_decoder *d, uint32_t s)
 {
@@ -56,9 +55,10 @@ static void wavelet_scales(const srm_decoder *d, uint32_t *scale)
  * vertices in w (vectors, or in a local frame the three values (normal,
  * along, across) that 8.3 turns into one); with `only`, at the vertices
  * whose bit is set alone. energy (or null): per level 1..d->level, the
- * sum of the squares of the values (kept in single precision). */
+ * sum of the squares of the values (kept in single precision). zeroed: w
+ * holds 0 at every node's value already. */
 static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *scale, int32_t *w, const uint8_t *only,
-                                  float *energy)
+                                  float *energy, int zeroed)
 {
     const uint32_t G = d->info.segment_trees, C = d->comps, k0 = s * G;
     const srm_forest f = srm_segment_forest(d, s);
@@ -97,6 +97,36 @@ static srm_error segment_wavelets(srm_decoder *d, uint32_t s, const uint32_t *sc
             const uint8_t *level = fs->level;
             const uint32_t nodes = fs->count; /* a local: the stores to w may alias fs->count */
             const int every = !only && count == sh->count; /* each node's vertex is rebuilt */
+            if (every) {
+                /* Most coefficients are not significant and stand for 0;
+                 * which are is about as likely as not to be mispredicted
+                 * node by node. So every value is set to 0 (unless zeroed:
+                 * the caller did) and the significant nodes listed,
+                 * without a branch (in SPIHT's scratch, free once the
+                 * stream is decoded), then only those computed: in node
+                 * order still, so that the energies sum the same terms in
+                 * the same order (a 0 adds nothing). */
+                uint32_t *sig = (uint32_t *)d->spiht_scratch, k = 0, j;
+                if (zeroed) {
+                    for (i = 0; i < nodes; ++i) {
+                        sig[k] = i;
+                        k += coef[i].sig;
+                    }
+                } else {
+                    for (i = 0; i < nodes; ++i) {
+                        w[3 * (size_t)vids[vnode[i] >> 2] + (vnode[i] & 3u)] = 0;
+                        sig[k] = i;
+                        k += coef[i].sig;
+                    }
+                }
+                for (j = 0; j < k; ++j) {
+                    const uint32_t n = sig[j], c = vnode[n] & 3u, li = level[n];
+                    const int32_t value = srm_coef_value_by(&coef[n], scale[li], inv[li], shift[li][c]);
+                    w[3 * (size_t)vids[vnode[n] >> 2] + c] = value;
+                    if (energy) sum[li - 1] += (double)value * value;
+                }
+                continue;
+            }
             for (i = 0; i < nodes; ++i) {
                 const uint32_t v = vnode[i] >> 2, c = vnode[i] & 3u, li = level[i];
                 int32_t *x, value;
@@ -125,29 +155,10 @@ srm_error srm_decoder_wavelets(srm_decoder *d, int32_t *w)
     uint32_t s, scale[SRM_MAX_LEVELS + 1];
     wavelet_scales(d, scale);
     for (s = 0; s < d->S; ++s) {
-        const srm_error e = segment_wavelets(d, s, scale, w, 0, 0);
+        const srm_error e = segment_wavelets(d, s, scale, w, 0, 0, 0);
         if (e != SRM_OK) return e;
     }
     return SRM_OK;
-}
-
-static int32_t clamp_position(int64_t v)
-{
-    return (int32_t)(v > POSITION_LIMIT ? POSITION_LIMIT : v < -POSITION_LIMIT ? -POSITION_LIMIT : v);
-}
-
-/* 8.3: a new vertex is its prediction plus its wavelet (stored there). */
-static void rebuild_vertex(void *ctx, uint32_t vid, const int32_t pred[3], const uint32_t stencil[4])
-{
-    srm_decoder *d = (srm_decoder *)ctx;
-    int32_t *x = d->positions + 3 * (size_t)vid;
-    int c;
-    if (d->comps == 3 && (x[0] | x[1] | x[2])) {
-        /* Values in the frame of the coarse positions around the edge. */
-        const int32_t v[3] = {x[0], x[1], x[2]};
-        srm_frame_value(d->positions, stencil, v, x);
-    }
-    SRM_UNROLL(3) for (c = 0; c < 3; ++c) x[c] = clamp_position((int64_t)pred[c] + x[c]);
 }
 
 /* A midpoint whose prediction reads a dirty vertex is dirty, and so is
@@ -213,6 +224,7 @@ static srm_error rebuild_changed(srm_decoder *d, const uint32_t *scale)
 {
     const uint32_t G = d->info.segment_trees, L = d->level ? d->level : 1u;
     srm_level_mask mask;
+    srm_rebuild rb;
     uint32_t s, l, i;
     srm_error e;
     memset(d->dirty, 0, ((size_t)d->num_vertices + 7u) / 8u);
@@ -241,15 +253,17 @@ static srm_error rebuild_changed(srm_decoder *d, const uint32_t *scale)
     }
     /* Their wavelets: the streams of the segments they lie in. */
     for (s = 0; s < d->S; ++s) {
-        if (d->seg_new[s]) e = segment_wavelets(d, s, scale, d->positions, 0, d->seg_energy + (size_t)s * L);
-        else if (segment_touched(d, s)) e = segment_wavelets(d, s, scale, d->positions, d->dirty, 0);
+        if (d->seg_new[s]) e = segment_wavelets(d, s, scale, d->positions, 0, d->seg_energy + (size_t)s * L, 0);
+        else if (segment_touched(d, s)) e = segment_wavelets(d, s, scale, d->positions, d->dirty, 0, 0);
         else continue;
         if (e != SRM_OK) return e;
     }
     mask.mark = 0;
     faces_to_walk(d);
+    rb.positions = d->positions;
+    rb.frame = d->comps == 3;
     for (l = 1; l <= d->level; ++l)
-        srm_predict_level_masked(&d->topo, d->n, 1u << (d->level - l + 1), d->positions, rebuild_vertex, d,
+        srm_predict_level_masked(&d->topo, d->n, 1u << (d->level - l + 1), d->positions, srm_rebuild_vertex, &rb,
                                  d->predict_scratch, &mask);
     for (i = 0; i < (d->num_vertices + 7u) / 8u; ++i) {
         uint32_t b;
@@ -266,13 +280,23 @@ static srm_error rebuild_changed(srm_decoder *d, const uint32_t *scale)
 static srm_error rebuild_all(srm_decoder *d, const uint32_t *scale)
 {
     const uint32_t L = d->level ? d->level : 1u;
+    /* At the finest level every vertex but the base ones is a node of a
+     * tree: in local frames, all their values set to 0 at once, in order,
+     * so that the segments write their significant ones alone. */
+    const int zeroed = d->level == d->info.levels && d->comps == 3;
+    srm_rebuild rb;
     uint32_t s, l;
+    if (zeroed)
+        memset(d->positions + 3 * (size_t)d->info.num_base_vertices, 0,
+               3 * sizeof(int32_t) * ((size_t)d->num_vertices - d->info.num_base_vertices));
     for (s = 0; s < d->S; ++s) {
-        const srm_error e = segment_wavelets(d, s, scale, d->positions, 0, d->seg_energy + (size_t)s * L);
+        const srm_error e = segment_wavelets(d, s, scale, d->positions, 0, d->seg_energy + (size_t)s * L, zeroed);
         if (e != SRM_OK) return e;
     }
+    rb.positions = d->positions;
+    rb.frame = d->comps == 3;
     for (l = 1; l <= d->level; ++l)
-        srm_predict_level(&d->topo, d->n, 1u << (d->level - l + 1), d->positions, rebuild_vertex, d,
+        srm_predict_level(&d->topo, d->n, 1u << (d->level - l + 1), d->positions, srm_rebuild_vertex, &rb,
                           d->predict_scratch);
     srm_grid_to_float(&d->info.grid, d->positions, d->num_vertices, d->floats);
     srm_lattice_triangles(&d->topo, d->n, d->indices);
