@@ -55,11 +55,6 @@ struct MapOptions {
 // the map. Throws srm::Error when the mesh is not an oriented manifold.
 SurfaceMap simplify_with_map(const Mesh &input, const MapOptions &o);
 
-// The maps of simplifications to each of `targets` (o.target_faces aside),
-// from one run: the collapses come in an order no target has a part in, a
-// target only stops them at the first count at or below it, so each map is
-// the run's state at that count (or at its end, where the collapses run
-// out above it).
 // The collapses a run made, in order (what simplify_with_maps fills in if
 // asked): a run to any target from where this one ended up makes the same
 // collapses until its count first reaches the target, and one that ran out
@@ -77,6 +72,12 @@ struct SimplifyLog {
     int end_stage = 0;     // and the stage and refusals it ended with
     size_t end_folds = 0;
 };
+
+// The maps of simplifications to each of `targets` (o.target_faces aside),
+// from one run: the collapses come in an order no target has a part in, a
+// target only stops them at the first count at or below it, so each map is
+// the run's state at that count (or at its end, where the collapses run
+// out above it). The run's collapses go into log if given.
 std::vector<SurfaceMap> simplify_with_maps(const Mesh &input, const MapOptions &o, const std::vector<size_t> &targets,
                                            SimplifyLog *log = nullptr);
 // simplify_with_maps(input, o, targets)'s maps, the same in every field,
