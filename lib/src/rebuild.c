@@ -9,7 +9,6 @@
 #include "container.h"
 #include "decoder.h"
 
-
 srm_forest srm_segment_forest(const srm_decoder *d, uint32_t s)
 {
     const uint32_t G = d->info.segment_trees, k0 = s * G;
