@@ -1449,6 +1449,39 @@ void test_creases(void **) {
         refused = true;
     }
     assert_true(refused);
+    // The file without creases, weighed against the one with them, stops
+    // its levels short of four times the input's faces even where its fit
+    // misses the target: fandisk's, over 18 base faces, at 5 levels (69.6
+    // dB; a sixth would make 73,728 faces, 5.7 times the input's), with no
+    // level fewer weighed after it. The file with creases is kept.
+    if (kUnderSanitizers || !have_shared()) return;
+    const srm::Mesh fandisk = srm::load_mesh(std::string(kShared) + "/fandisk.m.obj");
+    srm::EncodeOptions of;
+    of.base_choice = false;
+    of.ceiling_db = 0;
+    of.threads = 1;
+    lines.clear();
+    of.progress = [](void *ctx, const char *line) { static_cast<std::vector<std::string> *>(ctx)->push_back(line); };
+    of.progress_ctx = &lines;
+    srm::EncodeReport fr;
+    srm::encode(fandisk, of, &fr);
+    bool after = false, weighed = false, short_of_target = false;
+    for (const std::string &l : lines) {
+        after = after || l.find("again without them") != std::string::npos;
+        if (!after) continue;
+        assert_true(l.find("times the input's") == std::string::npos);
+        const size_t at = l.find("] fitted ");
+        if (at != std::string::npos) {
+            const size_t db = l.find("levels: ", at);
+            assert_true(db != std::string::npos);
+            short_of_target = short_of_target || std::atof(l.c_str() + db + 8) < of.fit_target_db;
+        }
+        weighed = weighed || l.find("without creases") != std::string::npos;
+    }
+    std::printf("  fandisk: the file without creases %s the fit target, weighed against the one with them\n",
+                short_of_target ? "short of" : "at");
+    assert_true(after && weighed && short_of_target);
+    assert_true(fr.crease_edges > 0);
 }
 
 // srm_isqrt64 (section 6's isqrt) is the floor of the square root for

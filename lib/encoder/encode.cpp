@@ -421,7 +421,7 @@ private:
 }  // namespace
 
 static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &o, EncodeReport *report,
-                                        EncodeMemo *memo = nullptr) {
+                                        EncodeMemo *memo = nullptr, bool within_4x = false) {
     const auto t0 = std::chrono::steady_clock::now();
     Progress progress{o};
     EncodeReport rep;
@@ -703,7 +703,7 @@ static std::vector<uint8_t> encode_once(const Mesh &input, const EncodeOptions &
             A->psnr_hausdorff = d.psnr_hausdorff;
             const size_t next_faces = size_t(topo.num_faces) * tn * tn * 4;
             if (o.levels > 0 || d.psnr_rms >= o.fit_target_db || tryL >= 6 || next_faces > (size_t(1) << 21) ||
-                next_faces > 16 * mesh.num_faces())
+                next_faces > 16 * mesh.num_faces() || (within_4x && next_faces >= 4 * mesh.num_faces()))
                 break;
             // A level more is fitted; a file with this many levels over the
             // same base (encode_levels) starts from here. The last fit is
@@ -1224,12 +1224,14 @@ static std::vector<RatePoint> prefix_curve(const std::vector<uint8_t> &f, const 
 // of the wavelets). The file of a level fewer takes the first one's form of
 // the wavelets, as the larger bases do (below): the form follows from the
 // input's shape, and its choice would measure both forms' prefixes again.
+// With within_4x, the levels stop short of four times the input's faces,
+// and no level fewer is weighed (encode_creases' file without creases).
 static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions &o, EncodeReport *report,
-                                          EncodeMemos *memos) {
+                                          EncodeMemos *memos, bool within_4x = false) {
     const auto t0 = std::chrono::steady_clock::now();
     EncodeReport a;
     EncodeMemo &memo = *memos->of(o);
-    std::vector<uint8_t> fa = encode_once(input, o, &a, &memo);
+    std::vector<uint8_t> fa = encode_once(input, o, &a, &memo, within_4x);
     if (o.level_choice && o.levels == 0 && a.levels >= 2 && a.faces >= 4 * a.input_faces) {
         Progress progress{o};
         progress.say("%zu faces at %zu levels, %.1f times the input's: again with %zu levels", a.faces, a.levels,
@@ -1254,6 +1256,14 @@ static std::vector<uint8_t> encode_levels(const Mesh &input, const EncodeOptions
 // sharp edges from the first levels on; whether that buys more per byte
 // than a smaller base whose wavelets round the creases off depends on the
 // mesh, so where it has creases both are coded and compared as above.
+// The file without them is coded with its levels short of four times the
+// input's faces (where encode_levels would code a level fewer as well),
+// and is compared as it is: the level more is the ceiling's to weigh, in
+// encode(), for whichever file is kept. Its smaller base wants more levels
+// for the same fit, and on fandisk (18 base faces against 62) the sixth
+// level, 5.7 times the input's faces, and the fifth coded beside it were
+// 45 % of the encode's instructions, for a file that lost by 0.85 dB (the
+// fifth alone loses by 1.92).
 namespace {
 
 // A progress callback that puts a tag after the time of each line.
@@ -1304,7 +1314,7 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
             threads, [&] { fa = encode_levels(input, ok, &a, memos); },
             [&] {
                 try {
-                    fb = encode_levels(input, oi, &b, memos);
+                    fb = encode_levels(input, oi, &b, memos, true);
                 } catch (...) {
                     b_failed = std::current_exception();
                 }
@@ -1333,7 +1343,7 @@ static std::vector<uint8_t> encode_creases(const Mesh &input, const EncodeOption
         }
         if (!have_b) {
             progress.say("%zu base edges on creases: again without them", a.crease_edges);
-            fb = encode_levels(input, oi, &b, memos);
+            fb = encode_levels(input, oi, &b, memos, true);
         }
         keep_closer(fa, a, fb, b, memos->input(input), o, progress, "without creases", "with them");
     }
