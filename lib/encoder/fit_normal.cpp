@@ -238,7 +238,7 @@ bool Fitter::move_to_normal(const EdgeItem &it, int32_t h, const std::vector<int
             residual(Xc, rc);
             if (!(cost(rc) < now)) continue;
             bool sharp_c = sharp || near_crease[cface];
-            const double e = midpoint_error(ring, 6, Xc, &sharp_c);
+            const double e = midpoint_error(ring, 6, Xc, &sharp_c, edge_start);
             if (sharp_c && e > edge_start) continue;
             w = c;
             now = cost(rc);

@@ -204,7 +204,7 @@ V3 Fitter::normal_at(const double X[3], uint32_t face) const {
     return n;
 }
 
-double Fitter::midpoint_error(const uint32_t *nb, size_t count, const double X[3], bool *sharp) const {
+double Fitter::midpoint_error(const uint32_t *nb, size_t count, const double X[3], bool *sharp, double above) const {
     double e = 0;
     uint32_t hint = UINT32_MAX;  // the midpoints lie around X: each starts from the last one's face
     for (size_t i = 0; i < count; ++i) {
@@ -212,7 +212,11 @@ double Fitter::midpoint_error(const uint32_t *nb, size_t count, const double X[3
         const double m[3] = {0.5 * (X[0] + q[0]), 0.5 * (X[1] + q[1]), 0.5 * (X[2] + q[2])};
         const SurfaceIndex::Hit hit = surface.closest(m, &hint);
         e += hit.dist2;
-        if (sharp) *sharp = *sharp || near_crease[hit.face];
+        if (sharp) {
+            *sharp = *sharp || near_crease[hit.face];
+            // The terms are not negative: the full sum exceeds it too.
+            if (*sharp && e > above) return e;
+        }
     }
     return e;
 }

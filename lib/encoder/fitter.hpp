@@ -106,8 +106,11 @@ struct Fitter {
 
     // Sum of squared distances to the input surface from the midpoints of
     // the edges from X to the vertices nb[0..count); sets *sharp if one of
-    // them is nearest a face by a crease.
-    double midpoint_error(const uint32_t *nb, size_t count, const double X[3], bool *sharp = nullptr) const;
+    // them is nearest a face by a crease. Once *sharp is set and the sum so
+    // far exceeds `above`, returns it without the midpoints left: a caller
+    // that refuses a sharp point whose sum exceeds `above` refuses it anyway.
+    double midpoint_error(const uint32_t *nb, size_t count, const double X[3], bool *sharp = nullptr,
+                          double above = HUGE_VAL) const;
     // ... for the edges of lattice vertex v (at X).
     double midpoint_error(uint32_t v, const double X[3]) const;
 
