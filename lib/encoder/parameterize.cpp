@@ -722,13 +722,13 @@ struct MapTaker {
         std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return targets[a] > targets[b]; });
     }
     bool done() const { return next == order.size(); }
-    void at() {
-        for (size_t first = next; next < order.size() && s.live_faces <= targets[order[next]]; ++next)
+    // The targets the count has reached (at the end, all those left).
+    void at(bool end = false) {
+        for (size_t first = next; next < order.size() && (end || s.live_faces <= targets[order[next]]); ++next)
             out[order[next]] = next == first ? map_of(s) : out[order[first]];
     }
     std::vector<SurfaceMap> finish() {
-        for (size_t first = next; next < order.size(); ++next)
-            out[order[next]] = next == first ? map_of(s) : out[order[first]];
+        at(true);
         return std::move(out);
     }
 };
